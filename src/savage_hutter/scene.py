@@ -156,9 +156,15 @@ class Release:
         return float(np.trapezoid(self.h_nodes, self.s_nodes))
 
     def cell_masses(self, edges) -> np.ndarray:
-        """Exact volume of the release between consecutive ``edges`` (for cell averages)."""
+        """Exact volume of the release between consecutive (increasing) ``edges`` (for cell averages).
+
+        Never negative: where the release ends with h -> 0 its cumulative volume is flat, and two
+        round-off evaluations at edges 1 ulp apart can decrease by 1e-16 (stress_findings.md F16); the
+        cumulative volume is made monotone before the differences, so the masses still sum to the
+        cumulative volume at the last edge exactly.
+        """
         e = np.asarray(edges, dtype=float)
-        return np.diff(self.cumulative(e))
+        return np.diff(np.maximum.accumulate(self.cumulative(e)))
 
     def cumulative(self, xi):
         """Volume of the release behind ``xi`` (exact for every shape)."""

@@ -209,9 +209,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "frictionless-chute"): (
         "stress_findings.md F14 (lagrangian default viscosity_form='paper', by design): +5.4 % of the energy "
         "in motion on a frictionless chute at every resolution; the dissipative form passes"),
-    ("eulerian", "profile-negative-h"): (
-        "stress_findings.md F16 (eulerian, open at 07:20): h = -1.67e-15 at t = 0 in the first cell beyond "
-        "a profile release"),
 }
 
 

@@ -239,3 +239,19 @@ def test_file_roundtrip(tmp_path):
     s = sh.load_scene(p)
     assert s.name == "mine" and s.source == str(p)
     assert s.eps == pytest.approx(sh.load_scene("pluss28").eps)
+
+
+def test_release_cell_masses_never_negative_where_a_profile_ends():
+    """F16 (stress_findings.md): grid edges 1 ulp either side of a profile's end, where the cumulative
+    volume is flat, gave a cell mass of -1.1e-16; the masses must be >= 0 and still sum to the volume."""
+    d = {"name": "f16", "units": "dimensionless", "scales": {"eps": 0.01},
+         "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+         "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+         "release": {"shape": "profile", "s": [0.0, 0.43632947121215004, 0.95992483666673, 1.39625430787888],
+                     "h": [0.0, 1.0, 0.5, 0.0]}}
+    rel = sh.scene_from_dict(d).release
+    for cells in range(5, 60):
+        edges = np.arange(3 * cells) * (rel.length / cells)
+        m = rel.cell_masses(edges)
+        assert m.min() >= 0.0, cells
+        assert m.sum() == pytest.approx(rel.volume, rel=1e-14)
