@@ -205,11 +205,10 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
-KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ("lagrangian", "frictionless-chute"): (
-        "stress_findings.md F14 (lagrangian default viscosity_form='paper', by design): +5.4 % of the energy "
-        "in motion on a frictionless chute at every resolution; the dissipative form passes"),
-}
+KNOWN_BUGS: dict[tuple[str, str], str] = {}
+#: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
+#: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
+PAPER_VISCOSITY_GAINS = {"frictionless-chute"}
 
 
 #: Fuzzed configurations: (id, solver, options, energy asserted). The Lagrangian default (the paper's
@@ -237,15 +236,36 @@ def test_fuzz_scenes(cid, solver, options, energy):
 def _regression_params():
     out = []
     for case in REGRESSIONS:
-        for cid, solver, options, _ in FUZZ_CONFIGS:
+        for cid, solver, options, energy in FUZZ_CONFIGS:
             reason = KNOWN_BUGS.get((cid, case))
             marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
-            out.append(pytest.param(solver, options, case, id=f"{case}-{cid}", marks=marks))
+            # the paper's viscosity: energy asserted on every regression but the one that shows its gain
+            assert_energy = energy or case not in PAPER_VISCOSITY_GAINS
+            out.append(pytest.param(solver, options, case, assert_energy, id=f"{case}-{cid}", marks=marks))
     return out
 
 
-@pytest.mark.parametrize("solver,options,case", _regression_params())
-def test_fuzz_regression(solver, options, case):
-    """The failing seeds of the fuzzer one by one, every invariant asserted (energy included)."""
+@pytest.mark.parametrize("solver,options,case,energy", _regression_params())
+def test_fuzz_regression(solver, options, case, energy):
+    """The failing seeds of the fuzzer one by one, every invariant asserted (the energy too, except for
+    the paper's viscosity on the case that shows its energy gain, PAPER_VISCOSITY_GAINS)."""
     data, cells = REGRESSIONS[case]
-    fuzz_one(solver, data, cells, options, energy=True)
+    fuzz_one(solver, data, cells, options, energy=energy)
+
+
+def test_paper_viscosity_gains_energy_on_a_frictionless_chute():
+    """F14 (stress_findings.md): with nothing to dissipate, the paper's viscosity (the default form)
+    gains energy at every resolution, the dissipative stress form does not. Pins the property the
+    docs state (measured in session 1: +5.41e-2 / 5.36e-2 / 5.35e-2 of the energy in motion at 8 / 32 /
+    128 cells; dissipative 4.5e-3 / 0 / 0)."""
+    data, cells = REGRESSIONS["frictionless-chute"]
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    solve = _solve("lagrangian")
+    rises = {}
+    for form in ("paper", "dissipative"):
+        res = solve(scene, 32, t_end=T_FUZZ, viscosity_form=form)
+        rise, scale, _ = inv.energy_rise(res, scene, "eq3")
+        rises[form] = rise / scale
+    print(f"\n[fuzz] frictionless chute, 32 cells, energy rise: {rises}")
+    assert rises["paper"] > 1e-2
+    assert rises["dissipative"] <= ENERGY_C / 32

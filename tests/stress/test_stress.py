@@ -60,7 +60,6 @@ CONFIG_IDS = ["lagrangian", "lagrangian-dissipative", "eulerian-nt", "eulerian-k
 #: case id -> reason. Those cases are xfail(strict=True): a fix makes them XPASS, which fails, so the
 #: entry must then be removed.
 _F7 = 'stress_findings.md F7 (eulerian, open at 07:20): the deposit never comes to rest at 16 cells (max |u| ~ 0.1-1 at t_max = 100): a stationary non-rest state at the rear of a held deposit'
-_F2 = "stress_findings.md F2 (lagrangian default viscosity_form='paper', by design): the paper's viscosity is not dissipative where h varies; the energy rise grows with resolution (2.1e-3, 3.4e-3 at 128 cells > 0.2/128); viscosity_form='dissipative' passes"
 _F12 = 'stress_findings.md F12 (eulerian kt, open at 07:20): at 3200 cells pluss87 never rests (max |u| 3e-2 at t_max = 100) and its deposit jitters at grid scale (835 sign changes of d2h)'
 KNOWN_BUGS: dict[tuple[str, str], str] = {
     ('test_hard_scene', 'slow_start-16-eulerian-nt'): _F7,
@@ -68,8 +67,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ('test_hard_scene', 'counter_slope-16-eulerian-kt'): _F7,
     ('test_hard_scene', 'counter_slope+isotropic-16-eulerian-nt'): _F7,
     ('test_hard_scene', 'drag_thin_margins-16-eulerian-nt'): _F7,
-    ('test_energy_tolerance_shrinks_with_resolution', 'tai_curved_bed-lagrangian'): _F2,
-    ('test_energy_tolerance_shrinks_with_resolution', 'box_on_chute+isotropic-lagrangian'): _F2,
     ('test_fine_mesh', 'paper_chute-3200-eulerian-kt'): _F12,
 }
 
@@ -258,22 +255,48 @@ def test_no_motion_at_all(solver, options):
 
 
 ENERGY_SCENES = ["tai_curved_bed", "box_on_chute+isotropic"]
+#: The configurations whose energy is asserted: every one but the paper's own viscosity, which is not
+#: dissipative (test_paper_viscosity_is_not_energy_stable below characterises it).
+ENERGY_CONFIGS = [c for c, i in zip(CONFIGS, CONFIG_IDS) if i != "lagrangian"]
+ENERGY_IDS = [i for i in CONFIG_IDS if i != "lagrangian"]
 
 
-@pytest.mark.parametrize("name,solver,options", _cases("test_energy_tolerance_shrinks_with_resolution", *_product(
-    ENERGY_SCENES, ENERGY_SCENES, CONFIGS, CONFIG_IDS)))
-def test_energy_tolerance_shrinks_with_resolution(solver, options, name):
-    """Where K is constant the energy may rise by at most ENERGY_C / cells of what is released."""
+def _energy_rises(name, solver, options, cells=(16, 32, 64, 128)):
     scene = S.build(name)
     solve = _solve(solver)
     rises = {}
-    for cells in (16, 32, 64, 128):
-        res = solve(scene, cells, **options)
+    for n in cells:
+        res = solve(scene, n, **options)
         rise, released, summary = inv.energy_rise(res, scene, _form(solver, res))
-        rises[cells] = rise / released
-        print(f"\n[stress] energy {name} {solver} {cells}: rise {rises[cells]:.2e} (tol {ENERGY_C / cells:.1e}); {summary}")
+        rises[n] = rise / released
+        print(f"\n[stress] energy {name} {solver} {options} {n}: rise {rises[n]:.2e} (tol {ENERGY_C / n:.1e}); {summary}")
+    return rises
+
+
+@pytest.mark.parametrize("name,solver,options", _cases("test_energy_tolerance_shrinks_with_resolution", *_product(
+    ENERGY_SCENES, ENERGY_SCENES, ENERGY_CONFIGS, ENERGY_IDS)))
+def test_energy_tolerance_shrinks_with_resolution(solver, options, name):
+    """Where K is constant the energy may rise by at most ENERGY_C / cells of what is released."""
+    rises = _energy_rises(name, solver, options)
     bad = {c: r for c, r in rises.items() if r > ENERGY_C / c}
     assert not bad, f"energy rise above {ENERGY_C}/cells: {bad} (all: {rises})"
+
+
+@pytest.mark.parametrize("name", ENERGY_SCENES)
+def test_paper_viscosity_is_not_energy_stable(name):
+    """The paper's artificial viscosity, mu d2u/dxi2 added to Eq. (11) at the interior boundaries only
+    (Hutter, Savage & Nohguchi 1989, p. 118: "for the calculation of points other than the leading and
+    trailing edge end points"), is an acceleration, not the divergence of a stress: next to a margin it
+    pulls a node towards the fast margin node, which feels no opposite force, so it does work
+    (stress_findings.md F2, F14). This is the paper's scheme, reproduced on purpose (it is the default,
+    as the mission asks): the energy is *reported* for it, and this test pins the property the docs
+    state - at 128 cells its rise exceeds the ENERGY_C / cells that the dissipative stress form
+    (``viscosity_form="dissipative"``, asserted above) meets on the same scene. Measured (session 1):
+    2.1e-3 and 3.4e-3 at 128 cells against 1.6e-3."""
+    paper = _energy_rises(name, "lagrangian", {}, cells=(128,))[128]
+    dissipative = _energy_rises(name, "lagrangian", {"viscosity_form": "dissipative"}, cells=(128,))[128]
+    assert paper > ENERGY_C / 128, paper
+    assert dissipative <= ENERGY_C / 128, dissipative
 
 
 # ------------------------------------------------------------------------------------ fine meshes
