@@ -107,7 +107,9 @@ class Plan:
     variants : tuple
         ``(solver, options)`` pairs run once beside that solver's ladder at its next-to-finest rung, to
         show what an option changes (default: the Eulerian without the ``h^2/2 dbeta/dxi`` term,
-        ``beta_gradient = "none"``; the Lagrangian with the dissipative forms of the viscosity,
+        ``beta_gradient = "none"``, and with a ten times wider dead band of the velocity slope below which
+        Eq. (13) takes K_act, ``strain_min = 1e-2``: the K choice at the decelerating front moves the
+        runout; the Lagrangian with the dissipative forms of the viscosity,
         ``viscosity_form = "dissipative"`` and ``"dissipative_h2"``).
     extra_ladders : tuple
         Further ladders for the work-precision comparison: ``(label, solver, options, cells)`` each
@@ -132,6 +134,7 @@ class Plan:
     run_limit: float = 60.0
     audit_limit: float = 150.0
     variants: tuple = (("eulerian", (("beta_gradient", "none"),)),
+                       ("eulerian", (("strain_min", 1e-2),)),
                        ("lagrangian", (("viscosity_form", "dissipative"),)),
                        ("lagrangian", (("viscosity_form", "dissipative_h2"),)))
     extra_ladders: tuple = ()

@@ -106,5 +106,6 @@ def test_study_in_process_with_one_job():
     assert {a["cells_per_length"] for s in ("lagrangian", "eulerian") for a in rep["mass_audit"][s]
             if "max_l1" in a} == {8.0}
     assert material["finest"]["lagrangian"] is not None
-    assert [v["changed"] for v in rep["variants"]] == [{"beta_gradient": "none"}, {"viscosity_form": "dissipative"},
+    assert [v["changed"] for v in rep["variants"]] == [{"beta_gradient": "none"}, {"strain_min": 1e-2},
+                                                       {"viscosity_form": "dissipative"},
                                                        {"viscosity_form": "dissipative_h2"}]
