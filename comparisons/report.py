@@ -26,7 +26,10 @@ The JSON object (positions dimensionless, in units of L along the bed from its t
     ``order``, ``order_source`` ("observed", "capped" at the formal order 2, or "assumed" 1).
 ``crosscheck``
     ``verdict`` ("agree", "disagree" or "undetermined"), ``difference`` (L - E), ``bound`` (sum of the
-    estimated errors), ``ratio``, per-solver estimates, and the same for the rear under ``rear``.
+    estimated errors), ``ratio``, per-solver estimates, and the same for the rear under ``rear`` and for
+    the deposit's volume quantiles under ``quantiles.{rear_1pct,median,front_99pct}`` (where 1 %, 50 %,
+    99 % of the volume lies behind; independent of how each solver defines a margin; ``finest`` holds
+    each solver's finest-rung value).
 ``work_precision``
     per solver ``points`` (``{cells, seconds, error}``, error relative to the front's travel) and
     ``seconds_to`` for each tolerance (``{"0.01": {seconds, how}, "0.001": ...}``).
@@ -337,7 +340,7 @@ def render(rep: dict) -> str:
     # cross-check ----------------------------------------------------------------------------------
     cc = rep["crosscheck"]
     add("Cross-check verdict (converged runouts against their estimated discretization errors)")
-    for c in (cc, cc["rear"]):
+    for c in (cc, cc["rear"], *cc.get("quantiles", {}).values()):
         if c["verdict"] == "undetermined":
             add(f"  {c['quantity']}: UNDETERMINED (a ladder gave no estimate)")
             continue

@@ -58,7 +58,7 @@ __all__ = [
     "DEFAULT_SCENE", "SOLVERS", "VISCOSITIES", "Plan", "PLANS", "Task", "Run", "execute", "execute_audit_run",
     "warm_up",
     "audit_horizon",
-    "run_summary", "deposit_distribution", "paper_observations", "runout_zone_start", "peak_front_speed",
+    "run_summary", "deposit_quantiles", "deposit_distribution", "paper_observations", "runout_zone_start", "peak_front_speed",
     "crosscheck", "ladder_caveats", "work_precision", "viscosity_rows", "variant_rows", "study", "main",
 ]
 
@@ -213,6 +213,7 @@ class Run:
     result: sh.Result | None = None
     wall: float = 0.0  # wall seconds in the worker, including the call
     t_final: float | None = None  # the last output time (the end of a run not at rest)
+    quantiles: dict | None = None  # deposit quantiles of the last output (see deposit_quantiles)
 
     @property
     def ok(self) -> bool:
@@ -296,7 +297,8 @@ def execute(scene_data: dict, scene_source: str, task: Task, limit: float | None
     status = "at rest" if res.stop_time is not None else "not at rest"
     run = Run(task, status, float(res.seconds), float(res.front[-1]), float(res.rear[-1]),
               None if res.stop_time is None else float(res.stop_time), peak_front_speed(res.t, res.front),
-              wall=time.perf_counter() - wall0, t_final=float(res.t[-1]))
+              wall=time.perf_counter() - wall0, t_final=float(res.t[-1]),
+              quantiles=deposit_quantiles(res))
     if task.keep:
         res.info = {k: v for k, v in res.info.items() if not isinstance(v, np.ndarray) or v.size < 100_000}
         run.result = res
@@ -434,9 +436,10 @@ def run_summary(scene, run: Run) -> dict:
     out = {"cells": run.task.cells, "options": dict(run.task.options), "status": run.status,
            "front": run.front, "rear": run.rear, "length": length, "stop_time": run.stop_time,
            "peak_front_speed": run.peak_front_speed, "seconds": run.seconds, "error": run.error,
-           "warnings": run_warnings(scene, run), "t_final": run.t_final}
+           "warnings": run_warnings(scene, run), "t_final": run.t_final, "quantiles": run.quantiles}
     out["si"] = None if not scene.scales.has_si else {
         "front_m": _si(scene, "xi", run.front), "rear_m": _si(scene, "xi", run.rear),
+        "quantiles_m": None if not run.quantiles else {k: _si(scene, "xi", v) for k, v in run.quantiles.items()},
         "length_m": _si(scene, "xi", length), "stop_time_s": _si(scene, "t", run.stop_time),
         "peak_front_speed_m_per_s": _si(scene, "u", run.peak_front_speed)}
     rz = runout_zone_start(scene.bed)
@@ -444,6 +447,45 @@ def run_summary(scene, run: Run) -> dict:
         out["front_beyond_runout_zone_start"] = run.front - rz
         if out["si"] is not None:
             out["si"]["front_beyond_runout_zone_start_m"] = _si(scene, "xi", run.front - rz)
+    return out
+
+
+#: Fractions of the deposit's volume behind the reported quantile positions (rear, centre, front).
+QUANTILES = (("rear_1pct", 0.01), ("median", 0.5), ("front_99pct", 0.99))
+
+
+def deposit_quantiles(res: sh.Result, fractions=QUANTILES) -> dict | None:
+    """Where the volume of the last output behind xi reaches 1 %, 50 % and 99 % of the whole.
+
+    Front and rear as the solvers report them are margin definitions that differ (the Lagrangian margin
+    node, where h = 0, against the Eulerian crossing of ``h_front``): a thin tail left behind or ahead
+    moves one and not the other. Volume quantiles do not depend on that; both solvers' profiles are read
+    the same way (piecewise linear, zero at the margins, :func:`comparisons.mass_audit.profile`) and the
+    quantile is exact for that profile (a quadratic in each segment). None when there is no deposit.
+    """
+    rear, front = float(res.rear[-1]), float(res.front[-1])
+    if not (math.isfinite(rear) and math.isfinite(front) and front > rear):
+        return None
+    xs, hs = profile(res.x[-1], res.h[-1], rear, front)
+    w = np.diff(xs)
+    seg = 0.5 * (hs[1:] + hs[:-1]) * w
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    total = float(cum[-1])
+    if not total > 0.0:
+        return None
+    out = {}
+    for name, f in fractions:
+        v = f * total
+        k = int(min(max(np.searchsorted(cum, v, side="right") - 1, 0), seg.size - 1))
+        r = v - cum[k]  # volume needed inside segment k: ha s + (hb - ha) s^2 / (2 w) = r
+        ha, hb, wk = float(hs[k]), float(hs[k + 1]), float(w[k])
+        a = 0.5 * (hb - ha) / wk if wk > 0 else 0.0
+        if abs(a) * wk <= 1e-12 * max(ha, hb, 1e-300):
+            sk = r / ha if ha > 0 else 0.0
+        else:
+            disc = max(ha * ha + 4.0 * a * r, 0.0)
+            sk = 2.0 * r / (ha + math.sqrt(disc)) if ha + math.sqrt(disc) > 0 else 0.0
+        out[name] = float(xs[k] + min(max(sk, 0.0), wk))
     return out
 
 
@@ -855,6 +897,16 @@ def assemble(scene, plan: Plan, jobs: int, ladders: dict, visc_runs: list, audit
     rep["crosscheck"]["rear"] = crosscheck(scene, rear_analyses["lagrangian"], rear_analyses["eulerian"],
                                            ladders["lagrangian"], ladders["eulerian"])
     rep["crosscheck"]["rear"]["quantity"] = "rear at rest"
+    # the same verdict for the volume quantiles, which do not depend on how a margin is defined
+    rep["crosscheck"]["quantiles"] = {}
+    for name, f in QUANTILES:
+        an = {}
+        for s in SOLVERS:
+            an[s] = ladder.analyse([r.quantiles.get(name) if (r.ok and r.quantiles) else None for r in ladders[s]])
+        c = crosscheck(scene, an["lagrangian"], an["eulerian"], ladders["lagrangian"], ladders["eulerian"])
+        c["quantity"] = f"{100 * f:g} % of the deposit's volume behind"
+        c["finest"] = {s: (_finest(ladders[s]).quantiles or {}).get(name) for s in SOLVERS}
+        rep["crosscheck"]["quantiles"][name] = c
     rep["extra_ladders"] = {}
     extra_analyses = {}
     for lab, rs in (extra_runs or {}).items():

@@ -61,6 +61,11 @@ def test_quick_json_has_the_keys(quick):
     for r in data["viscosity"]:
         assert {"mu", "front", "rear", "status"} <= set(r)
     assert data["crosscheck"]["verdict"] in ("agree", "disagree", "undetermined")
+    qs = data["crosscheck"]["quantiles"]
+    assert set(qs) == {"rear_1pct", "median", "front_99pct"}
+    for s in ("lagrangian", "eulerian"):
+        fin = [qs[k]["finest"][s] for k in ("rear_1pct", "median", "front_99pct")]
+        assert data["solvers"][s]["rear"] <= fin[0] < fin[1] < fin[2] <= data["solvers"][s]["front"], (s, fin)
     assert data["timing"]["total_seconds"] > 0
 
 

@@ -334,3 +334,36 @@ def test_wall_limit_stops_a_long_run_and_disarms():
     assert time.perf_counter() - t0 < 2.0
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
     assert runout._arm_wall_limit(None) is None
+
+
+@pytest.mark.parametrize("n", [10, 40, 160])
+def test_deposit_quantiles_of_a_parabolic_deposit_converge_to_the_exact_ones(n):
+    """Parabola h ~ 1 - eta^2 on [2, 6]: the volume behind eta is (eta - eta^3/3 + 2/3) / (4/3), so the
+    median is the centre and the 1 % / 99 % points solve a cubic. The piecewise-linear reading of the
+    cell values is second order: the error must fall by ~4 per doubling (asserted: below 2/n^2)."""
+    from scipy.optimize import brentq
+
+    scene = sh.load_scene("cap_plane")
+    res = _result(scene, [0.0], [6.0], [2.0], n=n)
+    q = runout.deposit_quantiles(res)
+    assert set(q) == {"rear_1pct", "median", "front_99pct"}
+    for name, f in runout.QUANTILES:
+        eta = brentq(lambda e: (e - e ** 3 / 3.0 + 2.0 / 3.0) * 0.75 - f, -1.0, 1.0)
+        exact = 4.0 + 2.0 * eta
+        assert abs(q[name] - exact) < 2.0 / n ** 2, (name, q[name], exact)
+    assert q["median"] == pytest.approx(4.0, abs=1e-12)
+    assert q["rear_1pct"] < q["median"] < q["front_99pct"]
+
+
+def test_deposit_quantiles_ignore_a_thin_tail_that_moves_the_margin():
+    """A tail of 1e-4 of the peak over 2 L behind the pile moves the rear margin by 2 L and the 1 %
+    quantile by less than 0.02 L: the quantity the cross-check compares is robust to margin definitions."""
+    scene = sh.load_scene("cap_plane")
+    res = _result(scene, [0.0], [6.0], [2.0], n=80)
+    x = np.concatenate([np.linspace(0.05, 1.95, 20), res.x[0]])
+    h = np.concatenate([np.full(20, 1e-4 * res.h[0].max()), res.h[0]])
+    tailed = sh.Result(t=res.t, x=x[None], h=h[None], u=np.zeros((1, x.size)), front=res.front,
+                       rear=np.array([0.0]), mass=res.mass, seconds=0.5, solver="lagrangian", cells=100)
+    a, b = runout.deposit_quantiles(res), runout.deposit_quantiles(tailed)
+    assert abs(b["rear_1pct"] - a["rear_1pct"]) < 0.02
+    assert abs(b["median"] - a["median"]) < 0.01
