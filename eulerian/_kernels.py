@@ -92,6 +92,70 @@ def _limit(a, b, lim):
 
 
 @njit(cache=True)
+def _hslope(h, i, lim, thr):
+    """Slope of h in cell i: the TVD limiter inside the pile, the wet/dry margin rule at its edges.
+
+    At a margin the thickness has a kink (it vanishes with a finite slope), so a difference taken
+    across the kink measures neither side's slope, and the limiter, comparing it with the inner
+    difference, clips the slope (minmod: to the smaller, a first-order flattening that diffuses the
+    kink and lets the margin run ahead). A cell counts as *outside* the pile when ``h <= thr``
+    (``h_front``: the thickness that defines the front and the rear). A wet cell with an outside
+    neighbour on one side (the margin cell) or with a margin cell there (the cell next to it), and
+    not on both sides, takes the one-sided difference on its inner side, ``h_i - h_{i-1}`` (for a
+    margin on the right), provided h falls towards the margin; it is bounded only so that the face
+    values stay within the neighbouring averages: ``|s| <= 2 h_i`` in the margin cell (face value >= 0
+    towards the outside) and ``|s| <= 2 |h_{i+1} - h_i|`` next to it. Otherwise, and for every cell
+    inside the pile, the limiter's slope. Reads ``h[i-2 .. i+2]``.
+    """
+    h0 = h[i]
+    a = h0 - h[i - 1]
+    b = h[i + 1] - h0
+    if h0 > thr:
+        rd = h[i + 1] <= thr
+        ld = h[i - 1] <= thr
+        rm = (not rd) and h[i + 2] <= thr
+        lm = (not ld) and h[i - 2] <= thr
+        if (rd or rm) and not (ld or lm):
+            if a < 0.0 and (rd or b < 0.0):
+                bound = 2.0 * h0 if rd else -2.0 * b
+                return a if -a < bound else -bound
+        elif (ld or lm) and not (rd or rm):
+            if b > 0.0 and (ld or a > 0.0):
+                bound = 2.0 * h0 if ld else 2.0 * a
+                return b if b < bound else bound
+    return _limit(a, b, lim)
+
+
+@njit(cache=True)
+def _hfaces(h, i, lim, thr):
+    """Face values (west, east) of h in cell i (KT, and the static drive of :func:`held_cells`).
+
+    The linear reconstruction with the slope of :func:`_hslope`, except in a margin cell (outside
+    neighbour on one side, two wet cells on the other) that is only partly filled: there h is the
+    profile of the inner neighbour continued to a sub-cell margin, a wedge of the inner slope ``s``
+    (the slope of the neighbour, per cell) that holds the cell's volume. When ``h_i < s/2`` the wedge
+    ends inside the cell, ``sqrt(2 h_i dx / (s/dx))`` from the inner face: the face value there is
+    ``sqrt(2 h_i s)`` (at most ``h_{i-1}``: within the neighbouring averages), towards the outside 0. A linear profile with a margin inside the cell is reconstructed exactly. At
+    ``h_i = s/2`` the wedge fills the cell and both forms agree. The wedge holds a draining rear cell's
+    volume at its inner face, so the cell empties in finite time as the exact margin passes
+    (a linear reconstruction drains it only exponentially, leaving a film behind the rear); its
+    outflow is bounded by the cell's content in :func:`kt_stage`. Reads ``h[i-3 .. i+3]``.
+    """
+    h0 = h[i]
+    if h0 > thr:
+        if h[i + 1] <= thr and h[i - 1] > thr and h[i - 2] > thr:
+            s = -_hslope(h, i - 1, lim, thr)
+            if s > 0.0 and h0 < 0.5 * s:
+                return math.sqrt(2.0 * h0 * s), 0.0
+        elif h[i - 1] <= thr and h[i + 1] > thr and h[i + 2] > thr:
+            s = _hslope(h, i + 1, lim, thr)
+            if s > 0.0 and h0 < 0.5 * s:
+                return 0.0, math.sqrt(2.0 * h0 * s)
+    sl = _hslope(h, i, lim, thr)
+    return h0 - 0.5 * sl, h0 + 0.5 * sl
+
+
+@njit(cache=True)
 def _vel(h, q, h_dry):
     """Desingularized velocity: q/h where h >= h_dry, 2 h q / (h^2 + h_dry^2) below (-> 0 as h -> 0)."""
     if h >= h_dry:
@@ -204,6 +268,7 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
     bg = code % 10
     dx = par[P_DX]
     hd = par[P_HDRY]
+    hf = par[P_HFRONT]
     for i in range(i0, i1 + 1):
         dsv[i] = 0.0
         rsv[i] = 0.0
@@ -213,17 +278,13 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
         if h[i] <= hd:
             held[i] = True
             continue
-        # limited faces of cells i-1, i, i+1
-        sm = _limit(h[i - 1] - h[i - 2], h[i] - h[i - 1], lim)
-        s0 = _limit(h[i] - h[i - 1], h[i + 1] - h[i], lim)
-        sp = _limit(h[i + 1] - h[i], h[i + 2] - h[i + 1], lim)
+        # faces of cells i-1, i, i+1 as kt_stage reconstructs them (wet/dry margin rule included)
         bm = _beta(code, 0.0, geo[3, i - 1], par)
         b0 = _beta(code, 0.0, geo[3, i], par)
         bp = _beta(code, 0.0, geo[3, i + 1], par)
-        hEm = h[i - 1] + 0.5 * sm
-        hW0 = h[i] - 0.5 * s0
-        hE0 = h[i] + 0.5 * s0
-        hWp = h[i + 1] - 0.5 * sp
+        hEm = _hfaces(h, i - 1, lim, hf)[1]
+        hW0, hE0 = _hfaces(h, i, lim, hf)
+        hWp = _hfaces(h, i + 1, lim, hf)[0]
         pl = 0.25 * (bm * hEm * hEm + b0 * hW0 * hW0)
         pr = 0.25 * (b0 * hE0 * hE0 + bp * hWp * hWp)
         drive = -(pr - pl) / dx + h[i] * geo[2, i]
@@ -312,7 +373,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     The drive and the resistance ``h R`` of each updated cell are saved in ``dsave`` and ``rsave`` (the
     SSP-RK2 combination applies the stopping rule once more to their averages).
     Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass).
-    ``w`` is a work array of shape (>= 14, N).
+    ``w`` is a work array of shape (>= 15, N).
     """
     lim = (code // 100000) % 10
     pr = (code // 10000) % 10
@@ -329,6 +390,8 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     uc = w[7]
     cE = w[12]
     cW = w[13]
+    dr = w[14]
+    hf = par[P_HFRONT]
     a0 = lo - 1
     a1 = hi + 1
     for i in range(a0 - 1, a1 + 2):
@@ -336,10 +399,9 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     for i in range(a0, a1 + 1):
         # limited reconstruction of h and of the velocity (face velocities stay within the
         # neighbouring cells' range: no spurious speeds where a face thickness is tiny)
-        sh = _limit(h[i] - h[i - 1], h[i + 1] - h[i], lim)
+        # (the wet/dry margin rule of _hslope/_hfaces at the pile's edges)
+        hW[i], hE[i] = _hfaces(h, i, lim, hf)
         su = _limit(uc[i] - uc[i - 1], uc[i + 1] - uc[i], lim)
-        hE[i] = h[i] + 0.5 * sh
-        hW[i] = h[i] - 0.5 * sh
         uE[i] = uc[i] + 0.5 * su
         uW[i] = uc[i] - 0.5 * su
         # Eq. (13): K by the sign of du/dxi from the reconstruction
@@ -398,6 +460,29 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
             fh[i] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
             fq[i] = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
     lam = dt / dx
+    # Positivity: a cell may not lose more volume than it holds. With a linear reconstruction the
+    # CFL condition guarantees it (outflow <= cfl (h_W + h_E) = 2 cfl h); the sub-cell wedge of a
+    # margin cell holds more at its inner face (sqrt(2 h s) > 2 h), and a nearly empty margin cell
+    # would be driven negative. The mass flux leaving such a cell (and the advective part of its
+    # momentum flux; not the pressure) is scaled by th = h / outflow, so that it empties in the
+    # stage; a flux leaves exactly one cell, so this is conservative. th = 1 elsewhere.
+    for i in range(lo, hi + 1):
+        th = 1.0
+        if not frozen[i]:
+            o = lam * (max(fh[i], 0.0) + max(-fh[i - 1], 0.0))
+            if o > h[i]:
+                th = h[i] / o * (1.0 - 1e-12)
+        dr[i] = th
+    for i in range(a0, a1):
+        th = 1.0
+        if fh[i] > 0.0 and lo <= i <= hi:
+            th = dr[i]
+        elif fh[i] < 0.0 and lo <= i + 1 <= hi:
+            th = dr[i + 1]
+        if th < 1.0:
+            pf = 0.25 * (bt[i] * hE[i] * hE[i] + bt[i + 1] * hW[i + 1] * hW[i + 1])
+            fh[i] *= th
+            fq[i] = pf + th * (fq[i] - pf)
     bad = -1
     clipped = 0.0
     for i in range(lo, hi + 1):
@@ -480,7 +565,7 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     for k in range(k0, k1 + 1):
         # limited slopes of h and u; those of q = h u and of the fluxes follow by the chain rule
         # (F' = A(U) U'), so no slope is clipped at an extremum of q or F that h and u do not have
-        shk = _limit(h[k] - h[k - 1], h[k + 1] - h[k], lim)
+        shk = _hslope(h, k, lim, par[P_HFRONT])
         suk = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
         sh[k] = shk
         sq[k] = uc[k] * shk + h[k] * suk
@@ -855,6 +940,54 @@ def limit_np(a, b, lim):
     return np.where(same, r, 0.0)
 
 
+def hslope_np(h, lim, thr):
+    """Twin of :func:`_hslope` for every cell: the margin rule for cells 2 .. N-3, the limiter at 1 and N-2."""
+    h = np.asarray(h, dtype=float)
+    N = h.size
+    s = np.zeros(N)
+    s[1:-1] = limit_np(h[1:-1] - h[:-2], h[2:] - h[1:-1], lim)
+    i = np.arange(2, N - 2)
+    h0 = h[i]
+    a = h0 - h[i - 1]
+    b = h[i + 1] - h0
+    rd = h[i + 1] <= thr
+    ld = h[i - 1] <= thr
+    rm = ~rd & (h[i + 2] <= thr)
+    lm = ~ld & (h[i - 2] <= thr)
+    wet = h0 > thr
+    right = wet & (rd | rm) & ~(ld | lm) & (a < 0.0) & (rd | (b < 0.0))
+    left = wet & (ld | lm) & ~(rd | rm) & (b > 0.0) & (ld | (a > 0.0))
+    bound_r = np.where(rd, 2.0 * h0, -2.0 * b)
+    bound_l = np.where(ld, 2.0 * h0, 2.0 * a)
+    s_r = np.where(-a < bound_r, a, -bound_r)
+    s_l = np.where(b < bound_l, b, bound_l)
+    s[i] = np.where(right, s_r, np.where(left, s_l, s[i]))
+    return s
+
+
+def hfaces_np(h, lim, thr):
+    """Twin of :func:`_hfaces` for every cell (the sub-cell wedge for cells 3 .. N-4); returns (west, east)."""
+    h = np.asarray(h, dtype=float)
+    N = h.size
+    s = hslope_np(h, lim, thr)
+    hw = h - 0.5 * s
+    he = h + 0.5 * s
+    i = np.arange(3, N - 3)
+    h0 = h[i]
+    wet = h0 > thr
+    mr = wet & (h[i + 1] <= thr) & (h[i - 1] > thr) & (h[i - 2] > thr)
+    ml = wet & ~mr & (h[i - 1] <= thr) & (h[i + 1] > thr) & (h[i + 2] > thr)
+    s_r = -s[i - 1]
+    s_l = s[i + 1]
+    wr = mr & (s_r > 0.0) & (h0 < 0.5 * s_r)
+    wl = ml & (s_l > 0.0) & (h0 < 0.5 * s_l)
+    root_r = np.sqrt(np.maximum(2.0 * h0 * s_r, 0.0))
+    root_l = np.sqrt(np.maximum(2.0 * h0 * s_l, 0.0))
+    hw[i] = np.where(wr, root_r, np.where(wl, 0.0, hw[i]))
+    he[i] = np.where(wr, 0.0, np.where(wl, root_l, he[i]))
+    return hw, he
+
+
 def vel_np(h, q, h_dry):
     """Twin of :func:`_vel`."""
     h = np.asarray(h, dtype=float)
@@ -935,12 +1068,8 @@ def held_cells_np(code, h, q, rested, geo, par, rear, front, geos=None):
     dx = par[P_DX]
     N = h.size
     i = np.arange(G, N - G)
-    sl = limit_np(h[1:-1] - h[:-2], h[2:] - h[1:-1], lim)  # slope of cells 1..N-2
-    s = np.zeros(N)
-    s[1:-1] = sl
+    hW, hE = hfaces_np(h, lim, par[P_HFRONT])
     b = beta_np(code, np.zeros(N), geo[3], par)
-    hE = h + 0.5 * s
-    hW = h - 0.5 * s
     pl = 0.25 * (b[i - 1] * hE[i - 1] ** 2 + b[i] * hW[i] ** 2)
     pr = 0.25 * (b[i] * hE[i] ** 2 + b[i + 1] * hW[i + 1] ** 2)
     drive = -(pr - pl) / dx + h[i] * geo[2, i]
@@ -996,11 +1125,9 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     slo = G if slo is None else slo
     shi = G + n - 1 if shi is None else shi
     uc = vel_np(h, q, hd)
-    s = np.zeros(N)
     su = np.zeros(N)
-    s[1:-1] = limit_np(h[1:-1] - h[:-2], h[2:] - h[1:-1], lim)
+    hW, hE = hfaces_np(h, lim, par[P_HFRONT])
     su[1:-1] = limit_np(uc[1:-1] - uc[:-2], uc[2:] - uc[1:-1], lim)
-    hE, hW = h + 0.5 * s, h - 0.5 * s
     uE, uW = uc + 0.5 * su, uc - 0.5 * su
     bt = beta_np(code, su, geo[3], par)
     j = np.arange(G - 1, G + n)          # faces j+1/2
@@ -1032,6 +1159,17 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     fq = np.where(onlyl, fh * ur + 0.5 * br * hr * hr, fq)
     i = np.arange(G, G + n)
     k = i - (G - 1)  # index of face i+1/2 in j
+    # outflow bounded by the content (the sub-cell wedges of margin cells)
+    lam = dt / dx
+    o = lam * (np.maximum(fh[k], 0.0) + np.maximum(-fh[k - 1], 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        thi = np.where(~frozen[i] & (o > h[i]), h[i] / np.where(o > 0.0, o, 1.0) * (1.0 - 1e-12), 1.0)
+    thc = np.ones(N)
+    thc[i] = thi
+    thf = np.where(fh > 0.0, thc[j], np.where(fh < 0.0, thc[j + 1], 1.0))
+    pf = 0.25 * (bl * hl * hl + br * hr * hr)
+    fh = np.where(thf < 1.0, fh * thf, fh)
+    fq = np.where(thf < 1.0, pf + thf * (fq - pf), fq)
     hn = h[i] - dt / dx * (fh[k] - fh[k - 1])
     hn = np.maximum(hn, 0.0)
     drive = -(fq[k] - fq[k - 1]) / dx + h[i] * geo[2, i]
@@ -1063,7 +1201,7 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     k = np.arange(k0, k1 + 1)
     sh = np.zeros(N)
     sq = np.zeros(N)
-    shk = limit_np(h[k] - h[k - 1], h[k + 1] - h[k], lim)
+    shk = hslope_np(h, lim, par[P_HFRONT])[k]
     suk = limit_np(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
     sh[k] = shk
     sq[k] = uc[k] * shk + h[k] * suk
