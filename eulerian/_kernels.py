@@ -127,32 +127,72 @@ def _hslope(h, i, lim, thr):
 
 
 @njit(cache=True)
-def _hfaces(h, i, lim, thr):
-    """Face values (west, east) of h in cell i (KT, and the static drive of :func:`held_cells`).
+def _wedge(h, i, lim, thr):
+    """The sub-cell wedge of a partly filled margin cell i: (side, s), side = +1 (outside on the right),
+    -1 (on the left) or 0 (no wedge), ``s > 0`` the inner slope (the neighbour's, per cell).
 
-    The linear reconstruction with the slope of :func:`_hslope`, except in a margin cell (outside
-    neighbour on one side, two wet cells on the other) that is only partly filled: there h is the
-    profile of the inner neighbour continued to a sub-cell margin, a wedge of the inner slope ``s``
-    (the slope of the neighbour, per cell) that holds the cell's volume. When ``h_i < s/2`` the wedge
-    ends inside the cell, ``sqrt(2 h_i dx / (s/dx))`` from the inner face: the face value there is
-    ``sqrt(2 h_i s)`` (at most ``h_{i-1}``: within the neighbouring averages), towards the outside 0. A linear profile with a margin inside the cell is reconstructed exactly. At
-    ``h_i = s/2`` the wedge fills the cell and both forms agree. The wedge holds a draining rear cell's
-    volume at its inner face, so the cell empties in finite time as the exact margin passes
-    (a linear reconstruction drains it only exponentially, leaving a film behind the rear); its
-    outflow is bounded by the cell's content in :func:`kt_stage`. Reads ``h[i-3 .. i+3]``.
+    A margin cell (outside neighbour on one side, two wet cells on the other) holding less than half
+    its inner neighbour's slope, ``h_i < s/2``, is only partly filled: h there is the inner profile
+    continued to a sub-cell margin, a wedge of slope ``s`` that holds the cell's volume and ends
+    ``sqrt(2 h_i / s)`` cells from the inner face. A linear profile with a margin inside the cell is
+    represented exactly; at ``h_i = s/2`` the wedge fills the cell and the linear reconstruction of
+    :func:`_hslope` takes over continuously. Reads ``h[i-3 .. i+3]``.
     """
     h0 = h[i]
     if h0 > thr:
         if h[i + 1] <= thr and h[i - 1] > thr and h[i - 2] > thr:
             s = -_hslope(h, i - 1, lim, thr)
             if s > 0.0 and h0 < 0.5 * s:
-                return math.sqrt(2.0 * h0 * s), 0.0
+                return 1, s
         elif h[i - 1] <= thr and h[i + 1] > thr and h[i + 2] > thr:
             s = _hslope(h, i + 1, lim, thr)
             if s > 0.0 and h0 < 0.5 * s:
-                return 0.0, math.sqrt(2.0 * h0 * s)
+                return -1, s
+    return 0, 0.0
+
+
+@njit(cache=True)
+def _hfaces(h, i, lim, thr):
+    """Face values (west, east) of h in cell i (KT, and the static drive of :func:`held_cells`).
+
+    Linear with the slope of :func:`_hslope`; in a partly filled margin cell (:func:`_wedge`) the
+    wedge's: ``sqrt(2 h_i s)`` at the inner face (at most ``h`` of the inner neighbour: within the
+    neighbouring averages) and 0 towards the outside. The wedge holds a draining rear cell's volume
+    at its inner face, so the cell empties in finite time as the exact margin passes (a linear
+    reconstruction drains it only exponentially and leaves a film behind the rear); its outflow is
+    bounded by the cell's content in :func:`kt_stage`.
+    """
+    side, s = _wedge(h, i, lim, thr)
+    if side == 1:
+        return math.sqrt(2.0 * h[i] * s), 0.0
+    if side == -1:
+        return 0.0, math.sqrt(2.0 * h[i] * s)
     sl = _hslope(h, i, lim, thr)
-    return h0 - 0.5 * sl, h0 + 0.5 * sl
+    return h[i] - 0.5 * sl, h[i] + 0.5 * sl
+
+
+@njit(cache=True)
+def _nt_margin(h, k, lim, thr):
+    """The reconstruction of cell k for NT: (slope, centre value, wedge?).
+
+    NT reads a reconstruction only through the volumes of the cell's two halves (``h/2 +- s/8``) and
+    the value at the cell centre (where the predictor evaluates the flux). Inside the pile: the slope
+    of :func:`_hslope` and the cell average. For the wedge of :func:`_wedge` (inner face value
+    ``top = sqrt(2 h s)``, length ``l = 2 h / top`` cells): the slope that gives its half volumes (the
+    outer half holds ``s (l - 1/2)^2 / 2`` when ``l > 1/2``, nothing otherwise; ``|slope| <= 4 h``, so
+    both halves are >= 0) and its value at the centre, ``top (1 - 1/(2 l))`` or 0: no flux at the
+    centre of a cell whose wedge ends before it.
+    """
+    side, s = _wedge(h, k, lim, thr)
+    h0 = h[k]
+    if side == 0:
+        return _hslope(h, k, lim, thr), h0, False
+    top = math.sqrt(2.0 * h0 * s)
+    ell = 2.0 * h0 / top
+    outer = 0.5 * s * (ell - 0.5) * (ell - 0.5) if ell > 0.5 else 0.0
+    centre = top * (1.0 - 0.5 / ell) if ell > 0.5 else 0.0
+    sl = 8.0 * (outer - 0.5 * h0)
+    return (sl if side == 1 else -sl), centre, True
 
 
 @njit(cache=True)
@@ -565,8 +605,11 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     for k in range(k0, k1 + 1):
         # limited slopes of h and u; those of q = h u and of the fluxes follow by the chain rule
         # (F' = A(U) U'), so no slope is clipped at an extremum of q or F that h and u do not have
-        shk = _hslope(h, k, lim, par[P_HFRONT])
+        # (the wet/dry margin rule: margin slopes and sub-cell wedges, see _nt_margin)
+        shk, hck, wedge = _nt_margin(h, k, lim, par[P_HFRONT])
         suk = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
+        if wedge:
+            suk = 0.0   # the velocity is uniform in a wedge (no momentum without volume in its halves)
         sh[k] = shk
         sq[k] = uc[k] * shk + h[k] * suk
         sfh = sq[k]
@@ -590,6 +633,11 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
                 r = _resist(code, uc[k], h[k], geoA[1, k], geoA[4, k], geoA[0, k], geoA[5, k], par, rear,
                                  front)
                 qpk = _drag(code, _cu(q[k], drive, h[k] * r, 0.5 * dt), hpk, par, 0.5 * dt)
+            if wedge:
+                # the predicted state at the centre of a wedge: its value there, with the velocity
+                # the predictor gives the cell
+                qpk = hck * _vel(hpk, qpk, hd) if hpk > hd else 0.0
+                hpk = hck
         # the predicted velocity is bounded by the step's speed (a thin predicted layer must not
         # carry a large mass flux)
         up = _vel(hpk, qpk, hd)
@@ -611,10 +659,16 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
         b = a + 1
         c = 0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b])
         o = lam * (max(Fph[b], 0.0) + max(-Fph[a], 0.0))
-        th[j] = 1.0 if o <= c else c / o
+        th[j] = 1.0 if o <= c else c / o * (1.0 - 1e-12)
     for k in range(jlo + off, jhi + off + 2):
         # the flux at A centre k leaves B cell k-off-1 (if > 0) or B cell k-off (if < 0)
-        flim[k] = Fph[k] * (th[k - off - 1] if Fph[k] > 0.0 else th[k - off])
+        f = th[k - off - 1] if Fph[k] > 0.0 else th[k - off]
+        flim[k] = Fph[k] * f
+        if f < 1.0:
+            # the advective momentum flux leaves with the volume (not the pressure): a nearly
+            # emptied staggered cell keeps no momentum without volume
+            pk = 0.5 * bt[k] * hp[k] * hp[k]
+            Fpq[k] = pk + f * (Fpq[k] - pk)
         half_r[k] = 0.5 * h[k] + 0.125 * sh[k]
         half_l[k] = 0.5 * h[k] - 0.125 * sh[k]
     bad = -1
@@ -965,27 +1019,51 @@ def hslope_np(h, lim, thr):
     return s
 
 
-def hfaces_np(h, lim, thr):
-    """Twin of :func:`_hfaces` for every cell (the sub-cell wedge for cells 3 .. N-4); returns (west, east)."""
+def wedge_np(h, lim, thr):
+    """Twin of :func:`_wedge` for every cell (cells 3 .. N-4; 0 elsewhere); returns (side, s)."""
     h = np.asarray(h, dtype=float)
     N = h.size
-    s = hslope_np(h, lim, thr)
-    hw = h - 0.5 * s
-    he = h + 0.5 * s
+    sl = hslope_np(h, lim, thr)
+    side = np.zeros(N, dtype=np.int64)
+    s = np.zeros(N)
     i = np.arange(3, N - 3)
     h0 = h[i]
     wet = h0 > thr
     mr = wet & (h[i + 1] <= thr) & (h[i - 1] > thr) & (h[i - 2] > thr)
     ml = wet & ~mr & (h[i - 1] <= thr) & (h[i + 1] > thr) & (h[i + 2] > thr)
-    s_r = -s[i - 1]
-    s_l = s[i + 1]
+    s_r = -sl[i - 1]
+    s_l = sl[i + 1]
     wr = mr & (s_r > 0.0) & (h0 < 0.5 * s_r)
     wl = ml & (s_l > 0.0) & (h0 < 0.5 * s_l)
-    root_r = np.sqrt(np.maximum(2.0 * h0 * s_r, 0.0))
-    root_l = np.sqrt(np.maximum(2.0 * h0 * s_l, 0.0))
-    hw[i] = np.where(wr, root_r, np.where(wl, 0.0, hw[i]))
-    he[i] = np.where(wr, 0.0, np.where(wl, root_l, he[i]))
+    side[i] = np.where(wr, 1, np.where(wl, -1, 0))
+    s[i] = np.where(wr, s_r, np.where(wl, s_l, 0.0))
+    return side, s
+
+
+def hfaces_np(h, lim, thr):
+    """Twin of :func:`_hfaces` for every cell; returns (west, east)."""
+    h = np.asarray(h, dtype=float)
+    sl = hslope_np(h, lim, thr)
+    side, s = wedge_np(h, lim, thr)
+    top = np.sqrt(2.0 * h * s * (side != 0))
+    hw = np.where(side == 1, top, np.where(side == -1, 0.0, h - 0.5 * sl))
+    he = np.where(side == 1, 0.0, np.where(side == -1, top, h + 0.5 * sl))
     return hw, he
+
+
+def nt_margin_np(h, lim, thr):
+    """Twin of :func:`_nt_margin` for every cell; returns (slope, centre value, wedge?)."""
+    h = np.asarray(h, dtype=float)
+    side, s = wedge_np(h, lim, thr)
+    w = side != 0
+    top = np.sqrt(2.0 * h * s * w)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ell = np.where(w, 2.0 * h / np.where(w, top, 1.0), 1.0)
+        outer = np.where(ell > 0.5, 0.5 * s * (ell - 0.5) * (ell - 0.5), 0.0)
+        centre = np.where(ell > 0.5, top * (1.0 - 0.5 / ell), 0.0)
+    sl = 8.0 * (outer - 0.5 * h)
+    slope = np.where(side == 1, sl, np.where(side == -1, -sl, hslope_np(h, lim, thr)))
+    return slope, np.where(w, centre, h), w
 
 
 def vel_np(h, q, h_dry):
@@ -1201,8 +1279,9 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     k = np.arange(k0, k1 + 1)
     sh = np.zeros(N)
     sq = np.zeros(N)
-    shk = hslope_np(h, lim, par[P_HFRONT])[k]
-    suk = limit_np(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
+    sl_all, hc_all, wd_all = nt_margin_np(h, lim, par[P_HFRONT])
+    shk, hck, wedge = sl_all[k], hc_all[k], wd_all[k]
+    suk = np.where(wedge, 0.0, limit_np(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim))
     sh[k] = shk
     sq[k] = uc[k] * shk + h[k] * suk
     sfh = sq[k]
@@ -1213,6 +1292,8 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     r = h[k] * resist_np(code, uc[k], h[k], geoA[1, k], geoA[4, k], geoA[0, k], par, rear, front)
     qpk = np.where(hpk <= hd, 0.0, drag_np(code, _phys.coulomb_update_array(q[k], drive, r, 0.5 * dt), hpk,
                                            par, 0.5 * dt))
+    qpk = np.where(wedge, np.where(hpk > hd, hck * vel_np(hpk, qpk, hd), 0.0), qpk)
+    hpk = np.where(wedge, hck, hpk)
     if use_frozen:
         fz = frozen[k]
         hpk = np.where(fz, h[k], hpk)
@@ -1234,10 +1315,13 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     c = 0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b])
     o = lam * (np.maximum(Fph[b], 0.0) + np.maximum(-Fph[a], 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
-        th[j] = np.where(o <= c, 1.0, c / np.where(o > 0, o, 1.0))
+        th[j] = np.where(o <= c, 1.0, c / np.where(o > 0, o, 1.0) * (1.0 - 1e-12))
     kk = np.arange(jlo + off, jhi + off + 2)
     flim = np.zeros(N)
-    flim[kk] = Fph[kk] * np.where(Fph[kk] > 0.0, th[kk - off - 1], th[kk - off])
+    f = np.where(Fph[kk] > 0.0, th[kk - off - 1], th[kk - off])
+    flim[kk] = Fph[kk] * f
+    pk = 0.5 * bt[kk] * hp[kk] * hp[kk]
+    Fpq[kk] = np.where(f < 1.0, pk + f * (Fpq[kk] - pk), Fpq[kk])
     half_r = np.zeros(N)
     half_l = np.zeros(N)
     half_r[kk] = 0.5 * h[kk] + 0.125 * sh[kk]
