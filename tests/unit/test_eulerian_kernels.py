@@ -212,3 +212,74 @@ def test_implicit_drag_solves_the_core_law_and_never_reverses():
     # without drag in the scene: unchanged
     s0 = fv.build(_scene("cap"), 20, fv.Options(scheme="kt"))
     assert K._drag(s0.code, 0.3, 1e-6, s0.par, dt) == 0.3
+
+
+def _wedge_averages(n, dx, xf, sigma, sub=4096):
+    """Cell averages of h = max(0, sigma (xf - x)) (a pile ending at xf with a finite slope)."""
+    x = (np.arange(n * sub) + 0.5) * dx / sub
+    return np.clip(sigma * (xf - x), 0.0, None).reshape(n, sub).mean(axis=1)
+
+
+@pytest.mark.parametrize("lim", range(4))
+def test_margin_reconstruction_is_exact_for_a_linear_margin(lim):
+    """A linear profile ending inside a cell (the margin of the cap) is reconstructed exactly by the
+    wet/dry margin rule, wherever the margin lies in the cell and for every limiter: the face values
+    of the margin cell and of its inner neighbour are the profile's, 0 towards the outside (the limiter
+    against the dry side gives, with minmod, h/2 at the dry face of the margin cell)."""
+    n, dx, sigma, thr = 16, 0.1, 2.0, 1e-4
+    for frac in (0.05, 0.3, 0.5, 0.7, 0.95):
+        xf = (9 + frac) * dx
+        h = _wedge_averages(n, dx, xf, sigma)
+        m = 9                                           # the margin cell
+        exact = lambda x: max(0.0, sigma * (xf - x))    # noqa: E731
+        hw, he = K._hfaces(h, m, lim, thr)
+        assert hw == pytest.approx(exact(m * dx), rel=1e-6) and he == 0.0
+        hw1, he1 = K._hfaces(h, m - 1, lim, thr)
+        assert hw1 == pytest.approx(exact((m - 1) * dx), rel=1e-6)
+        assert he1 == pytest.approx(exact(m * dx), rel=1e-6)
+        # the mirror image (a rear margin) is the mirror reconstruction
+        hm = h[::-1].copy()
+        hwm, hem = K._hfaces(hm, n - 1 - m, lim, thr)
+        assert hwm == 0.0 and hem == pytest.approx(hw, rel=1e-12)
+        # NT: the half volumes of the wedge (all of it in the inner half when it ends there)
+        sl, centre, wedge = K._nt_margin(h, m, lim, thr)
+        outer = 0.5 * h[m] + 0.125 * sl
+        want = 0.5 * sigma * max(0.0, xf - (m + 0.5) * dx) ** 2 / dx
+        assert wedge and outer == pytest.approx(want, rel=1e-6, abs=1e-12)
+        assert centre == pytest.approx(exact((m + 0.5) * dx), rel=1e-6, abs=1e-12)
+
+
+def test_margin_reconstruction_twins_positivity_and_range():
+    """The numpy twins of _hslope/_wedge/_hfaces/_nt_margin agree with them on rough states with dry
+    stretches and thin films; every face value is >= 0 and within the range of the cell and its
+    neighbour on that side (as TVD reconstructions; an outside neighbour, h <= thr, counting as 0),
+    NT's half volumes are >= 0."""
+    rng = np.random.default_rng(4)
+    for lim in range(4):
+        for trial in range(20):
+            N = 40
+            h = np.abs(rng.normal(0.5, 0.3, N)) * (rng.random(N) > 0.3)
+            h[rng.random(N) < 0.1] = 10.0 ** rng.uniform(-9, -3)
+            thr = 1e-4
+            i = np.arange(3, N - 3)
+            sl = np.array([K._hslope(h, k, lim, thr) for k in i])
+            np.testing.assert_array_equal(sl, K.hslope_np(h, lim, thr)[i])
+            fw = np.array([K._hfaces(h, k, lim, thr) for k in i])
+            hw, he = K.hfaces_np(h, lim, thr)
+            np.testing.assert_array_equal(fw[:, 0], hw[i])
+            np.testing.assert_array_equal(fw[:, 1], he[i])
+            nm = [K._nt_margin(h, k, lim, thr) for k in i]
+            s_np, c_np, w_np = K.nt_margin_np(h, lim, thr)
+            np.testing.assert_array_equal([x[0] for x in nm], s_np[i])
+            np.testing.assert_array_equal([x[1] for x in nm], c_np[i])
+            np.testing.assert_array_equal([x[2] for x in nm], w_np[i])
+            tol = 1e-14
+            assert np.all(fw >= 0.0)
+            # (a neighbour thinner than thr is outside the pile: its side counts as 0)
+            hl = np.where(h[i - 1] <= thr, 0.0, h[i - 1])
+            hr = np.where(h[i + 1] <= thr, 0.0, h[i + 1])
+            lo_w, hi_w = np.minimum(h[i], hl), np.maximum(h[i], h[i - 1])
+            lo_e, hi_e = np.minimum(h[i], hr), np.maximum(h[i], h[i + 1])
+            assert np.all((fw[:, 0] >= lo_w - tol) & (fw[:, 0] <= hi_w + tol))
+            assert np.all((fw[:, 1] >= lo_e - tol) & (fw[:, 1] <= hi_e + tol))
+            assert np.all(0.5 * h[i] + 0.125 * s_np[i] >= -tol) and np.all(0.5 * h[i] - 0.125 * s_np[i] >= -tol)

@@ -49,20 +49,19 @@ def _orders(case, solver, options):
     return res
 
 
-_EULERIAN_MARGINS = ("measured 06:20 UTC over 100-400 cells: total L1 order 1.17 (nt) and 1.36 (kt); the "
-                     "interior converges at 2.4 / 2.1, the wet/dry margins (where sqrt(beta h) vanishes) hold the "
-                     "total back - the limitation tests/verification/test_eulerian.py documents")
-
-
 @pytest.mark.parametrize("solver, options", [
     ("lagrangian", {"mu": 0.0}),
-    pytest.param("eulerian", {"scheme": "nt", "limiter": "minmod"},
-                 marks=pytest.mark.xfail(strict=True, reason=_EULERIAN_MARGINS)),
-    pytest.param("eulerian", {"scheme": "kt", "limiter": "minmod"},
-                 marks=pytest.mark.xfail(strict=True, reason=_EULERIAN_MARGINS)),
+    ("eulerian", {"scheme": "nt", "limiter": "minmod"}),
+    ("eulerian", {"scheme": "kt", "limiter": "minmod"}),
 ])
 def test_cap_converges_at_order_one_and_a_half(solver, options):
-    """The issues' target for the smooth cap: order 1.5 of the L1 error over the whole pile."""
+    """The issues' target for the smooth cap: order 1.5 of the L1 error over the whole pile.
+
+    Eulerian, minmod, 100/200/400 cells (with the wet/dry margin reconstruction, eulerian._kernels
+    _hslope/_wedge): L1/volume kt 8.98e-4, 2.51e-4, 6.79e-5 (fitted order 1.86), nt 6.38e-4, 1.89e-4,
+    5.21e-5 (1.81); front error kt 1.4e-2, 6.0e-3, 2.4e-3, nt 4.3e-3, 1.8e-3, 5.9e-4. Before it (the
+    minmod slope against the dry side): kt 1.36, nt 1.17 - the margins held the order back.
+    """
     res = _orders("cap", solver, options)
     errs = [r["position"] for r in res["rows"]]
     assert errs[-1] < errs[0], errs  # the front converges

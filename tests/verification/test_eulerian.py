@@ -52,39 +52,52 @@ def _cap_errors(scheme, cells_list, T=2.0, limiter="minmod"):
 def test_cap_plane_convergence(scheme):
     """Parabolic cap (exact similarity solution) at t = 2, minmod, 25/50/100/200 cells across the pile.
 
-    Measured L1(h) (06:40 UTC, with the rigid held faces and the implicit drag, which do not act
-    here): kt 1.61e-2, 6.17e-3, 2.41e-3, 9.81e-4 (fitted order 1.35; pairwise 1.38, 1.36, 1.30); nt
-    1.48e-2, 7.21e-3, 3.33e-3, 1.49e-3 (order 1.10). Inside the pile (|xi - x0| < g/2) the error
-    converges at order 2.3 (kt) and 2.5 (nt); what holds the total back is the two wet/dry margins
-    (|eta| in [0.8, 1.2]): order 1.22 (kt) and 1.00 (nt), 64 % / 58 % of the error at 200 cells.
-    The requested order 1.5 of the total L1 error is NOT reached with minmod. What sets it is the
-    limiter of the *thickness* reconstruction (test_cap_order_follows_the_thickness_limiter):
-    kt over 50-400 cells reaches 1.60 with mc on h and minmod on u, 1.34 with minmod on h and mc on u;
-    with minmod the wet edge (h > 1e-8) runs 12-19 cells ahead of the exact front (mc: about 1).
-    A positivity-bounded slope at the margin cell (|s| <= 2 h towards the dry side) lowered the
-    error by ~15 % but not the order (1.29).
+    Measured L1(h) of the cell averages (00:50 UTC 2026-12-16, with the wet/dry margin reconstruction
+    of eulerian._kernels._hslope/_wedge): kt 7.58e-3, 2.48e-3, 5.45e-4, 1.54e-4 (fitted order 1.91),
+    nt 5.67e-3, 1.24e-3, 3.76e-4, 1.16e-4 (1.86); inside the pile (|xi - x0| < g/2) 2.03 / 2.18; the
+    margins (|eta| in [0.8, 1.2]) 1.85 / 1.75, about half of the error. Before the margin treatment
+    (minmod also against the dry side): kt 1.35, nt 1.10, margins 1.22 / 1.00, and the wet edge
+    (h > 1e-8) ran 12-19 cells ahead of the exact front.
     """
     ns = np.array([25, 50, 100, 200])
     total, core, margins = _cap_errors(scheme, ns)
     assert np.all(np.diff(total) < 0) and np.all(np.diff(core) < 0)
-    assert total[-1] < 2.0e-3
-    assert _order(ns, total) >= (1.3 if scheme == "kt" else 1.05)
-    assert _order(ns, margins) >= (1.2 if scheme == "kt" else 0.95)
+    assert total[-1] < 2.5e-4
+    assert _order(ns, total) >= 1.75
+    assert _order(ns, margins) >= 1.65
     assert _order(ns, core) >= 2.0
-    # the margins, not the interior, dominate the remaining error
-    assert margins[-1] > 0.4 * total[-1]
 
 
-@pytest.mark.parametrize("limiter", ["mc", "vanleer"])
-def test_cap_order_follows_the_thickness_limiter(limiter):
-    """kt on the cap at 50/100/200/400 cells: with a less dissipative limiter than minmod the order
-    of the total L1 error is above 1.5 (measured 1.58 mc, 1.58 vanleer; margins 1.56, 1.53), so the
-    scheme itself is not what holds minmod at ~1.35: minmod's clipping of the thickness slope at
-    the margins is."""
+@pytest.mark.parametrize("scheme", SCHEMES)
+@pytest.mark.parametrize("limiter", ["mc", "vanleer", "superbee"])
+def test_cap_order_with_every_limiter(scheme, limiter):
+    """The margin treatment is the same for every limiter: at 50/100/200/400 cells the total L1 order is
+    above 1.5 with each (measured kt: mc 1.79, vanleer 1.81, superbee 1.86; nt: 1.65, 1.73, 1.65;
+    margins kt 1.68 / 1.72 / 1.75, nt 1.58 / 1.69 / 1.49)."""
     ns = np.array([50, 100, 200, 400])
-    total, core, margins = _cap_errors("kt", ns, limiter=limiter)
-    assert _order(ns, total) >= 1.5
-    assert _order(ns, margins) >= 1.45
+    total, core, margins = _cap_errors(scheme, ns, limiter=limiter)
+    assert _order(ns, total) >= 1.55
+    assert _order(ns, margins) >= 1.4
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_cap_wet_edge_follows_the_exact_margins(scheme):
+    """The wet region (h > h_dry) ends within a few cells of the exact front, at every resolution (no
+    precursor film run ahead by numerical diffusion): measured 1.5-10.5 cells (kt) and 0.5-6.9 (nt)
+    at 50-800 cells (before the margin treatment: 12-19 cells with minmod), and the front (h_front
+    contour) converges."""
+    scene = sh.load_scene("cap_plane")
+    ex = sh.ParabolicCap.from_scene(scene)
+    T = 2.0
+    ferr = []
+    for cells in [50, 100, 200]:
+        r = eulerian.solve(scene, cells, output_times=[0.0, T], scheme=scheme)
+        dx = r.info["dx"]
+        wet = np.nonzero(r.h[-1] > 1e-8)[0]
+        edge = (wet[-1] + 1) * dx
+        assert edge - ex.front(T) < 9.0 * dx
+        ferr.append(abs(r.front[-1] - ex.front(T)))
+    assert ferr[0] > ferr[1] > ferr[2]
 
 
 @pytest.mark.parametrize("scheme", SCHEMES)
