@@ -23,9 +23,28 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   uniform exerts no force. ``"none"`` is the purely conservative form of Tai et al. (they coincide
   where beta is constant). Across a shock where K jumps the two differ: a non-conservative product has no unique
   jump condition, and the choice is a modelling choice the harness can show.
-* Wet/dry: TVD reconstructions keep the face thicknesses between neighbouring cell values, so h >= 0
-  under the CFL condition (any round-off negative is clipped and its volume reported in
-  ``info["mass_clipped"]``). Velocity ``u = q/h`` where ``h >= h_dry`` and ``2 h q/(h^2 + h_dry^2)``
+* Wet/dry margins (:func:`eulerian._kernels._hslope`, ``_wedge``, ``_hfaces``, ``_nt_margin``): at the
+  front and the rear h vanishes with a finite slope, a kink that a limiter comparing the differences
+  on its two sides clips (minmod: to the smaller one, a first-order flattening there; the wet edge
+  ran 12-19 cells ahead of the exact front of the parabolic cap and the L1 order stayed at
+  1.36 / 1.17 for kt / nt). A cell counts as outside the pile where ``h <= h_front``. The margin cell
+  (an outside neighbour on one side) and the cell next to it take the one-sided difference on their
+  inner side instead, bounded only so that the face values stay within the neighbouring averages
+  (``|s| <= 2 h`` towards the outside: face value >= 0). A margin cell holding less than half its
+  inner neighbour's slope is partly filled: its h is a sub-cell wedge, the inner profile continued
+  to the margin, with face value ``sqrt(2 h s)`` at its inner face and 0 outside (KT), or its half
+  volumes and centre value (NT: no flux at the centre of a cell whose wedge ends before it). A
+  linear margin is reconstructed exactly wherever it lies in its cell, and a draining rear cell
+  empties in finite time instead of exponentially (which left a film behind the rear). The rule is
+  the same for every limiter (inside the pile the limiter is the one asked for). KT bounds the
+  volume leaving a cell in a stage by its content (the wedge holds more at its face than a linear
+  profile: its outgoing mass flux and the advective part of its momentum flux are scaled, a flux
+  leaves one cell so this is conservative; it does not act where the reconstruction is linear);
+  NT's positivity factor scales the advective momentum flux with the volume. Measured over 100-400
+  cells, minmod: cap L1 order 1.86 (kt), 1.81 (nt).
+* Positivity: the reconstructions keep the face thicknesses between neighbouring cell values (and
+  >= 0), so h >= 0 under the CFL condition (any round-off negative is clipped and its volume
+  reported in ``info["mass_clipped"]``). Velocity ``u = q/h`` where ``h >= h_dry`` and ``2 h q/(h^2 + h_dry^2)``
   below; cells with ``h <= h_dry`` (default 1e-8 H) carry no momentum. The step is
   ``cfl dx / max(|u| + sqrt(beta h))`` over the active window only (dry and frozen cells do not
   limit it). Front and rear: where h crosses ``h_front`` (default 1e-4 H), linearly interpolated
@@ -63,7 +82,10 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   a pile held everywhere (tests/stress/test_fuzz.py, the held short cap) is otherwise pushed away by
   its thick neighbour's pressure. Cost (measured on shock_plane): the
   mid-height contour of a shock running into held material lags by 0.04-0.23 dx, and the first
-  cells held at the wall hold 2.5 % too much volume. NT does not have rigid faces (it shares the
+  cells held at the wall hold 2.5 % too much volume at every resolution: the captured shock
+  leaves an overshoot in the cells it stops (3.5 % in the wall cell at t = 0.8 at 50 cells); a held
+  cell cannot lose volume, so it is locked in (without rigid faces it relaxes to 1.0 % before the
+  cells are held; the wall's mirror flux is not the cause: the exact wall pressure gives 2.6 %). NT does not have rigid faces (it shares the
   face-equilibrium test of held cells).
 * Drag (Eq. 1, only where the scene has it): not part of the stopping rule's R but applied
   implicitly after it, ``u_new + dt (c/eps) u_new |u_new| / max(h, h_dry) = u`` in closed form
@@ -76,10 +98,11 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   (``window=False``) gives the same numbers.
 * Boundaries: reflective wall at xi = 0; zero-gradient outflow at the grid's end, the volume that
   leaves is ``Result.mass_out`` (mass + mass_out is conserved to round-off).
-* Known limitations (measured, see tests/verification/test_eulerian.py): the L1 error of h on the
-  parabolic cap converges at order ~1.4 (kt) and ~1.1 (nt), held back by the wet/dry margins (order
-  ~1.3 / ~1.0 there; the interior converges at ~2.3 / ~2.5); a wet/dry rarefaction tip converges
-  slowly. With
+* Known limitations (measured, see tests/verification/test_eulerian.py): the margin rule assumes
+  a linear margin; at a wet/dry rarefaction tip (the dam break, h vanishing quadratically) the
+  wedge is shorter than the thin tip, and the h_front contour lags the exact tip by 0.24 / 0.20 L
+  (nt / kt) at 400 cells (0.19 / 0.15 without the margin rule), while the 1e-2 contour converges
+  faster than without it (0.029 / 0.027 L at 320 cells) and the fan's L1 error is within 6 %. With
   ``beta_gradient="none"`` a slow deposit on the Pluss chutes keeps moving at 100-200 cells and more
   (the conservative form exerts ``h^2/2 dbeta`` on a deposit wherever K differs between cells, K
   flips, the deposit jitters) and does not come to rest before ``t_max``; with the default

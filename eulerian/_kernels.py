@@ -405,8 +405,9 @@ def frozen_cells(held, frozen, i0, i1, n):
 def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w, dsave, rsave, rear, front, n):
     """One forward-Euler stage of the KT semi-discrete central scheme on cells [lo, hi].
 
-    Fluxes ``H = (F(U_L) + F(U_R))/2 - a/2 (U_R - U_L)`` from limited reconstructions of h and of
-    the (desingularized) cell velocities u, face momentum h u; the mass flux is zero across
+    Fluxes ``H = (F(U_L) + F(U_R))/2 - a/2 (U_R - U_L)`` from limited reconstructions of h (with the
+    wet/dry margin rule, :func:`_hfaces`) and of the (desingularized) cell velocities u, face
+    momentum h u; the volume leaving a cell in the stage is bounded by its content; the mass flux is zero across
     any face of a frozen cell. Momentum: ``q1 = coulomb_update(q, drive, h R, dt)`` with h, R at the
     stage's start. ``dt < 0``: the
     step is chosen here, ``cfl dx / a_max`` over the faces of the non-frozen span [slo, shi].
@@ -565,7 +566,8 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     Predictor ``U_k^{n+1/2} = U_k - dt/(2 dx) F'_k (+ sources, stopping rule over dt/2)``, corrector
     ``U_B = (U_a + U_b)/2 + (U'_a - U'_b)/8 - dt/dx (F(U_b^{n+1/2}) - F(U_a^{n+1/2}))`` with the momentum
     sources (trapezoidal) and the resistance (at the predicted half-time states) applied by
-    ``coulomb_update``. ``h'`` and ``u'`` are TVD-limited differences; ``q' = u h' + h u'`` and
+    ``coulomb_update``. ``h'`` and ``u'`` are TVD-limited differences (h' with the wet/dry margin rule
+    and the sub-cell wedge of :func:`_nt_margin`); ``q' = u h' + h u'`` and
     ``F' = A(U) U'``. With ``use_frozen``, frozen A cells keep their state in the predictor and B cells
     between two frozen A cells get q = 0. Positivity: outgoing mass fluxes of a B cell are scaled so
     that it cannot empty below zero. For the exact bookkeeping of the transfers through the faces the

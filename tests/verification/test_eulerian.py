@@ -199,7 +199,10 @@ def test_shock_moves_up_the_slope_at_the_jump_speed(scheme):
 
 @pytest.mark.xfail(strict=True, reason="known defect of kt with rigid held faces: the first cells held at the "
                    "wall take 2.5 % too much volume at every resolution (25-200 cells: max |h - h2| = 0.0249 h2); "
-                   "nt meets the same 1.5 % bound")
+                   "nt meets the same 1.5 % bound. Cause (notes/front.md): the captured shock leaves an overshoot "
+                   "in the cells it stops (wall cell 1.035 h2 at t = 0.8, 50 cells) and a held cell is rigid, it "
+                   "cannot lose volume: the overshoot is locked in (with rigid faces switched off it relaxes to "
+                   "1.0 %); not the wall's mirror flux (the exact wall pressure there gives 2.6 %)")
 def test_kt_wall_cells_overshoot():
     """The thickness behind the shock at the wall within 1.5 % of the jump-condition value, as for nt."""
     scene = sh.load_scene("shock_plane")
