@@ -114,11 +114,13 @@ def test_cap_plane_mass_to_roundoff(scheme):
 def test_dambreak_fan_and_front_converge(scheme):
     """Mangeney et al. (2000) dam break at t = 4 (< t_valid = 8.8).
 
-    Measured L1(h) over the fan: nt 5.20e-2, 2.78e-2, 1.36e-2; kt 5.17e-2, 2.68e-2, 1.27e-2 at 40, 80,
-    160 cells across the 4-long reservoir (order ~1: the fan's head and tail are kinks). The front
-    (where h crosses 1e-2) against the exact position of that contour: nt -0.21, -0.13, -0.045;
-    kt -0.14, -0.09, -0.035 at 80, 160, 320 cells. The tip of a wet/dry rarefaction (h vanishing
-    quadratically) converges slowly; the 1e-4 contour still lags by ~0.1 L at 640 cells.
+    Measured L1(h) over the fan (with the wet/dry margin rule, 2026-12-16): nt 6.22e-2, 3.07e-2,
+    1.43e-2; kt 5.73e-2, 2.77e-2, 1.34e-2 at 40, 80, 160 cells across the 4-long reservoir (order
+    ~1: the fan's head and tail are kinks; before the margin rule nt 5.20e-2, 2.78e-2, 1.36e-2, kt
+    5.40e-2, 2.81e-2, 1.32e-2). The front (where h crosses 1e-2) against the exact position of that
+    contour: nt -0.21, -0.10, -0.029; kt -0.17, -0.088, -0.027 at 80, 160, 320 cells (before: nt
+    -0.21, -0.13, -0.045; kt -0.16, -0.11, -0.041). The tip of a wet/dry rarefaction (h vanishing
+    quadratically) converges slowly: the margin rule assumes a linear margin.
     """
     scene = sh.load_scene("dambreak_plane")
     ex = sh.DamBreak.from_scene(scene)
