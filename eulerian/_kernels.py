@@ -107,14 +107,20 @@ def _hslope(h, i, lim, thr):
     towards the outside) and ``|s| <= 2 |h_{i+1} - h_i|`` next to it. Otherwise, and for every cell
     inside the pile, the limiter's slope. Reads ``h[i-2 .. i+2]``.
     """
-    h0 = h[i]
-    a = h0 - h[i - 1]
-    b = h[i + 1] - h0
+    return _slope5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], lim, thr)
+
+
+@njit(cache=True)
+def _slope5(hm2, hm, h0, hp, hp2, lim, thr):
+    """:func:`_hslope` of a cell with thickness h0 and neighbours hm2, hm | hp, hp2 (scalars: no array
+    is passed in the hot loops)."""
+    a = h0 - hm
+    b = hp - h0
     if h0 > thr:
-        rd = h[i + 1] <= thr
-        ld = h[i - 1] <= thr
-        rm = (not rd) and h[i + 2] <= thr
-        lm = (not ld) and h[i - 2] <= thr
+        rd = hp <= thr
+        ld = hm <= thr
+        rm = (not rd) and hp2 <= thr
+        lm = (not ld) and hm2 <= thr
         if (rd or rm) and not (ld or lm):
             if a < 0.0 and (rd or b < 0.0):
                 bound = 2.0 * h0 if rd else -2.0 * b
@@ -169,6 +175,48 @@ def _hfaces(h, i, lim, thr):
         return 0.0, math.sqrt(2.0 * h[i] * s)
     sl = _hslope(h, i, lim, thr)
     return h[i] - 0.5 * sl, h[i] + 0.5 * sl
+
+
+@njit(cache=True)
+def _faces5(hm2, hm, h0, hp, hp2, sm, s0, sp, thr):
+    """:func:`_hfaces` of a cell (thickness h0, neighbours hm2, hm | hp, hp2) from the slopes sm, s0, sp
+    of :func:`_hslope` of the cell and its two neighbours, computed once per cell."""
+    if h0 > thr:
+        if hp <= thr:
+            if hm > thr and hm2 > thr:
+                s = -sm
+                if s > 0.0 and h0 < 0.5 * s:
+                    return math.sqrt(2.0 * h0 * s), 0.0
+        elif hm <= thr and hp2 > thr:
+            s = sp
+            if s > 0.0 and h0 < 0.5 * s:
+                return 0.0, math.sqrt(2.0 * h0 * s)
+    return h0 - 0.5 * s0, h0 + 0.5 * s0
+
+
+@njit(cache=True)
+def _nt_margin5(hm2, hm, h0, hp, hp2, sm, s0, sp, thr):
+    """:func:`_nt_margin` of a cell from the slopes sm, s0, sp of :func:`_hslope` computed once per cell."""
+    side = 0
+    s = 0.0
+    if h0 > thr:
+        if hp <= thr:
+            if hm > thr and hm2 > thr:
+                s = -sm
+                if s > 0.0 and h0 < 0.5 * s:
+                    side = 1
+        elif hm <= thr and hp2 > thr:
+            s = sp
+            if s > 0.0 and h0 < 0.5 * s:
+                side = -1
+    if side == 0:
+        return s0, h0, False
+    top = math.sqrt(2.0 * h0 * s)
+    ell = 2.0 * h0 / top
+    outer = 0.5 * s * (ell - 0.5) * (ell - 0.5) if ell > 0.5 else 0.0
+    centre = top * (1.0 - 0.5 / ell) if ell > 0.5 else 0.0
+    sw = 8.0 * (outer - 0.5 * h0)
+    return (sw if side == 1 else -sw), centre, True
 
 
 @njit(cache=True)
@@ -414,7 +462,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     The drive and the resistance ``h R`` of each updated cell are saved in ``dsave`` and ``rsave`` (the
     SSP-RK2 combination applies the stopping rule once more to their averages).
     Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass).
-    ``w`` is a work array of shape (>= 15, N).
+    ``w`` is a work array of shape (>= 16, N) (rows 8-11 are ``dsave``/``rsave`` of the caller).
     """
     lim = (code // 100000) % 10
     pr = (code // 10000) % 10
@@ -432,16 +480,18 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     cE = w[12]
     cW = w[13]
     dr = w[14]
+    sl = w[15]
     hf = par[P_HFRONT]
     a0 = lo - 1
     a1 = hi + 1
     for i in range(a0 - 1, a1 + 2):
         uc[i] = _vel(h[i], q[i], hd)
+        sl[i] = _slope5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], lim, hf)
     for i in range(a0, a1 + 1):
         # limited reconstruction of h and of the velocity (face velocities stay within the
-        # neighbouring cells' range: no spurious speeds where a face thickness is tiny)
-        # (the wet/dry margin rule of _hslope/_hfaces at the pile's edges)
-        hW[i], hE[i] = _hfaces(h, i, lim, hf)
+        # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
+        # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
+        hW[i], hE[i] = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], sl[i - 1], sl[i], sl[i + 1], hf)
         su = _limit(uc[i] - uc[i - 1], uc[i + 1] - uc[i], lim)
         uE[i] = uc[i] + 0.5 * su
         uW[i] = uc[i] - 0.5 * su
@@ -579,11 +629,11 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     bg = code % 10
     dx = par[P_DX]
     hd = par[P_HDRY]
+    hf = par[P_HFRONT]
     lam = dt / dx
     uc = w[0]
     bt = w[1]
-    Fh = w[2]
-    Fq = w[3]
+    sr = w[2]       # slopes of h (_hslope), once per cell
     sh = w[4]
     sq = w[5]
     hp = w[6]
@@ -598,6 +648,7 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     for k in range(k0 - 2, k1 + 3):
         uc[k] = _vel(h[k], q[k], hd)
     for k in range(k0 - 1, k1 + 2):
+        sr[k] = _slope5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], lim, hf)
         if pr == 2:
             du = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
             b = _beta(code, du, geoA[3, k], par)
@@ -608,7 +659,7 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
         # limited slopes of h and u; those of q = h u and of the fluxes follow by the chain rule
         # (F' = A(U) U'), so no slope is clipped at an extremum of q or F that h and u do not have
         # (the wet/dry margin rule: margin slopes and sub-cell wedges, see _nt_margin)
-        shk, hck, wedge = _nt_margin(h, k, lim, par[P_HFRONT])
+        shk, hck, wedge = _nt_margin5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], sr[k - 1], sr[k], sr[k + 1], hf)
         suk = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
         if wedge:
             suk = 0.0   # the velocity is uniform in a wedge (no momentum without volume in its halves)
