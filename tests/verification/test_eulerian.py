@@ -266,7 +266,9 @@ def test_held_pile_does_not_creep_while_other_mass_moves(scheme):
 def test_pluss_runs_to_rest_in_the_runout(name, scheme):
     """The chute experiments stop, with the front in the horizontal run-out (beyond bed.s[2]).
 
-    Measured at 50 cells: pluss87 front 11.50 (nt) / 11.43 (kt); pluss28 16.46 / 16.47 (dimensionless).
+    Measured at 50 cells: pluss87 front 11.35 (nt) / 11.35 (kt); pluss28 16.33 / 16.43 (dimensionless)
+    (before the wet/dry margin rule: 11.50 / 11.43, 16.46 / 16.47; the 400-cell fronts are 11.35-11.38 and
+    16.31-16.36).
     """
     scene = sh.load_scene(name)
     r = eulerian.solve(scene, 50, scheme=scheme, dt_out=0.5)
