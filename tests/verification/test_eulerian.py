@@ -349,8 +349,10 @@ def test_storage_hdf5_and_progress(tmp_path):
 def test_runout_ladder_converges(name, scheme):
     """With beta_gradient = "source" both schemes come to rest at every rung and the run-out settles.
 
-    Measured fronts at 50, 100, 200, 400 cells: pluss87 kt 11.43, 11.43, 11.38, 11.38, nt 11.50, 11.43,
-    11.38, 11.35; pluss28 kt 16.47, 16.41, 16.38, 16.36, nt 16.46, 16.39, 16.34, 16.31. (With
+    Measured fronts at 50, 100, 200, 400 cells (with the wet/dry margin rule, 2026-12-16): pluss87 kt
+    11.35, 11.37, 11.35, 11.36, nt 11.35, 11.34, 11.33, 11.33; pluss28 kt 16.43, 16.38, 16.36, 16.35, nt
+    16.33, 16.32, 16.31, 16.30 (before it: pluss87 kt 11.43, 11.43, 11.38, 11.38, nt 11.50, 11.43, 11.38,
+    11.35; pluss28 kt 16.47, 16.41, 16.38, 16.36, nt 16.46, 16.39, 16.34, 16.31). (With
     beta_gradient = "none" the deposits do not come to rest at 100-200 cells and more; see the report.)
     """
     fronts = []
