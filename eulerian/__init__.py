@@ -228,7 +228,8 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
     window : bool
         Update only the active window (default) or every cell (same result; for tests).
     h_dry, h_front : float
-        Dry threshold and front/rear threshold (units of H).
+        Dry threshold and front/rear threshold (units of H); below ``h_front`` a cell counts as outside
+        the pile for the wet/dry margin reconstruction.
     h_rest : float
         Rest threshold (units of H): the run is at rest when nothing thicker moves; a thinner film
         still moving then is stopped where it is (its volume is ``info["film_stopped"]``).

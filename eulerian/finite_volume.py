@@ -54,7 +54,8 @@ class Options:
         ``u = 2 h q / (h^2 + h_dry^2)``, and the momentum of a cell is set to zero.
     h_front : float
         Thickness that defines the front and the rear (units of H), located to sub-cell accuracy by
-        linear interpolation of h between cell centres.
+        linear interpolation of h between cell centres. It is also where the reconstruction takes a
+        cell as outside the pile (the wet/dry margin rule, :func:`eulerian._kernels._hslope`).
     max_steps : int
         Step limit; reaching it raises :class:`savage_hutter.SolverError`.
     h_rest : float
