@@ -252,6 +252,26 @@ def _vel(h, q, h_dry):
 
 
 @njit(cache=True)
+def _kslope(h, uc, i, hw):
+    """The velocity difference across cell i whose sign selects K (Eq. 13): the central difference
+    ``(u_{i+1} - u_{i-1}) / 2`` (the sign of du/dxi, as the Lagrangian scheme takes it at a node), one-sided
+    where a neighbour is thinner than ``hw`` (h_front: the velocity of a film or of the diffusive tail
+    ahead of a front is no velocity of the flow), 0 with no wet
+    neighbour. Not the limited slope: a limiter returns 0 at every local extremum of u, which would
+    make K active in every such cell whatever the trend of the flow - under grid-scale noise in a
+    decelerating (compressive) deposit, K_act and K_pass from cell to cell."""
+    wl = h[i - 1] > hw
+    wr = h[i + 1] > hw
+    if wl and wr:
+        return 0.5 * (uc[i + 1] - uc[i - 1])
+    if wl:
+        return uc[i] - uc[i - 1]
+    if wr:
+        return uc[i + 1] - uc[i]
+    return 0.0
+
+
+@njit(cache=True)
 def _beta(code, du, cosz, par):
     """beta = eps K cos zeta with K by the sign of du/dxi (Eq. 13; a slope |du| <= par[P_DUMIN] counts
     as 0, hence K_act); 0 without earth pressure."""
@@ -496,7 +516,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
         uE[i] = uc[i] + 0.5 * su
         uW[i] = uc[i] - 0.5 * su
         # Eq. (13): K by the sign of du/dxi from the reconstruction
-        b = _beta(code, su, geo[3, i], par)
+        b = _beta(code, _kslope(h, uc, i, par[P_HFRONT]), geo[3, i], par)
         bt[i] = b
         cE[i] = math.sqrt(b * hE[i])
         cW[i] = math.sqrt(b * hW[i])
@@ -650,8 +670,7 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     for k in range(k0 - 1, k1 + 2):
         sr[k] = _slope5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], lim, hf)
         if pr == 2:
-            du = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
-            b = _beta(code, du, geoA[3, k], par)
+            b = _beta(code, _kslope(h, uc, k, par[P_HFRONT]), geoA[3, k], par)
         else:
             b = _beta(code, 0.0, geoA[3, k], par)
         bt[k] = b
@@ -1128,6 +1147,18 @@ def vel_np(h, q, h_dry):
     return np.where(h >= h_dry, wet, 2.0 * h * q / (h * h + h_dry * h_dry))
 
 
+def kslope_np(h, uc, hd):
+    """Twin of :func:`_kslope` for every interior index (0 at the two ends of the array)."""
+    out = np.zeros(h.size)
+    wl = h[:-2] > hd
+    wr = h[2:] > hd
+    c = 0.5 * (uc[2:] - uc[:-2])
+    left = uc[1:-1] - uc[:-2]
+    right = uc[2:] - uc[1:-1]
+    out[1:-1] = np.where(wl & wr, c, np.where(wl, left, np.where(wr, right, 0.0)))
+    return out
+
+
 def beta_np(code, du, cosz, par):
     """Twin of :func:`_beta`."""
     pr = (code // 10000) % 10
@@ -1260,7 +1291,7 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     hW, hE = hfaces_np(h, lim, par[P_HFRONT])
     su[1:-1] = limit_np(uc[1:-1] - uc[:-2], uc[2:] - uc[1:-1], lim)
     uE, uW = uc + 0.5 * su, uc - 0.5 * su
-    bt = beta_np(code, su, geo[3], par)
+    bt = beta_np(code, kslope_np(h, uc, par[P_HFRONT]), geo[3], par)
     j = np.arange(G - 1, G + n)          # faces j+1/2
     hl, hr, ul, ur = hE[j], hW[j + 1], uE[j], uW[j + 1]
     bl, br = bt[j], bt[j + 1]
@@ -1326,9 +1357,8 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     k1 = jhi + off + 2
     uc = vel_np(h, q, hd)
     k = np.arange(k0 - 1, k1 + 2)
-    du = limit_np(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
     bt = np.zeros(N)
-    bt[k] = beta_np(code, du, geoA[3, k], par)
+    bt[k] = beta_np(code, kslope_np(h, uc, par[P_HFRONT])[k], geoA[3, k], par)
     k = np.arange(k0, k1 + 1)
     sh = np.zeros(N)
     sq = np.zeros(N)
