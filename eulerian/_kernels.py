@@ -861,6 +861,13 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs
         hi = -1
         hmov = 0.0
         for i in range(f0, f1 + 1):
+            if frozen[i]:
+                # a frozen cell keeps its state (q = 0) through this step: it will have rested in it.
+                # Said here, not after the step, because the window update below leaves the rested
+                # flags of the cells outside it alone; with them stale, a cell that froze and later
+                # came back into the classification range could be judged differently with and
+                # without the window (found with the central-difference K choice, pluss87 NT 30 cells)
+                rested[i] = True
             if not frozen[i]:
                 if lo < 0:
                     lo = i
