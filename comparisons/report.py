@@ -35,7 +35,7 @@ The JSON object (positions dimensionless, in units of L along the bed from its t
     ``seconds_to`` for each tolerance (``{"0.01": {seconds, how}, "0.001": ...}``).
 ``variants``
     list of ``{solver, cells, options, changed, front, rear, front_change, rear_change, status}``: a run
-    with one option changed (the Eulerian ``beta_gradient`` and ``strain_min``, the Lagrangian ``viscosity_form``) beside the ladder run with the same cells.
+    with one option changed (the Eulerian ``beta_gradient``, ``strain_min`` and ``k_slope``, the Lagrangian ``viscosity_form``) beside the ladder run with the same cells.
 ``viscosity``
     list of ``{mu, cells, front, rear, status, distance_from_eulerian, error}`` (error: ``reason, t, xi``
     of a SolverError).

@@ -108,8 +108,9 @@ class Plan:
         ``(solver, options)`` pairs run once beside that solver's ladder at its next-to-finest rung, to
         show what an option changes (default: the Eulerian without the ``h^2/2 dbeta/dxi`` term,
         ``beta_gradient = "none"``, and with a ten times wider dead band of the velocity slope below which
-        Eq. (13) takes K_act, ``strain_min = 1e-2``: the K choice at the decelerating front moves the
-        runout; the Lagrangian with the dissipative forms of the viscosity,
+        Eq. (13) takes K_act, ``strain_min = 1e-2``, and with K chosen by the limited velocity slope
+        instead of the central difference, ``k_slope = "limited"``: the K choice where the flow is
+        nearly rigid moves the runout; the Lagrangian with the dissipative forms of the viscosity,
         ``viscosity_form = "dissipative"`` and ``"dissipative_h2"``).
     extra_ladders : tuple
         Further ladders for the work-precision comparison: ``(label, solver, options, cells)`` each
@@ -135,6 +136,7 @@ class Plan:
     audit_limit: float = 150.0
     variants: tuple = (("eulerian", (("beta_gradient", "none"),)),
                        ("eulerian", (("strain_min", 1e-2),)),
+                       ("eulerian", (("k_slope", "limited"),)),
                        ("lagrangian", (("viscosity_form", "dissipative"),)),
                        ("lagrangian", (("viscosity_form", "dissipative_h2"),)))
     extra_ladders: tuple = ()

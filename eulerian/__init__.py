@@ -49,10 +49,21 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   ``cfl dx / max(|u| + sqrt(beta h))`` over the active window only (dry and frozen cells do not
   limit it). Front and rear: where h crosses ``h_front`` (default 1e-4 H), linearly interpolated
   between cell centres (sub-cell).
-* K switch: by the sign of the limited velocity slope; where ``|du/dxi| <= strain_min`` (default
-  1e-3) the flow counts as not deforming and K = K_act (as at du/dxi = 0). Without this dead band
-  round-off or near-rest noise flips K between neighbouring cells and the pressure jumps keep the
-  noise alive (a uniform flow is no longer uniform).
+* K switch (Eq. 13, option ``k_slope``): by the sign of a velocity difference across the cell;
+  where ``|du/dxi| <= strain_min`` (default 1e-3) the flow counts as not deforming and K = K_act (as
+  at du/dxi = 0). Without this dead band round-off or near-rest noise flips K between neighbouring
+  cells and the pressure jumps keep the noise alive (a uniform flow is no longer uniform). Which
+  difference: ``"central"`` ``(u_{i+1} - u_{i-1})/2`` (one-sided next to a cell thinner than
+  ``h_front``), as the Lagrangian scheme takes du/dxi at its nodes; or ``"limited"``, the TVD-limited
+  velocity slope of the reconstruction, which is 0 at every local extremum of u and so puts K_act
+  on every such cell whatever the trend of the flow. Eq. (13) is ill-conditioned where the flow is
+  nearly rigid (K jumps by K_pass / K_act = 4.3 on pluss87 where du/dxi changes sign), and the
+  runout depends on this choice: pluss87, NT, minmod, 400 cells, front 11.327 L limited / 11.436 L
+  central (Lagrangian 11.45 L); the point behind which 99 % of the deposit lies 11.039 / 11.124 L
+  (Lagrangian 11.136 L). Defaults: ``"central"`` for NT (it also brings the slow_start stress case to
+  rest), ``"limited"`` for KT: with central K the KT deposits keep an odd-even velocity mode and do
+  not come to rest (slow_start, counter_slope, drag_thin_margins at 16 cells; stress_findings.md
+  F17). The harness shows what the choice changes (``python -m comparisons.runout``, variants).
 * Friction: the momentum update is ``q_new = coulomb_update(q, drive, h R, dt)`` with the core's
   stopping rule (never reverses motion). Static regions: a cell is *held* when it is at rest
   (q = 0 exactly) and either its static drive ``-(P_{i+1/2} - P_{i-1/2})/dx + h sin zeta``
@@ -199,7 +210,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
           scheme: str = "nt", limiter: str = "minmod", cfl: float = 0.45, progress: bool = False,
           storage: str | Path | None = None, *, beta_gradient: str = "source", window: bool = True,
           h_dry: float = 1e-8, h_front: float = 1e-4, h_rest: float = 1e-4, strain_min: float = 1e-3,
-          t_max: float = 100.0,
+          k_slope: str | None = None, t_max: float = 100.0,
           dt_out: float = 0.1, max_steps: int = 5_000_000) -> sh.Result:
     """Solve the conservative Savage-Hutter equations (Eqs. 2-3 of HSN89, NOTES.md) with NOC/TVD finite volumes.
 
@@ -235,6 +246,10 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         still moving then is stopped where it is (its volume is ``info["film_stopped"]``).
     strain_min : float
         Strain-rate threshold of the K switch: K = K_act where ``|du/dxi| <= strain_min``.
+    k_slope : {"central", "limited"}, optional
+        Which velocity difference's sign selects K (Eq. 13): the central difference
+        ``(u_{i+1} - u_{i-1})/2`` or the TVD-limited slope (0, hence K_act, at every local extremum of
+        u). Default: ``"central"`` for NT, ``"limited"`` for KT (see the module docstring, "K switch").
     t_max, dt_out : float
         Safe maximum time and output spacing when running until rest.
     max_steps : int
@@ -268,8 +283,11 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         scene = sh.load_scene(scene)
     _check_options(cells, t_end, output_times, scheme, limiter, cfl, beta_gradient, h_dry, h_front,
                    h_rest, strain_min, t_max, dt_out, max_steps)
+    if k_slope is not None and k_slope not in K.K_SLOPES:
+        raise _bad("k_slope", f"must be one of {sorted(K.K_SLOPES)}, got {k_slope!r}")
     opts = Options(scheme=scheme, limiter=limiter, cfl=cfl, beta_gradient=beta_gradient, window=window,
-                   h_dry=h_dry, h_front=h_front, max_steps=max_steps, strain_min=strain_min, h_rest=h_rest)
+                   h_dry=h_dry, h_front=h_front, max_steps=max_steps, strain_min=strain_min, h_rest=h_rest,
+                   k_slope=k_slope)
     if t_end is None:
         t_end = scene.run.t_end
     times, t_final, to_rest = _output_times(t_end, output_times, t_max, dt_out)
@@ -314,6 +332,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
     info = {
         "scheme": scheme, "limiter": limiter, "cfl": cfl, "beta_gradient": beta_gradient,
         "window": window, "h_dry": h_dry, "h_front": h_front, "h_rest": h_rest, "strain_min": strain_min,
+        "k_slope": opts.k_slope_used,
         "dx": setup.dx, "n_cells_grid": n, "grid_length": setup.length,
         "steps": steps,
         "output_steps": int(march.ist[K.ST_PARTIAL]),

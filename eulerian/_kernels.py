@@ -38,8 +38,10 @@ _selk = njit(cache=True)(_phys.select_k)
 
 
 # indices into the float parameter vector ``par``
-P_EPS, P_KACT, P_KPASS, P_MU, P_MUF, P_MUR, P_COE, P_HDRY, P_DX, P_CFL, P_HFRONT, P_AFLOOR, P_DUMIN, P_HREST = range(14)
-P_SIZE = 14
+P_EPS, P_KACT, P_KPASS, P_MU, P_MUF, P_MUR, P_COE, P_HDRY, P_DX, P_CFL, P_HFRONT, P_AFLOOR, P_DUMIN, P_HREST, P_KSLOPE = range(15)
+P_SIZE = 15
+#: values of par[P_KSLOPE]: which velocity difference's sign selects K (Eq. 13), see :func:`_kslope`
+K_SLOPES = {"limited": 0.0, "central": 1.0}
 # indices into the persistent integer (ist) and float (fst) vectors of :func:`advance`
 ST_STEPS, ST_LO, ST_HI, ST_BAD, ST_UPDATES, ST_MAXSTEPS, ST_INIT, ST_PARTIAL = range(8)
 ST_ISIZE = 8
@@ -253,13 +255,16 @@ def _vel(h, q, h_dry):
 
 @njit(cache=True)
 def _kslope(h, uc, i, hw):
-    """The velocity difference across cell i whose sign selects K (Eq. 13): the central difference
-    ``(u_{i+1} - u_{i-1}) / 2`` (the sign of du/dxi, as the Lagrangian scheme takes it at a node), one-sided
+    """The velocity difference across cell i whose sign selects K with ``k_slope="central"`` (Eq. 13):
+    ``(u_{i+1} - u_{i-1}) / 2``, the sign of du/dxi as the Lagrangian scheme takes it at a node; one-sided
     where a neighbour is thinner than ``hw`` (h_front: the velocity of a film or of the diffusive tail
-    ahead of a front is no velocity of the flow), 0 with no wet
-    neighbour. Not the limited slope: a limiter returns 0 at every local extremum of u, which would
-    make K active in every such cell whatever the trend of the flow - under grid-scale noise in a
-    decelerating (compressive) deposit, K_act and K_pass from cell to cell."""
+    ahead of a front is no velocity of the flow), 0 with no such neighbour.
+
+    The alternative, ``k_slope="limited"``, takes the TVD-limited velocity slope of the reconstruction,
+    which is 0 at every local extremum of u, so K = K_act in every such cell whatever the trend of the
+    flow. Where the flow is nearly rigid (du/dxi ~ 0 over a long stretch, as in the run-out zone) the
+    two choices put K_act or K_pass on different cells, and K jumps by K_pass / K_act there: the runout
+    depends on this choice at the 0.1 L level (pluss87, see eulerian.solve)."""
     wl = h[i - 1] > hw
     wr = h[i + 1] > hw
     if wl and wr:
@@ -515,8 +520,8 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
         su = _limit(uc[i] - uc[i - 1], uc[i + 1] - uc[i], lim)
         uE[i] = uc[i] + 0.5 * su
         uW[i] = uc[i] - 0.5 * su
-        # Eq. (13): K by the sign of du/dxi from the reconstruction
-        b = _beta(code, _kslope(h, uc, i, par[P_HFRONT]), geo[3, i], par)
+        # Eq. (13): K by the sign of du/dxi (the limited slope, or the central difference: _kslope)
+        b = _beta(code, su if par[P_KSLOPE] == 0.0 else _kslope(h, uc, i, par[P_HFRONT]), geo[3, i], par)
         bt[i] = b
         cE[i] = math.sqrt(b * hE[i])
         cW[i] = math.sqrt(b * hW[i])
@@ -670,7 +675,11 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     for k in range(k0 - 1, k1 + 2):
         sr[k] = _slope5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], lim, hf)
         if pr == 2:
-            b = _beta(code, _kslope(h, uc, k, par[P_HFRONT]), geoA[3, k], par)
+            if par[P_KSLOPE] == 0.0:
+                du = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
+            else:
+                du = _kslope(h, uc, k, par[P_HFRONT])
+            b = _beta(code, du, geoA[3, k], par)
         else:
             b = _beta(code, 0.0, geoA[3, k], par)
         bt[k] = b
@@ -1298,7 +1307,7 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     hW, hE = hfaces_np(h, lim, par[P_HFRONT])
     su[1:-1] = limit_np(uc[1:-1] - uc[:-2], uc[2:] - uc[1:-1], lim)
     uE, uW = uc + 0.5 * su, uc - 0.5 * su
-    bt = beta_np(code, kslope_np(h, uc, par[P_HFRONT]), geo[3], par)
+    bt = beta_np(code, su if par[P_KSLOPE] == 0.0 else kslope_np(h, uc, par[P_HFRONT]), geo[3], par)
     j = np.arange(G - 1, G + n)          # faces j+1/2
     hl, hr, ul, ur = hE[j], hW[j + 1], uE[j], uW[j + 1]
     bl, br = bt[j], bt[j + 1]
@@ -1365,7 +1374,9 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     uc = vel_np(h, q, hd)
     k = np.arange(k0 - 1, k1 + 2)
     bt = np.zeros(N)
-    bt[k] = beta_np(code, kslope_np(h, uc, par[P_HFRONT])[k], geoA[3, k], par)
+    du = (limit_np(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim) if par[P_KSLOPE] == 0.0
+          else kslope_np(h, uc, par[P_HFRONT])[k])
+    bt[k] = beta_np(code, du, geoA[3, k], par)
     k = np.arange(k0, k1 + 1)
     sh = np.zeros(N)
     sq = np.zeros(N)

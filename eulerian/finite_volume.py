@@ -66,6 +66,12 @@ class Options:
         Strain-rate threshold of the K switch (units of sqrt(g/L)): where the limited velocity slope
         ``|du/dxi| <= strain_min`` the flow counts as not deforming, and K = K_act as at du/dxi = 0
         (Eq. 13). K is set-valued there; without the threshold noise flips K between cells.
+    k_slope : {"central", "limited"} or None
+        Which velocity difference's sign selects K in Eq. (13) (:func:`eulerian._kernels._kslope`):
+        ``"central"`` ``(u_{i+1} - u_{i-1})/2`` (as the Lagrangian scheme at its nodes), ``"limited"``
+        the TVD-limited slope of the reconstruction (0, hence K_act, at every local extremum of u).
+        None: the scheme's default, ``"central"`` for NT and ``"limited"`` for KT (with central K the
+        KT deposits keep an odd-even velocity mode and do not come to rest; stress_findings.md F17).
     """
 
     scheme: str = "nt"
@@ -78,6 +84,14 @@ class Options:
     max_steps: int = 5_000_000
     strain_min: float = 1e-3
     h_rest: float = 1e-4
+    k_slope: str | None = None
+
+    @property
+    def k_slope_used(self) -> str:
+        """The K slope in effect (the scheme's default when ``k_slope`` is None)."""
+        if self.k_slope is not None:
+            return self.k_slope
+        return "central" if self.scheme == "nt" else "limited"
 
     def __post_init__(self) -> None:
         if self.scheme not in K.SCHEMES:
@@ -94,6 +108,8 @@ class Options:
             raise ValueError("need h_dry <= h_rest <= h_front")
         if not (self.strain_min >= 0.0):
             raise ValueError("strain_min must be >= 0")
+        if self.k_slope is not None and self.k_slope not in K.K_SLOPES:
+            raise ValueError(f"k_slope must be one of {sorted(K.K_SLOPES)} or None, got {self.k_slope!r}")
         if self.max_steps < 1:
             raise ValueError("max_steps must be positive")
 
@@ -186,6 +202,7 @@ def build(scene: sh.Scene, cells: int, options: Options) -> Setup:
     par[K.P_AFLOOR] = math.sqrt(dx)
     par[K.P_DUMIN] = options.strain_min * dx
     par[K.P_HREST] = options.h_rest
+    par[K.P_KSLOPE] = K.K_SLOPES[options.k_slope_used]
     code = K.make_code(K.SCHEMES[options.scheme], K.LIMITERS[options.limiter], pressure,
                        0 if cf is not None else 1, int(bool(fr.curvature)), int(dr is not None),
                        K.BETA_GRADIENT[options.beta_gradient])

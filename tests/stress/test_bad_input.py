@@ -278,6 +278,7 @@ OPTION_CASES = [
     ("eulerian", {"cells": "10"}, "cells"),
     ("eulerian", {"scheme": "lxf"}, "scheme"),
     ("eulerian", {"limiter": "minmodd"}, "limiter"),
+    ("eulerian", {"k_slope": "upwind"}, "k_slope"),
     ("eulerian", {"cfl": -0.1}, "cfl"),
     ("eulerian", {"cfl": 2.0}, "cfl"),
     ("eulerian", {"t_end": 0.0}, "t_end"),

@@ -67,7 +67,6 @@ _F7B = ('stress_findings.md F7 (eulerian kt, open, found 2026-12-16 by the wet/d
         'the run goes on to t_max; main shows the same deadlock for slow_start at 48 cells')
 _F12 = 'stress_findings.md F12 (eulerian kt, open at 07:20): at 3200 cells pluss87 never rests (max |u| 3e-2 at t_max = 100) and its deposit jitters at grid scale (835 sign changes of d2h)'
 KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ('test_hard_scene', 'slow_start-16-eulerian-nt'): _F7,
     ('test_hard_scene', 'counter_slope-16-eulerian-nt'): _F7,
     ('test_hard_scene', 'counter_slope+isotropic-16-eulerian-kt'): _F7B,
     ('test_hard_scene', 'drag_thin_margins-16-eulerian-nt'): _F7,

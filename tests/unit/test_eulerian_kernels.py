@@ -76,10 +76,11 @@ def test_coulomb_jit_is_the_core_law():
 
 @pytest.mark.parametrize("kind", ["cap", "chute", "variable", "drag", "no_pressure", "isotropic"])
 @pytest.mark.parametrize("bg", ["source", "none"])
-def test_kt_stage_twin(kind, bg):
+@pytest.mark.parametrize("k_slope", ["limited", "central"])
+def test_kt_stage_twin(kind, bg, k_slope):
     scene = _scene(kind)
     for lim in LIMITERS:
-        setup = fv.build(scene, 20, fv.Options(scheme="kt", limiter=lim, beta_gradient=bg))
+        setup = fv.build(scene, 20, fv.Options(scheme="kt", limiter=lim, beta_gradient=bg, k_slope=k_slope))
         rng = np.random.default_rng(7)
         h, q, frozen = _random_state(setup, rng)
         n, N = setup.n, h.size
@@ -110,10 +111,11 @@ def test_kt_stage_twin(kind, bg):
 
 
 @pytest.mark.parametrize("kind", ["cap", "chute", "variable", "drag", "no_pressure"])
-def test_nt_half_twin(kind):
+@pytest.mark.parametrize("k_slope", ["limited", "central"])
+def test_nt_half_twin(kind, k_slope):
     scene = _scene(kind)
     for lim in LIMITERS:
-        setup = fv.build(scene, 20, fv.Options(scheme="nt", limiter=lim))
+        setup = fv.build(scene, 20, fv.Options(scheme="nt", limiter=lim, k_slope=k_slope))
         rng = np.random.default_rng(11)
         h, q, frozen = _random_state(setup, rng)
         n, N = setup.n, h.size
@@ -283,3 +285,30 @@ def test_margin_reconstruction_twins_positivity_and_range():
             assert np.all((fw[:, 0] >= lo_w - tol) & (fw[:, 0] <= hi_w + tol))
             assert np.all((fw[:, 1] >= lo_e - tol) & (fw[:, 1] <= hi_e + tol))
             assert np.all(0.5 * h[i] + 0.125 * s_np[i] >= -tol) and np.all(0.5 * h[i] - 0.125 * s_np[i] >= -tol)
+
+
+def test_k_slope_central_difference_one_sided_at_thin_neighbours():
+    """_kslope (the K choice of k_slope="central") and its twin: the central difference inside the
+    pile, one-sided next to a cell thinner than h_front, 0 with no wet neighbour; unlike the limited
+    slope it keeps the trend's sign at a local extremum of u."""
+    hw = 1e-4
+    h = np.array([0.0, 1e-5, 0.5, 0.6, 0.7, 0.6, 0.5, 1e-5, 0.0, 0.3, 0.0])
+    u = np.array([0.0, 0.9, 1.0, 1.2, 1.1, 0.7, 0.6, 0.1, 0.0, 2.0, 0.0])
+    want = {2: 1.2 - 1.0,            # left neighbour thinner than h_front: one-sided to the right
+            3: 0.5 * (1.1 - 1.0),    # a local maximum of u: the limited slope is 0, the trend is > 0
+            4: 0.5 * (0.7 - 1.2),    # decreasing: K_pass
+            6: 0.6 - 0.7,            # right neighbour thin: one-sided to the left
+            9: 0.0}                  # no wet neighbour
+    twin = K.kslope_np(h, u, hw)
+    for i, v in want.items():
+        assert K._kslope(h, u, i, hw) == pytest.approx(v, abs=1e-15), i
+        assert twin[i] == pytest.approx(v, abs=1e-15), i
+    assert K._limit(u[3] - u[2], u[4] - u[3], K.LIMITERS["minmod"]) == 0.0  # what "limited" gives there
+
+
+def test_k_slope_defaults_and_bad_value():
+    assert fv.Options(scheme="nt").k_slope_used == "central"
+    assert fv.Options(scheme="kt").k_slope_used == "limited"
+    assert fv.Options(scheme="kt", k_slope="central").k_slope_used == "central"
+    with pytest.raises(ValueError, match="k_slope"):
+        fv.Options(k_slope="upwind")
