@@ -16,7 +16,11 @@ equal. The pointwise laws come from the core (:mod:`savage_hutter.physics`), jit
 
 from __future__ import annotations
 
+import ast
+import inspect
 import math
+import os
+import textwrap
 
 import numpy as np
 from numba import njit
@@ -24,6 +28,69 @@ from numba import njit
 from savage_hutter import physics as _phys
 
 __all__ = ["G", "make_code", "decode", "advance"]
+
+# ---------------------------------------------------------------------------------------------------
+# unsigned array indices
+# numba wraps every signed integer index (``a[i]`` reads ``a[i + len(a)]`` when i < 0): a compare, an add and
+# a select per access, and the array lengths stay live in registers, which in the KT stage spills the
+# loops' pointers to the stack. Every index in these kernels is >= 0 by construction (the ghost cells
+# cover every stencil), so :func:`_kernel` rewrites each variable index ``a[expr]`` of a kernel into
+# ``a[np.uint64(expr)]`` before numba compiles it (the same bits, no wraparound): the KT step runs about
+# 1.5x faster, with bit-identical results. The source is left as written. Set the environment variable
+# EULERIAN_SIGNED_INDICES=1 (before import) to compile the kernels as written, e.g. to compare; run
+# with NUMBA_BOUNDSCHECK=1 to check that no index is out of range (a negative one would be huge).
+_UNSIGNED = os.environ.get("EULERIAN_SIGNED_INDICES", "0") in ("", "0")
+
+
+class _Unsign(ast.NodeTransformer):
+    """``a[e]`` -> ``a[np.uint64(e)]`` for every index ``e`` that is not a constant or a slice."""
+
+    @staticmethod
+    def _wrap(e):
+        if isinstance(e, (ast.Constant, ast.Slice)) or (isinstance(e, ast.UnaryOp)
+                                                          and isinstance(e.operand, ast.Constant)):
+            return e
+        return ast.Call(func=ast.Attribute(value=ast.Name(id="np", ctx=ast.Load()), attr="uint64",
+                                           ctx=ast.Load()), args=[e], keywords=[])
+
+    def visit_Subscript(self, node):
+        self.generic_visit(node)
+        if isinstance(node.slice, ast.Tuple):
+            node.slice.elts = [self._wrap(e) for e in node.slice.elts]
+        else:
+            node.slice = self._wrap(node.slice)
+        return node
+
+
+def _unsigned_indices(fn):
+    """``fn`` recompiled from its own source with unsigned array indices (same file, lines, globals)."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    fdef = tree.body[0]
+    fdef.decorator_list = []
+    _Unsign().visit(fdef)
+    ast.increment_lineno(tree, fn.__code__.co_firstlineno - 1)
+    ast.fix_missing_locations(tree)
+    ns: dict = {}
+    exec(compile(tree, fn.__code__.co_filename, "exec"), fn.__globals__, ns)
+    new = ns[fn.__name__]
+    new.__qualname__ = fn.__qualname__
+    new.__doc__ = fn.__doc__
+    return new
+
+
+_AS_WRITTEN: dict = {}   # name -> the kernel's python function as written (tests compile it signed)
+
+
+def _kernel(fn):
+    """``njit(cache=True)`` of ``fn`` with unsigned array indices (see above) and numpy's error model.
+
+    ``error_model="numpy"``: a float division by zero gives inf/nan (caught by the march's finiteness
+    checks) instead of numba's test-and-raise on every division, which costs ~5-15 % of the KT step.
+    No division in these kernels divides by zero (it would have raised), so the results are the same.
+    """
+    _AS_WRITTEN[fn.__name__] = fn
+    return njit(cache=True, error_model="numpy")(_unsigned_indices(fn) if _UNSIGNED else fn)
+
 
 G = 4  # ghost cells each side (the NT pair reads 4 cells beyond the updated range)
 # a wave speed above 1e6 sqrt(g L) is a blow-up, not a flow: the march stops with an error (no hang)
@@ -75,7 +142,7 @@ def decode(code: int) -> tuple[int, int, int, int, int, int, int]:
 
 # ---------------------------------------------------------------------------------------------------
 # scalar helpers
-@njit(cache=True)
+@_kernel
 def _limit(a, b, lim):
     """TVD-limited slope from the one-sided differences a (left) and b (right)."""
     if a * b <= 0.0:
@@ -93,7 +160,7 @@ def _limit(a, b, lim):
     return s * min(2.0 * aa, 2.0 * bb, 0.5 * (aa + bb))
 
 
-@njit(cache=True)
+@_kernel
 def _hslope(h, i, lim, thr):
     """Slope of h in cell i: the TVD limiter inside the pile, the wet/dry margin rule at its edges.
 
@@ -112,7 +179,7 @@ def _hslope(h, i, lim, thr):
     return _slope5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], lim, thr)
 
 
-@njit(cache=True)
+@_kernel
 def _slope5(hm2, hm, h0, hp, hp2, lim, thr):
     """:func:`_hslope` of a cell with thickness h0 and neighbours hm2, hm | hp, hp2 (scalars: no array
     is passed in the hot loops)."""
@@ -134,7 +201,7 @@ def _slope5(hm2, hm, h0, hp, hp2, lim, thr):
     return _limit(a, b, lim)
 
 
-@njit(cache=True)
+@_kernel
 def _wedge(h, i, lim, thr):
     """The sub-cell wedge of a partly filled margin cell i: (side, s), side = +1 (outside on the right),
     -1 (on the left) or 0 (no wedge), ``s > 0`` the inner slope (the neighbour's, per cell).
@@ -159,7 +226,7 @@ def _wedge(h, i, lim, thr):
     return 0, 0.0
 
 
-@njit(cache=True)
+@_kernel
 def _hfaces(h, i, lim, thr):
     """Face values (west, east) of h in cell i (KT, and the static drive of :func:`held_cells`).
 
@@ -179,7 +246,7 @@ def _hfaces(h, i, lim, thr):
     return h[i] - 0.5 * sl, h[i] + 0.5 * sl
 
 
-@njit(cache=True)
+@_kernel
 def _faces5(hm2, hm, h0, hp, hp2, sm, s0, sp, thr):
     """:func:`_hfaces` of a cell (thickness h0, neighbours hm2, hm | hp, hp2) from the slopes sm, s0, sp
     of :func:`_hslope` of the cell and its two neighbours, computed once per cell."""
@@ -196,7 +263,7 @@ def _faces5(hm2, hm, h0, hp, hp2, sm, s0, sp, thr):
     return h0 - 0.5 * s0, h0 + 0.5 * s0
 
 
-@njit(cache=True)
+@_kernel
 def _nt_margin5(hm2, hm, h0, hp, hp2, sm, s0, sp, thr):
     """:func:`_nt_margin` of a cell from the slopes sm, s0, sp of :func:`_hslope` computed once per cell."""
     side = 0
@@ -221,7 +288,7 @@ def _nt_margin5(hm2, hm, h0, hp, hp2, sm, s0, sp, thr):
     return (sw if side == 1 else -sw), centre, True
 
 
-@njit(cache=True)
+@_kernel
 def _nt_margin(h, k, lim, thr):
     """The reconstruction of cell k for NT: (slope, centre value, wedge?).
 
@@ -245,7 +312,7 @@ def _nt_margin(h, k, lim, thr):
     return (sl if side == 1 else -sl), centre, True
 
 
-@njit(cache=True)
+@_kernel
 def _vel(h, q, h_dry):
     """Desingularized velocity: q/h where h >= h_dry, 2 h q / (h^2 + h_dry^2) below (-> 0 as h -> 0)."""
     if h >= h_dry:
@@ -253,7 +320,7 @@ def _vel(h, q, h_dry):
     return 2.0 * h * q / (h * h + h_dry * h_dry)
 
 
-@njit(cache=True)
+@_kernel
 def _kslope(h, uc, i, hw):
     """The velocity difference across cell i whose sign selects K with ``k_slope="central"`` (Eq. 13):
     ``(u_{i+1} - u_{i-1}) / 2``, the sign of du/dxi as the Lagrangian scheme takes it at a node; one-sided
@@ -276,7 +343,7 @@ def _kslope(h, uc, i, hw):
     return 0.0
 
 
-@njit(cache=True)
+@_kernel
 def _beta(code, du, cosz, par):
     """beta = eps K cos zeta with K by the sign of du/dxi (Eq. 13; a slope |du| <= par[P_DUMIN] counts
     as 0, hence K_act); 0 without earth pressure."""
@@ -293,7 +360,7 @@ def _beta(code, du, cosz, par):
     return par[P_EPS] * _selk(du, par[P_KACT], par[P_KPASS]) * cosz
 
 
-@njit(cache=True)
+@_kernel
 def _resist(code, u, h, zeta, lamk, x, rb, par, rear, front):
     """Resisting acceleration R >= 0 of the stopping rule: basal Coulomb friction (+ curvature load), Eqs. (1), (3), (20).
 
@@ -317,7 +384,7 @@ def _resist(code, u, h, zeta, lamk, x, rb, par, rear, front):
     return r
 
 
-@njit(cache=True)
+@_kernel
 def _drag(code, q, h, par, dt):
     """Drag of Eq. (1), ``(c/eps) u^2 / h``, applied implicitly after the stopping rule.
 
@@ -337,7 +404,7 @@ def _drag(code, q, h, par, dt):
 
 # ---------------------------------------------------------------------------------------------------
 # boundaries
-@njit(cache=True)
+@_kernel
 def fill_ghosts(h, q, n):
     """Wall at xi = 0 (mirror: h even, q odd), zero-gradient outflow at the lower end."""
     for k in range(G):
@@ -347,7 +414,7 @@ def fill_ghosts(h, q, n):
         q[G + n + k] = q[G + n - 1]
 
 
-@njit(cache=True)
+@_kernel
 def fill_ghosts_stag(h, q, n):
     """Staggered grid: cell G-1 is centred on the wall (q = 0 there), mirror beyond; outflow copy."""
     q[G - 1] = 0.0
@@ -362,7 +429,7 @@ def fill_ghosts_stag(h, q, n):
 
 # ---------------------------------------------------------------------------------------------------
 # static friction: which cells are held at rest
-@njit(cache=True)
+@_kernel
 def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n, dsv, rsv):
     """Mark cells held by static friction, i in [i0, i1]: at rest and the static drive within friction.
 
@@ -422,7 +489,7 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
             held[i] = _faces_hold(code, h, q, i, geos, par, rear, front, n)
 
 
-@njit(cache=True)
+@_kernel
 def _face_holds(code, h, j, geos, par, rear, front):
     """Static equilibrium across the face j+1/2 between two wet cells at rest (Eq. 3 with u = 0):
     ``min_{K in [K_act, K_pass]} |sin zeta - eps K cos zeta (h_{j+1} - h_j)/dx| <= R`` at the face (K
@@ -444,7 +511,7 @@ def _face_holds(code, h, j, geos, par, rear, front):
     return d <= r + 1e-13
 
 
-@njit(cache=True)
+@_kernel
 def _faces_hold(code, h, q, i, geos, par, rear, front, n):
     """Both faces of cell i that it shares with a wet physical neighbour at rest (h > h_rest, q = 0)
     are held (a face to a moving neighbour is no static interface)."""
@@ -460,7 +527,7 @@ def _faces_hold(code, h, q, i, geos, par, rear, front, n):
     return True
 
 
-@njit(cache=True)
+@_kernel
 def frozen_cells(held, frozen, i0, i1, n):
     """Frozen: the cell and the cells within 2 of it are held (ghost neighbours count as held)."""
     for i in range(i0, i1 + 1):
@@ -474,7 +541,7 @@ def frozen_cells(held, frozen, i0, i1, n):
 
 # ---------------------------------------------------------------------------------------------------
 # Kurganov-Tadmor: one forward-Euler stage
-@njit(cache=True)
+@_kernel
 def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w, dsave, rsave, rear, front, n):
     """One forward-Euler stage of the KT semi-discrete central scheme on cells [lo, hi].
 
@@ -633,7 +700,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
 
 # ---------------------------------------------------------------------------------------------------
 # Nessyahu-Tadmor: one staggered half of a pair
-@njit(cache=True)
+@_kernel
 def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, geoB, par, w, half_r, half_l,
             flim, rear, front):
     """One staggered NT step (predictor-corrector): B cell j lies between A cells j+off and j+off+1.
@@ -787,7 +854,7 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
 
 # ---------------------------------------------------------------------------------------------------
 # margins
-@njit(cache=True)
+@_kernel
 def margins(h, n, dx, thr, i0, i1):
     """Front and rear: where h crosses ``thr``, linearly interpolated between cell centres.
 
@@ -812,7 +879,7 @@ def margins(h, n, dx, thr, i0, i1):
 
 # ---------------------------------------------------------------------------------------------------
 # the driver
-@njit(cache=True)
+@_kernel
 def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs, qs, h1, q1, hold, qold,
             w, ist, fst, full, hout, qout):
     """March the state (h, q) from t with its own CFL steps up to t_target, or until all mass is at rest.
