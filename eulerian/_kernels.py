@@ -92,7 +92,7 @@ def _kernel(fn):
     return njit(cache=True, error_model="numpy")(_unsigned_indices(fn) if _UNSIGNED else fn)
 
 
-G = 4  # ghost cells each side (the NT pair reads 4 cells beyond the updated range)
+G = 5  # ghost cells each side (the NT pair reads 4 cells beyond the updated range, its margin slopes 5)
 # a wave speed above 1e6 sqrt(g L) is a blow-up, not a flow: the march stops with an error (no hang)
 A_COLLAPSE = 1e-6
 
