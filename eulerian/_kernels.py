@@ -5,10 +5,12 @@ State: cell averages ``h`` and ``q = h u`` on a uniform grid with ``G`` ghost ce
 ``zeta``, ``sin zeta``, ``cos zeta``, ``lambda kappa`` and the basal resistance without curvature load; a second array gives the same at the
 staggered centres (the base cells' right faces) for the Nessyahu-Tadmor scheme.
 
-The effects a scene calls for are encoded in one integer ``code`` (decimal digits, see
-:func:`make_code`) that the driver :func:`advance` takes as a numba *literal*: each combination is
-compiled (and cached on disk) once, and inside it every effect test is a compile-time constant, so an
-absent effect costs nothing at run time.
+The scheme, limiter and effects a run calls for are encoded in one integer ``code`` (decimal digits,
+see :func:`make_code`) that every kernel takes at run time: one compile (cached on disk) serves every
+combination, and each effect test is a loop-invariant, well-predicted branch. (Measured 2026-12-16:
+compiling each combination with ``code`` a numba literal makes the KT step another 20-30 % faster, but
+costs a full compile, 10-15 s, per combination, and the default tests use 27 of them; opt-in:
+:func:`advance_for`.) The array indices of the kernels are compiled unsigned (:func:`_kernel`).
 
 Every kernel here has a plain-numpy twin (``*_np``) that updates *all* cells; ``tests/unit`` holds them
 equal. The pointwise laws come from the core (:mod:`savage_hutter.physics`), jitted, never rewritten.
@@ -126,7 +128,7 @@ BETA_GRADIENT = {"none": 0, "source": 1}
 
 def make_code(scheme: int, limiter: int, pressure: int, friction: int, curvature: int, drag: int,
               beta_gradient: int) -> int:
-    """The literal that selects one compiled combination (one decimal digit per choice).
+    """The integer that selects scheme, limiter and effects (one decimal digit per choice).
 
     ``pressure``: 0 absent, 1 constant K, 2 active/passive by the sign of du/dxi; ``friction``: 0
     Coulomb, 1 variable (Eq. 20); ``curvature``, ``drag``: 0/1; ``beta_gradient``: 0 none, 1 source.
@@ -933,8 +935,10 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs
         f0 = max(g0, c0 - 2)
         f1 = min(g1, c1 + 2)
         frozen_cells(held, frozen, f0, f1, n)
-        lo = -1
-        hi = -1
+        # (np.int64: a literal -1 would make numba compile kt_stage once more, for lo = hi = -1, while
+        # it types this loop)
+        lo = np.int64(-1)
+        hi = np.int64(-1)
         hmov = 0.0
         for i in range(f0, f1 + 1):
             if frozen[i]:
