@@ -312,3 +312,65 @@ def test_k_slope_defaults_and_bad_value():
     assert fv.Options(scheme="kt", k_slope="central").k_slope_used == "central"
     with pytest.raises(ValueError, match="k_slope"):
         fv.Options(k_slope="upwind")
+
+
+# ----------------------------------------------------------------------------- unsigned indices
+def test_unsigned_index_rewrite_is_bit_identical():
+    """The kernels are compiled with unsigned array indices (``K._kernel``, for speed); compiled as
+    written (signed indices with numba's wraparound) the KT stage gives the same bits, on a rough state
+    with dry stretches, cells at rest, held and frozen flags and a narrower speed span (the NT half step
+    and whole solves: the slow test below)."""
+    from numba import njit
+
+    kt_signed = njit(K._AS_WRITTEN["kt_stage"])
+    assert K._UNSIGNED and K.kt_stage.py_func is not K._AS_WRITTEN["kt_stage"]
+    setup = fv.build(_scene("chute"), 20, fv.Options(scheme="kt"))
+    rng = np.random.default_rng(13)
+    h, q, frozen = _random_state(setup, rng)
+    n, N = setup.n, h.size
+    q[rng.random(N) < 0.3] = 0.0
+    K.fill_ghosts(h, q, n)
+    held = (rng.random(N) < 0.5) | frozen
+    lo, hi = K.G, K.G + n - 1
+    res = []
+    for f in (K.kt_stage, kt_signed):
+        w = np.zeros((18, N))
+        h1, q1, ds, rs = h.copy(), q.copy(), np.zeros(N), np.zeros(N)
+        out = f(setup.code, h, q, h1, q1, frozen, held, lo, hi, lo + 2, hi - 3, -1.0, setup.geo, setup.par, w,
+                ds, rs, 1.0, 2.5, n)
+        res.append((out, h1, q1, ds, rs, w))
+    assert res[0][0] == res[1][0] and res[0][0][2] == -1
+    for a, b in zip(res[0][1:], res[1][1:]):
+        assert np.array_equal(a, b)
+
+
+_SOLVES = """
+import hashlib, numpy as np, eulerian
+d = hashlib.sha256()
+for scheme in ("kt", "nt"):
+    for name, kw in (("pluss87", {}), ("fig8", {}), ("dambreak_plane", {"t_end": 3.0, "window": False}),
+                     ("cap_plane", {"t_end": 2.0, "limiter": "mc", "beta_gradient": "none"})):
+        r = eulerian.solve(name, 30, scheme=scheme, **kw)
+        for a in (r.t, r.h, r.u, r.mass_out):
+            d.update(np.ascontiguousarray(a).tobytes())
+print(d.hexdigest())
+"""
+
+
+@pytest.mark.slow
+def test_whole_solves_bit_identical_signed_and_in_bounds(tmp_path):
+    """Whole solves (both schemes, window on and off, several effect sets) give the same bits with the
+    kernels compiled as written (EULERIAN_SIGNED_INDICES=1), and no index of the unsigned kernels is out
+    of range (NUMBA_BOUNDSCHECK=1: a negative index would be a huge unsigned one). Fresh numba caches."""
+    import os
+    import subprocess
+    import sys
+
+    def run(tag, **env):
+        e = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / tag), **env)
+        return subprocess.run([sys.executable, "-c", _SOLVES], env=e, capture_output=True, text=True,
+                              check=True).stdout.strip()
+
+    plain = run("plain")
+    assert run("signed", EULERIAN_SIGNED_INDICES="1") == plain
+    assert run("bounds", NUMBA_BOUNDSCHECK="1") == plain
