@@ -1,15 +1,30 @@
-"""Benchmark of the Eulerian solver (prints figures; not a test).
+"""Benchmark of the Eulerian solver (prints figures; not a test). Issue #4's figures in one run:
 
     python benchmarks/bench_eulerian.py [--quick]
 
-1. Cell-steps per second of the bare kernel (every cell updated, window off) at 400, 1600 and 6400
-   grid cells, median of repeats, single-threaded, for KT (one SSP-RK2 step = one step) and NT (one
-   pair of staggered steps = one step; the figure per staggered step is twice that).
+1. Cell-steps per second of the bare kernel (``March.advance_to``, no py-pde) at 400, 1600 and 6400
+   grid cells, single-threaded (the kernels have no parallel loops), window off: every grid cell is
+   updated every step, wet or dry. Counted: ``March.cell_updates`` = updated cells x full steps (the
+   kernel adds the window's width at the end of each step; a step shortened for an output is not
+   counted, and the timed runs end by the step limit so there is none). KT: one step = one SSP-RK2 step
+   (two stages); NT: one step = one pair of staggered steps (per staggered step: twice the figure).
+   The scene: the dam break on the 35 deg plane with the release over 90 % of the 30-long grid, each run
+   from the release to t = 2, when the grid is still ~95 % wet and moving (the column ``wet``). The
+   figure is the median over samples of >= 0.2 s (wall clock); the CPU-time figure beside it is less
+   sensitive to other processes on a shared machine. Target (#4): >= 25 M for KT at every size.
 2. The py-pde machinery (Controller, trackers, MemoryStorage) against the bare kernel driven to the
-   same output times.
-3. Compile and cache-load times of the kernel (fresh subprocesses, a fresh numba cache directory).
-4. Time to an L1 error of h below 1e-3 on the parabolic cap (t = 2) for each scheme.
-5. What the active window saves on the Pluss chute and on the cap.
+   same 101 output times: overhead per output.
+3. Compile and cache-load times of the kernels (fresh subprocesses, a fresh numba cache directory);
+   the kernels take the effect code at run time, so one compile serves every combination (what CI pays
+   with its empty cache), and a later solve with other effects compiles nothing.
+4. Time to an L1 error of h below 1e-3 on the parabolic cap (t = 2) for each scheme (``solve()``).
+5. What the active window saves on the Pluss chute and on the cap (and that it changes no bit).
+
+Every section prints the load average: on a shared 2-core machine the figures halve when the other
+core is busy; compare runs only at equal load (or interleave them).
+
+Measured (2026-12-16, this 2-core Xeon, load ~2, see /work/notes/speed.md): KT 400 / 1600 / 6400 cells
+before the unsigned indices about 21 / 20 / 21 M cell-steps/s, after about 30 / 28 / 28 M.
 """
 
 from __future__ import annotations
@@ -36,39 +51,71 @@ def _wet_scene(length: float):
         {"bed": {"length": length}, "release": {"rear": 0.0, "length": 0.9 * length}})
 
 
+T_CELL_STEPS = 2.0   # the timed runs of section 1 cover t in [0, 2]
+
+
 def _load() -> str:
     """The 1/5/15-minute load averages (the figures halve when the other core is busy)."""
     return "load average %.2f %.2f %.2f" % os.getloadavg()
 
 
-def cell_steps(quick: bool) -> None:
-    print(f"1. bare kernel, every cell updated (window off), single thread ({_load()} before)")
-    print(f"{'scheme':>6} {'cells':>6} {'steps':>6} {'Mcell-steps/s':>14}")
+def _timed(setup: fv.Setup, steps: int, min_seconds: float) -> tuple[int, float, float]:
+    """Runs of ``steps`` full steps each from the release (March objects built before the clock starts)
+    until ``min_seconds`` have passed: (cell updates, wall seconds, CPU seconds of this process)."""
+    updates = 0
+    wall = cpu = 0.0
+    while wall < min_seconds:
+        marches = [fv.March(setup) for _ in range(max(1, int(2e5 / (setup.n * steps))))]
+        for m in marches:
+            m.ist[K.ST_MAXSTEPS] = steps
+        w0, c0 = time.perf_counter(), time.process_time()
+        for m in marches:
+            try:
+                m.advance_to(1e9)
+            except sh.SolverError:
+                pass                           # the step limit ends the run (no shortened output step)
+        wall += time.perf_counter() - w0
+        cpu += time.process_time() - c0
+        updates += sum(m.cell_updates for m in marches)
+        assert all(m.steps == steps for m in marches)
+    return updates, wall, cpu
+
+
+def cell_steps(quick: bool) -> dict:
+    print(f"1. bare kernel, every grid cell updated each step (window off), single thread ({_load()} before)")
+    print("   dam break on the 35 deg plane, release over 90 % of the 30-long grid, from t = 0 to t = 2 (the")
+    print("   grid stays ~95 % wet and moving); cell-steps = updated cells x full steps (KT: one SSP-RK2 step of")
+    print("   two stages; NT: one pair of staggered steps); median over samples of >= 0.2 s each")
+    print(f"{'scheme':>9} {'cells':>6} {'steps':>6} {'wet':>5} {'Mcell-steps/s':>14} {'(CPU time)':>11} {'spread':>12}")
     reps = 3 if quick else 7
     scene = _wet_scene(30.0)
+    rates: dict = {}
     for scheme in ("kt", "nt"):
         for n in (400, 1600, 6400):
             cells = int(round(n * 0.9))          # release length 27 of the 30-long bed
             setup = fv.build(scene, cells, fv.Options(scheme=scheme, window=False))
-            fv.March(setup).advance_to(1e-9)      # compile / load
-            rates = []
+            probe = fv.March(setup)
+            probe.advance_to(T_CELL_STEPS)        # compile / load; the steps to t = 2
+            steps = probe.steps
+            h, _ = probe.physical()
+            wall, cpu = [], []
             for _ in range(reps):
-                march = fv.March(setup)
-                steps_wanted = max(20, int(4e6 / setup.n))
-                march.ist[K.ST_MAXSTEPS] = steps_wanted
-                t0 = time.perf_counter()
-                try:
-                    march.advance_to(1e9)
-                except sh.SolverError:
-                    pass                           # the step limit ends the timing run
-                el = time.perf_counter() - t0
-                rates.append(march.cell_updates / el / 1e6)
-            print(f"{scheme:>6} {setup.n:>6} {march.steps:>6} {np.median(rates):>14.1f}")
-    print(f"   ({_load()} after)")
+                u, w, c = _timed(setup, steps, 0.2)
+                wall.append(u / w / 1e6)
+                cpu.append(u / c / 1e6)
+            rates[scheme, setup.n] = float(np.median(wall))
+            print(f"{scheme:>9} {setup.n:>6} {steps:>6} {np.mean(h > setup.options.h_dry):>5.2f} "
+                  f"{np.median(wall):>14.1f} {np.median(cpu):>11.1f} {min(wall):>5.1f}-{max(wall):<5.1f}")
+    print(f"   ({_load()} after; NT per staggered step: twice its figure)")
+    kt = [rates["kt", n] for n in (400, 1600, 6400)]
+    print(f"   kt target >= 25 M cell-steps/s: {'met' if min(kt) >= 25.0 else 'NOT met'} "
+          f"(lowest {min(kt):.1f} M at load {os.getloadavg()[0]:.2f})")
+    return rates
 
 
 def pde_overhead() -> None:
-    print("\n2. py-pde machinery against the bare kernel (cap_plane, 100 cells, t_end = 2, 101 outputs)")
+    print(f"\n2. py-pde machinery against the bare kernel (cap_plane, 100 cells, t_end = 2, 101 outputs; "
+          f"medians of 5; {_load()})")
     times = np.linspace(0.0, 2.0, 101)
     for scheme in ("kt", "nt"):
         eulerian.solve("cap_plane", 100, output_times=times, scheme=scheme)
@@ -90,29 +137,35 @@ def pde_overhead() -> None:
 
 
 def compile_times() -> None:
-    print("\n3. compile and cache-load times (fresh processes)")
+    print(f"\n3. compile and cache-load times (fresh processes, a fresh numba cache directory; {_load()})")
     code = textwrap.dedent("""
         import time
         t0 = time.perf_counter()
         import eulerian
+        from eulerian import _kernels as K
         t1 = time.perf_counter()
         eulerian.solve("cap_plane", 20, t_end=0.1, scheme="kt")
         t2 = time.perf_counter()
-        eulerian.solve("pluss87", 20, t_end=0.1, scheme="nt")
+        n1 = len(K.advance.signatures)
+        eulerian.solve("pluss87", 20, t_end=0.1, scheme="nt", limiter="mc")
         t3 = time.perf_counter()
-        print(f"{t1 - t0:.2f} {t2 - t1:.2f} {t3 - t2:.3f}")
+        eulerian.solve("fig8", 20, t_end=0.1, scheme="kt", beta_gradient="none")
+        t4 = time.perf_counter()
+        print(f"{t1 - t0:.2f} {t2 - t1:.2f} {t3 - t2:.3f} {t4 - t3:.3f} {n1} {len(K.advance.signatures)}")
     """)
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         for label in ("empty cache (compile)", "warm cache (load)"):
             out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                                  check=True).stdout.split()
-            print(f"   {label:>22}: import {out[0]} s, first solve {out[1]} s, second solve (other "
-                  f"scheme and effects) {out[2]} s")
+            print(f"   {label:>22}: import {out[0]} s, first solve {out[1]} s; then, other scheme, limiter and "
+                  f"effects: {out[2]} s, {out[3]} s (driver signatures {out[4]} -> {out[5]})")
+    print("   The kernels take the effect code at run time: one compile covers every scheme, limiter and effect")
+    print("   combination, so the cold compile above is what a CI run (empty cache) pays, once.")
 
 
 def time_to_accuracy() -> None:
-    print("\n4. time to L1(h) <= 1e-3 on the parabolic cap at t = 2")
+    print(f"\n4. time to L1(h) <= 1e-3 on the parabolic cap at t = 2 (solve(), median of 5; {_load()})")
     scene = sh.load_scene("cap_plane")
     ex = sh.ParabolicCap.from_scene(scene)
     for scheme in ("kt", "nt"):
@@ -124,8 +177,8 @@ def time_to_accuracy() -> None:
             he = ex.h(xf, 2.0).reshape(-1, sub).mean(axis=1)
             err = np.abs(r.h[-1] - he).sum() * dx
             if err <= 1e-3:
-                t = min(eulerian.solve(scene, cells, output_times=[0.0, 2.0], scheme=scheme).seconds
-                        for _ in range(3))
+                t = float(np.median([eulerian.solve(scene, cells, output_times=[0.0, 2.0],
+                                                    scheme=scheme).seconds for _ in range(5)]))
                 print(f"   {scheme}: {cells} cells across the pile, L1 = {err:.2e}, {t * 1e3:.1f} ms "
                       f"({r.info['steps']} steps)")
                 break
@@ -134,7 +187,7 @@ def time_to_accuracy() -> None:
 
 
 def window_saving() -> None:
-    print("\n5. the active window")
+    print(f"\n5. the active window (100 cells; {_load()})")
     for name, kw in (("pluss87", {}), ("cap_plane", {"t_end": 4.0})):
         for scheme in ("kt", "nt"):
             a = eulerian.solve(name, 100, scheme=scheme, window=True, **kw)
@@ -150,6 +203,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args()
+    import numba
+    print(f"bench_eulerian: {time.strftime('%Y-%m-%d %H:%M:%S UTC', time.gmtime())}, {os.cpu_count()} cores, "
+          f"numba {numba.__version__}, {eulerian.__file__}")
     cell_steps(args.quick)
     pde_overhead()
     compile_times()
