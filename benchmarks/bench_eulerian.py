@@ -12,6 +12,7 @@
    from the release to t = 2, when the grid is still ~95 % wet and moving (the column ``wet``). The
    figure is the median over samples of >= 0.2 s (wall clock); the CPU-time figure beside it is less
    sensitive to other processes on a shared machine. Target (#4): >= 25 M for KT at every size.
+   The ``-literal`` rows: the opt-in driver compiled for the one effect code (``March(specialize=True)``).
 2. The py-pde machinery (Controller, trackers, MemoryStorage) against the bare kernel driven to the
    same 101 output times: overhead per output.
 3. Compile and cache-load times of the kernels (fresh subprocesses, a fresh numba cache directory);
@@ -59,13 +60,13 @@ def _load() -> str:
     return "load average %.2f %.2f %.2f" % os.getloadavg()
 
 
-def _timed(setup: fv.Setup, steps: int, min_seconds: float) -> tuple[int, float, float]:
+def _timed(setup: fv.Setup, steps: int, min_seconds: float, specialize: bool) -> tuple[int, float, float]:
     """Runs of ``steps`` full steps each from the release (March objects built before the clock starts)
     until ``min_seconds`` have passed: (cell updates, wall seconds, CPU seconds of this process)."""
     updates = 0
     wall = cpu = 0.0
     while wall < min_seconds:
-        marches = [fv.March(setup) for _ in range(max(1, int(2e5 / (setup.n * steps))))]
+        marches = [fv.March(setup, specialize) for _ in range(max(1, int(2e5 / (setup.n * steps))))]
         for m in marches:
             m.ist[K.ST_MAXSTEPS] = steps
         w0, c0 = time.perf_counter(), time.process_time()
@@ -86,30 +87,41 @@ def cell_steps(quick: bool) -> dict:
     print("   dam break on the 35 deg plane, release over 90 % of the 30-long grid, from t = 0 to t = 2 (the")
     print("   grid stays ~95 % wet and moving); cell-steps = updated cells x full steps (KT: one SSP-RK2 step of")
     print("   two stages; NT: one pair of staggered steps); median over samples of >= 0.2 s each")
-    print(f"{'scheme':>9} {'cells':>6} {'steps':>6} {'wet':>5} {'Mcell-steps/s':>14} {'(CPU time)':>11} {'spread':>12}")
+    print(f"{'scheme':>10} {'cells':>6} {'steps':>6} {'wet':>5} {'Mcell-steps/s':>14} {'(CPU time)':>11} {'spread':>12}")
     reps = 3 if quick else 7
     scene = _wet_scene(30.0)
     rates: dict = {}
-    for scheme in ("kt", "nt"):
+    first_call = {}
+    for scheme, specialize in (("kt", False), ("nt", False), ("kt", True), ("nt", True)):
         for n in (400, 1600, 6400):
             cells = int(round(n * 0.9))          # release length 27 of the 30-long bed
             setup = fv.build(scene, cells, fv.Options(scheme=scheme, window=False))
-            probe = fv.March(setup)
-            probe.advance_to(T_CELL_STEPS)        # compile / load; the steps to t = 2
+            probe = fv.March(setup, specialize)
+            t0 = time.perf_counter()
+            probe.advance_to(1e-9)                # compile / load
+            first_call.setdefault(scheme + "-literal" * specialize, time.perf_counter() - t0)
+            probe.advance_to(T_CELL_STEPS)        # the steps to t = 2
             steps = probe.steps
             h, _ = probe.physical()
             wall, cpu = [], []
             for _ in range(reps):
-                u, w, c = _timed(setup, steps, 0.2)
+                u, w, c = _timed(setup, steps, 0.2, specialize)
                 wall.append(u / w / 1e6)
                 cpu.append(u / c / 1e6)
-            rates[scheme, setup.n] = float(np.median(wall))
-            print(f"{scheme:>9} {setup.n:>6} {steps:>6} {np.mean(h > setup.options.h_dry):>5.2f} "
+            label = scheme + "-literal" * specialize
+            rates[label, setup.n] = float(np.median(wall))
+            rates[label + "-cpu", setup.n] = float(np.median(cpu))
+            print(f"{label:>10} {setup.n:>6} {steps:>6} {np.mean(h > setup.options.h_dry):>5.2f} "
                   f"{np.median(wall):>14.1f} {np.median(cpu):>11.1f} {min(wall):>5.1f}-{max(wall):<5.1f}")
     print(f"   ({_load()} after; NT per staggered step: twice its figure)")
-    kt = [rates["kt", n] for n in (400, 1600, 6400)]
-    print(f"   kt target >= 25 M cell-steps/s: {'met' if min(kt) >= 25.0 else 'NOT met'} "
-          f"(lowest {min(kt):.1f} M at load {os.getloadavg()[0]:.2f})")
+    print("   -literal: fv.March(setup, specialize=True), the driver compiled for this effect code alone (same")
+    print("   bits; one compile per combination). First call (compile or cache load): "
+          + ", ".join(f"{k} {v:.2f} s" for k, v in first_call.items()))
+    kt = min(rates["kt", n] for n in (400, 1600, 6400))
+    ktc = min(rates["kt-cpu", n] for n in (400, 1600, 6400))
+    print(f"   kt target >= 25 M cell-steps/s at every size: wall clock {'met' if kt >= 25.0 else 'NOT met'} "
+          f"(lowest {kt:.1f} M), CPU time {'met' if ktc >= 25.0 else 'NOT met'} (lowest {ktc:.1f} M), at load "
+          f"{os.getloadavg()[0]:.2f} on {os.cpu_count()} cores (wall clock counts only on a quiet machine)")
     return rates
 
 
