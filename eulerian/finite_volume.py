@@ -222,8 +222,11 @@ class March:
     :class:`savage_hutter.SolverError` on a non-finite value or the step limit.
     """
 
-    def __init__(self, setup: Setup) -> None:
+    def __init__(self, setup: Setup, specialize: bool = False) -> None:
         self.s = setup
+        # specialize: the driver compiled for this effect code alone (K.advance_for; faster, same bits,
+        # one compile per combination)
+        self._advance = K.advance_for(setup.code) if specialize else K.advance
         N = setup.h0.size
         self.h = setup.h0.copy()
         self.q = setup.q0.copy()
@@ -270,7 +273,7 @@ class March:
         if t_target <= self.t:
             return self.t
         s = self.s
-        t, status, ready = K.advance(s.code, self.h, self.q, self.t_march, t_target, s.n, s.geo, s.geos,
+        t, status, ready = self._advance(s.code, self.h, self.q, self.t_march, t_target, s.n, s.geo, s.geos,
                                      s.par, self.held, self.rested, self.frozen, self.hs, self.qs, self.h1,
                                      self.q1, self.hold, self.qold, self.w, self.ist, self.fst,
                                      not s.options.window, self.hout, self.qout)

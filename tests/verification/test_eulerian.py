@@ -330,6 +330,22 @@ def test_second_solve_does_not_compile():
     assert r.seconds < 1.0
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_specialized_driver_is_bit_identical(scheme):
+    """March(specialize=True): the driver compiled with the effect code a literal (K.advance_for; one
+    compile per combination, ~10 s, hence slow) gives the same bits as the generic one, output by output."""
+    setup = fv.build(sh.load_scene("pluss87"), 40, fv.Options(scheme=scheme))
+    a, b = fv.March(setup), fv.March(setup, specialize=True)
+    for t in np.linspace(0.25, 12.0, 48):
+        a.advance_to(t)
+        b.advance_to(t)
+        for x, y in zip(a.physical(), b.physical()):
+            assert np.array_equal(x, y)
+    assert a.steps == b.steps and a.stop_time == b.stop_time and a.stop_time is not None
+    assert b._advance is K.advance_for(setup.code) and a._advance is K.advance
+
+
 def test_storage_hdf5_and_progress(tmp_path):
     from pde import FileStorage
 
