@@ -66,7 +66,8 @@ def _timed(setup: fv.Setup, steps: int, min_seconds: float, specialize: bool) ->
     updates = 0
     wall = cpu = 0.0
     while wall < min_seconds:
-        marches = [fv.March(setup, specialize) for _ in range(max(1, int(2e5 / (setup.n * steps))))]
+        marches = [fv.March(setup, specialize) if specialize else fv.March(setup)
+                   for _ in range(max(1, int(2e5 / (setup.n * steps))))]
         for m in marches:
             m.ist[K.ST_MAXSTEPS] = steps
         w0, c0 = time.perf_counter(), time.process_time()
@@ -92,11 +93,13 @@ def cell_steps(quick: bool) -> dict:
     scene = _wet_scene(30.0)
     rates: dict = {}
     first_call = {}
-    for scheme, specialize in (("kt", False), ("nt", False), ("kt", True), ("nt", True)):
+    import inspect
+    literal = "specialize" in inspect.signature(fv.March).parameters     # (older versions: no such option)
+    for scheme, specialize in (("kt", False), ("nt", False)) + ((("kt", True), ("nt", True)) if literal else ()):
         for n in (400, 1600, 6400):
             cells = int(round(n * 0.9))          # release length 27 of the 30-long bed
             setup = fv.build(scene, cells, fv.Options(scheme=scheme, window=False))
-            probe = fv.March(setup, specialize)
+            probe = fv.March(setup, specialize) if specialize else fv.March(setup)
             t0 = time.perf_counter()
             probe.advance_to(1e-9)                # compile / load
             first_call.setdefault(scheme + "-literal" * specialize, time.perf_counter() - t0)
