@@ -24,8 +24,10 @@
 Every section prints the load average: on a shared 2-core machine the figures halve when the other
 core is busy; compare runs only at equal load (or interleave them).
 
-Measured (2026-12-16, this 2-core Xeon, load ~2, see /work/notes/speed.md): KT 400 / 1600 / 6400 cells
-before the unsigned indices about 21 / 20 / 21 M cell-steps/s, after about 30 / 28 / 28 M.
+Measured 2026-12-16 on this shared 2-core Xeon (interleaved runs, CPU-time medians, load 2.2; details in
+the speed branch's notes): KT at 400 / 1600 / 6400 cells 16.0 / 15.3 / 15.4 M cell-steps/s before the
+unsigned indices (main a642e35, with the wet/dry margin rule), 21.4 / 21.6 / 23.4 M after, and
+27.8 / 25.4 / 25.8 M with the literal driver (``-literal``).
 """
 
 from __future__ import annotations
