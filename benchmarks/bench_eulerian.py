@@ -182,11 +182,12 @@ def compile_times() -> None:
 
 
 def time_to_accuracy() -> None:
-    print(f"\n4. time to L1(h) <= 1e-3 on the parabolic cap at t = 2 (solve(), median of 5; {_load()})")
+    print(f"\n4. time to L1(h) <= 1e-3 on the parabolic cap at t = 2: the coarsest grid of 40-400 cells that reaches "
+          f"it, solve() median of 5 ({_load()})")
     scene = sh.load_scene("cap_plane")
     ex = sh.ParabolicCap.from_scene(scene)
     for scheme in ("kt", "nt"):
-        for cells in (100, 140, 200, 280, 400):
+        for cells in (40, 50, 60, 70, 85, 100, 120, 140, 170, 200, 240, 280, 340, 400):
             r = eulerian.solve(scene, cells, output_times=[0.0, 2.0], scheme=scheme)
             dx = r.info["dx"]
             sub = 32
