@@ -65,8 +65,13 @@ class _Unsign(ast.NodeTransformer):
 
 
 def _unsigned_indices(fn):
-    """``fn`` recompiled from its own source with unsigned array indices (same file, lines, globals)."""
-    tree = ast.parse(textwrap.dedent(inspect.getsource(fn)))
+    """``fn`` recompiled from its own source with unsigned array indices (same file, lines, globals);
+    ``fn`` itself where its source cannot be read (e.g. an installation without .py files)."""
+    try:
+        src = inspect.getsource(fn)
+    except (OSError, TypeError):
+        return fn
+    tree = ast.parse(textwrap.dedent(src))
     fdef = tree.body[0]
     fdef.decorator_list = []
     _Unsign().visit(fdef)
