@@ -210,7 +210,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
           scheme: str = "nt", limiter: str = "minmod", cfl: float = 0.45, progress: bool = False,
           storage: str | Path | None = None, *, beta_gradient: str = "source", window: bool = True,
           h_dry: float = 1e-8, h_front: float = 1e-4, h_rest: float = 1e-4, strain_min: float = 1e-3,
-          k_slope: str | None = None, t_max: float = 100.0,
+          k_slope: str | None = None, specialize: bool = False, t_max: float = 100.0,
           dt_out: float = 0.1, max_steps: int = 5_000_000) -> sh.Result:
     """Solve the conservative Savage-Hutter equations (Eqs. 2-3 of HSN89, NOTES.md) with NOC/TVD finite volumes.
 
@@ -250,6 +250,12 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         Which velocity difference's sign selects K (Eq. 13): the central difference
         ``(u_{i+1} - u_{i-1})/2`` or the TVD-limited slope (0, hence K_act, at every local extremum of
         u). Default: ``"central"`` for NT, ``"limited"`` for KT (see the module docstring, "K switch").
+    specialize : bool
+        Compile the march for this scene's combination of scheme, limiter and effects, with every
+        effect test a compile-time constant (``eulerian._kernels.advance_for``): KT about 20-30 %
+        faster (benchmarks/bench_eulerian.py), the same results bit for bit, at the price of one
+        compile of 10-15 s per combination (cached on disk, like the generic kernel). Worth it for
+        long or repeated runs of one scene.
     t_max, dt_out : float
         Safe maximum time and output spacing when running until rest.
     max_steps : int
@@ -285,6 +291,8 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
                    h_rest, strain_min, t_max, dt_out, max_steps)
     if k_slope is not None and k_slope not in K.K_SLOPES:
         raise _bad("k_slope", f"must be one of {sorted(K.K_SLOPES)}, got {k_slope!r}")
+    if not isinstance(specialize, (bool, np.bool_)):
+        raise _bad("specialize", f"must be True or False, got {specialize!r}")
     opts = Options(scheme=scheme, limiter=limiter, cfl=cfl, beta_gradient=beta_gradient, window=window,
                    h_dry=h_dry, h_front=h_front, max_steps=max_steps, strain_min=strain_min, h_rest=h_rest,
                    k_slope=k_slope)
@@ -295,7 +303,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         raise _bad("output_times", "nothing to do: the last output time is 0")
 
     setup = build(scene, cells, opts)
-    march = March(setup)
+    march = March(setup, specialize=bool(specialize))
     grid = make_grid(setup)
     g, n = K.G, setup.n
     state = make_state(grid, march.h[g:g + n].copy(), march.q[g:g + n].copy())
@@ -332,7 +340,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
     info = {
         "scheme": scheme, "limiter": limiter, "cfl": cfl, "beta_gradient": beta_gradient,
         "window": window, "h_dry": h_dry, "h_front": h_front, "h_rest": h_rest, "strain_min": strain_min,
-        "k_slope": opts.k_slope_used,
+        "k_slope": opts.k_slope_used, "specialize": bool(specialize),
         "dx": setup.dx, "n_cells_grid": n, "grid_length": setup.length,
         "steps": steps,
         "output_steps": int(march.ist[K.ST_PARTIAL]),

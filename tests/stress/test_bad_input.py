@@ -279,6 +279,7 @@ OPTION_CASES = [
     ("eulerian", {"scheme": "lxf"}, "scheme"),
     ("eulerian", {"limiter": "minmodd"}, "limiter"),
     ("eulerian", {"k_slope": "upwind"}, "k_slope"),
+    ("eulerian", {"specialize": "yes"}, "specialize"),
     ("eulerian", {"cfl": -0.1}, "cfl"),
     ("eulerian", {"cfl": 2.0}, "cfl"),
     ("eulerian", {"t_end": 0.0}, "t_end"),

@@ -344,6 +344,11 @@ def test_specialized_driver_is_bit_identical(scheme):
             assert np.array_equal(x, y)
     assert a.steps == b.steps and a.stop_time == b.stop_time and a.stop_time is not None
     assert b._advance is K.advance_for(setup.code) and a._advance is K.advance
+    # and through the public option
+    r1 = eulerian.solve("pluss87", 40, scheme=scheme)
+    r2 = eulerian.solve("pluss87", 40, scheme=scheme, specialize=True)
+    assert np.array_equal(r1.h, r2.h) and np.array_equal(r1.u, r2.u) and r1.stop_time == r2.stop_time
+    assert r2.info["specialize"] is True and r1.info["specialize"] is False
 
 
 def test_storage_hdf5_and_progress(tmp_path):
