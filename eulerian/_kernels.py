@@ -675,6 +675,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
             fq[i] = pf + th * (fq[i] - pf)
     bad = -1
     clipped = 0.0
+    hrs = par[P_HREST]
     for i in range(lo, hi + 1):
         if frozen[i]:
             h1[i] = h[i]
@@ -689,12 +690,20 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
             drive += 0.5 * h[i] * h[i] * (bt[i + 1] - bt[i - 1]) / (2.0 * dx)
         # resistance at the stage's start state (explicit, so that SSP-RK2 stays second order)
         r = h[i] * _resist(code, uc[i], h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
-        dsave[i] = drive
         rsave[i] = r
-        if hn <= hd:
+        if held[i] and q[i] == 0.0 and h[i] > hd and (abs(drive) <= r or not (
+                (q[i - 1] != 0.0 and h[i - 1] > hrs) or (q[i + 1] != 0.0 and h[i + 1] > hrs))):
+            # held by static friction at the step's start (held_cells: the cell balance, its pair and
+            # its faces), and not pushed beyond friction by a moving neighbour: exactly at rest. The
+            # hold test decides, not this stage's cell balance: a held state produces no update, and
+            # the rigid faces stay rigid in the second stage (drive saved as 0 for the Heun average)
+            qn = 0.0
+            drive = 0.0
+        elif hn <= hd:
             qn = 0.0
         else:
             qn = _drag(code, _cu(q[i], drive, r, dt), hn, par, dt)
+        dsave[i] = drive
         if bad < 0 and not (math.isfinite(hn) and math.isfinite(qn)):
             bad = i
         h1[i] = hn
@@ -1460,6 +1469,11 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
         drive = drive + 0.5 * h[i] * h[i] * (bt[i + 1] - bt[i - 1]) / (2.0 * dx)
     r = h[i] * resist_np(code, uc[i], h[i], geo[1, i], geo[4, i], geo[0, i], par, rear, front)
     qn = np.where(hn <= hd, 0.0, drag_np(code, _phys.coulomb_update_array(q[i], drive, r, dt), hn, par, dt))
+    hrs = par[P_HREST]
+    moving_nb = ((q[i - 1] != 0.0) & (h[i - 1] > hrs)) | ((q[i + 1] != 0.0) & (h[i + 1] > hrs))
+    hold = held[i] & (q[i] == 0.0) & (h[i] > hd) & ((np.abs(drive) <= r) | ~moving_nb)
+    qn = np.where(hold, 0.0, qn)
+    drive = np.where(hold, 0.0, drive)
     h1, q1 = h.copy(), q.copy()
     h1[i] = np.where(frozen[i], h[i], hn)
     q1[i] = np.where(frozen[i], q[i], qn)
