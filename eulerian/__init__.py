@@ -73,7 +73,9 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   (KT: the mass flux of those faces is zero; NT: the net transfer through them over the step pair,
   recovered from the cumulative volume, is cancelled and stays with the neighbour), so mass is
   conserved and a deposit held by friction does not creep. The run stops when every cell is frozen
-  (``Result.stop_time``).
+  (``Result.stop_time``). KT: a cell held at the step's start stays exactly at rest through both
+  stages (q = 0, no cell balance of the stage can move it) unless a moving neighbour (h > h_rest)
+  pushes it beyond friction: the hold test decides, so a state judged held produces no update.
 * KT, rigid held faces: a wet cell held at the step's start (with a held neighbour: an isolated held
   cell inside a moving region is no static region) is rigid for its faces in both stages: no volume
   leaves it by numerical diffusion (into a moving, a resting or a dry neighbour), and a moving
