@@ -535,6 +535,83 @@ def _faces_hold(code, h, q, i, geos, par, rear, front, n):
 
 
 @_kernel
+def _face_excess(code, h, j, geos, par, rear, front):
+    """Signed excess of the static drive over friction at the face j+1/2 between two cells at rest
+    (per unit mass, the K in [K_act, K_pass] nearest to holding): 0 where the face holds (within
+    1e-13, as :func:`_face_holds`), else ``sgn(a) (|a| - R)``, ``a = sin zeta - eps K cos zeta hx``."""
+    pr = (code // 10000) % 10
+    hx = (h[j + 1] - h[j]) / par[P_DX]
+    sz = geos[2, j]
+    ba = _beta(code, 0.0, geos[3, j], par)
+    bp = ba
+    if pr == 2:
+        bp = par[P_EPS] * par[P_KPASS] * geos[3, j]
+    d1 = sz - ba * hx
+    d2 = sz - bp * hx
+    if d1 * d2 <= 0.0:
+        return 0.0
+    d = d1 if abs(d1) < abs(d2) else d2
+    r = _resist(code, 0.0, 1.0, geos[1, j], geos[4, j], geos[0, j], geos[5, j], par, rear, front)
+    e = abs(d) - r
+    if e <= 1e-13:
+        return 0.0
+    return e if d > 0.0 else -e
+
+
+@_kernel
+def _face_transfer(code, h, j, geos, par, rear, front):
+    """Thickness to move from cell j to cell j+1 (negative: the other way) that brings the gradient
+    of the face j+1/2 to the nearest one static friction holds (for some K in [K_act, K_pass]); 0
+    where the face holds or no gradient can (no earth pressure). At most what the giving cell has."""
+    if _face_excess(code, h, j, geos, par, rear, front) == 0.0:
+        return 0.0
+    pr = (code // 10000) % 10
+    ba = _beta(code, 0.0, geos[3, j], par)
+    bp = ba
+    if pr == 2:
+        bp = par[P_EPS] * par[P_KPASS] * geos[3, j]
+    if ba <= 0.0:
+        return 0.0
+    hx = (h[j + 1] - h[j]) / par[P_DX]
+    sz = geos[2, j]
+    r = _resist(code, 0.0, 1.0, geos[1, j], geos[4, j], geos[0, j], geos[5, j], par, rear, front)
+    if sz - ba * hx > 0.0:
+        c = sz - r          # driven downslope: the smallest gradient that holds, beta hx = sz - R
+        hxs = c / bp if c > 0.0 else c / ba
+    else:
+        c = sz + r          # driven upslope: the largest gradient that holds, beta hx = sz + R
+        hxs = c / ba if c >= 0.0 else c / bp
+    d = 0.5 * (hxs - hx) * par[P_DX]
+    if d > h[j]:
+        d = h[j]
+    elif -d > h[j + 1]:
+        d = -h[j + 1]
+    return d
+
+
+@_kernel
+def settle_faces(code, h, q, rested, frozen, i0, i1, geos, par, rear, front):
+    """A deposit that has come to rest by the update's own (cell) balances, but has faces that static
+    friction does not hold (the face balance of :func:`_face_holds`), gives way there: between two wet
+    cells (h > h_rest) that stayed at rest through the last step, the thickness that brings the face
+    to the nearest gradient friction holds moves across it (conservative; left to right, each face
+    seeing those settled before it; frozen cells are not touched). Returns the number of faces moved."""
+    thr = par[P_HREST]
+    m = 0
+    for j in range(i0, i1):
+        if frozen[j] or frozen[j + 1] or not (rested[j] and rested[j + 1]):
+            continue
+        if q[j] != 0.0 or q[j + 1] != 0.0 or h[j] <= thr or h[j + 1] <= thr:
+            continue
+        d = _face_transfer(code, h, j, geos, par, rear, front)
+        if d != 0.0:
+            h[j] -= d
+            h[j + 1] += d
+            m += 1
+    return m
+
+
+@_kernel
 def frozen_cells(held, frozen, i0, i1, n):
     """Frozen: the cell and the cells within 2 of it are held (ghost neighbours count as held)."""
     for i in range(i0, i1 + 1):
@@ -927,6 +1004,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs
         ist[ST_LO] = g0
         ist[ST_HI] = g1
         ist[ST_INIT] = 1
+    passes = 0
     while t < t_target:
         if ist[ST_STEPS] >= ist[ST_MAXSTEPS]:
             status = STEP_LIMIT
@@ -981,6 +1059,18 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs
                     q[i] = 0.0
             status = AT_REST
             break
+        # the rest test's deadlock: every cell thicker than h_rest stayed at rest through the last step
+        # (the cells' balances hold), but not every one is held (a face balance does not): those faces
+        # settle, and the classification starts again on the settled state (no step is taken)
+        hq = 0.0
+        for i in range(lo, hi + 1):
+            if (q[i] != 0.0 or not rested[i]) and h[i] > hq:
+                hq = h[i]
+        if hq <= par[P_HREST] and passes < 10000:
+            if settle_faces(code, h, q, rested, frozen, max(lo, g0), min(hi, g1), geos, par, rear, front) > 0:
+                passes += 1
+                continue
+        passes = 0
         ist[ST_LO] = lo
         ist[ST_HI] = hi
         ulo = g0 if full else lo
@@ -1391,6 +1481,56 @@ def held_cells_np(code, h, q, rested, geo, par, rear, front, geos=None):
     cand = rest & wet0 & ~held[i] & pair & faces
     held[i] = held[i] | cand
     return held
+
+
+def face_excess_np(code, h, geos, par, rear, front):
+    """Twin of :func:`_face_excess` for every face j+1/2, j = 0 .. N-2."""
+    pr = (code // 10000) % 10
+    j = np.arange(h.size - 1)
+    hx = (h[j + 1] - h[j]) / par[P_DX]
+    sz = geos[2, j]
+    ba = beta_np(code, np.zeros(j.size), geos[3, j], par)
+    bp = par[P_EPS] * par[P_KPASS] * geos[3, j] if pr == 2 else ba
+    d1 = sz - ba * hx
+    d2 = sz - bp * hx
+    d = np.where(np.abs(d1) < np.abs(d2), d1, d2)
+    r = resist_np(code, 0.0, np.ones(j.size), geos[1, j], geos[4, j], geos[0, j], par, rear, front)
+    e = np.abs(d) - r
+    return np.where((d1 * d2 <= 0.0) | (e <= 1e-13), 0.0, np.where(d > 0.0, e, -e))
+
+
+def settle_faces_np(code, h, q, rested, frozen, i0, i1, geos, par, rear, front):
+    """Twin of :func:`settle_faces` (the faces in sequence, as the kernel: each sees those settled
+    before it); returns (settled h, faces moved)."""
+    pr = (code // 10000) % 10
+    h = np.array(h, dtype=float)
+    thr = par[P_HREST]
+    m = 0
+    for j in range(i0, i1):
+        if frozen[j] or frozen[j + 1] or not (rested[j] and rested[j + 1]) or q[j] != 0.0 or q[j + 1] != 0.0 \
+                or h[j] <= thr or h[j + 1] <= thr:
+            continue
+        e = face_excess_np(code, h[j:j + 2], geos[:, j:j + 1], par, rear, front)[0]
+        ba = float(beta_np(code, np.zeros(1), geos[3, j:j + 1], par)[0])
+        if e == 0.0 or ba <= 0.0:
+            continue
+        bp = par[P_EPS] * par[P_KPASS] * geos[3, j] if pr == 2 else ba
+        hx = (h[j + 1] - h[j]) / par[P_DX]
+        sz = geos[2, j]
+        r = float(resist_np(code, 0.0, np.ones(1), geos[1, j:j + 1], geos[4, j:j + 1], geos[0, j:j + 1], par, rear,
+                            front)[0])
+        if sz - ba * hx > 0.0:
+            c = sz - r
+            hxs = c / bp if c > 0.0 else c / ba
+        else:
+            c = sz + r
+            hxs = c / ba if c >= 0.0 else c / bp
+        d = min(max(0.5 * (hxs - hx) * par[P_DX], -h[j + 1]), h[j])
+        if d != 0.0:
+            h[j] -= d
+            h[j + 1] += d
+            m += 1
+    return h, m
 
 
 def frozen_cells_np(held, n):

@@ -60,15 +60,9 @@ CONFIG_IDS = ["lagrangian", "lagrangian-dissipative", "eulerian-nt", "eulerian-k
 #: case id -> reason. Those cases are xfail(strict=True): a fix makes them XPASS, which fails, so the
 #: entry must then be removed.
 _F7 = 'stress_findings.md F7 (eulerian, open at 07:20): the deposit never comes to rest at 16 cells (max |u| ~ 0.1-1 at t_max = 100): a stationary non-rest state at the rear of a held deposit'
-_F7B = ('stress_findings.md F7 (eulerian kt, open, found 2026-12-16 by the wet/dry-front work, notes/front.md): '
-        'a deadlock of the rest test - at t = 80 every cell is at rest (max |u| = 0) but two interior cells of the '
-        'deposit (h ~ 0.6) are not held, the face-equilibrium test fails between them (|sin zeta - beta h_x| = 0.221 > '
-        'R = 0.204) while each cell\'s own drive is within friction (0.109 < 0.121), so the KT step keeps them at rest and '
-        'the run goes on to t_max; main shows the same deadlock for slow_start at 48 cells')
 _F12 = 'stress_findings.md F12 (eulerian kt, open at 07:20): at 3200 cells pluss87 never rests (max |u| 3e-2 at t_max = 100) and its deposit jitters at grid scale (835 sign changes of d2h)'
 KNOWN_BUGS: dict[tuple[str, str], str] = {
     ('test_hard_scene', 'counter_slope-16-eulerian-nt'): _F7,
-    ('test_hard_scene', 'counter_slope+isotropic-16-eulerian-kt'): _F7B,
     ('test_hard_scene', 'drag_thin_margins-16-eulerian-nt'): _F7,
     ('test_fine_mesh', 'paper_chute-3200-eulerian-kt'): _F12,
 }

@@ -374,3 +374,48 @@ def test_whole_solves_bit_identical_signed_and_in_bounds(tmp_path):
     plain = run("plain")
     assert run("signed", EULERIAN_SIGNED_INDICES="1") == plain
     assert run("bounds", NUMBA_BOUNDSCHECK="1") == plain
+
+
+@pytest.mark.parametrize("kind", ["cap", "chute", "variable", "isotropic"])
+def test_settle_faces_twin_conserves_and_holds(kind):
+    """The rest test's deadlock resolution: faces between cells that stayed at rest, which static
+    friction does not hold, are brought to the nearest gradient it holds by a conservative transfer
+    (kernel and twin equal; the volume is kept; every face settled holds afterwards unless limited by
+    the thickness the giving cell has; cells not rested, moving or frozen are untouched)."""
+    setup = fv.build(_scene(kind), 20, fv.Options(scheme="kt"))
+    rng = np.random.default_rng(13)
+    h, q, frozen = _random_state(setup, rng, frac_frozen=0.1)
+    q[rng.random(q.size) < 0.6] = 0.0
+    rested = rng.random(h.size) < 0.8
+    g, n = K.G, setup.n
+    h0 = h.copy()
+    hk = h.copy()
+    m = K.settle_faces(setup.code, hk, q, rested, frozen, g, g + n - 1, setup.geos, setup.par, 1.0, 2.5)
+    hn, mn = K.settle_faces_np(setup.code, h, q, rested, frozen, g, g + n - 1, setup.geos, setup.par, 1.0, 2.5)
+    assert m == mn and m > 0
+    np.testing.assert_allclose(hk, hn, rtol=1e-13, atol=1e-15)
+    assert abs(hk.sum() - h0.sum()) <= 1e-13 * h0.sum()
+    assert np.all(hk >= 0.0)
+    touched = np.nonzero(hk != h0)[0]
+    assert not np.any(frozen[touched]) and np.all(rested[touched]) and np.all(q[touched] == 0.0)
+    # the last face moved holds (none after it moved its cells again), unless the transfer was limited
+    ex = K.face_excess_np(setup.code, hk, setup.geos, setup.par, 1.0, 2.5)
+    j = int(touched.max()) - 1
+    if min(hk[j], hk[j + 1]) > 0.0:
+        assert ex[j] == 0.0
+    # repeated passes end (the cascade terminates) in a state every considered face holds, which a
+    # further pass keeps bit for bit
+    for _ in range(500):
+        if K.settle_faces(setup.code, hk, q, rested, frozen, g, g + n - 1, setup.geos, setup.par, 1.0, 2.5) == 0:
+            break
+    else:
+        raise AssertionError("settling did not end in 500 passes")
+    ex = K.face_excess_np(setup.code, hk, setup.geos, setup.par, 1.0, 2.5)
+    thr = setup.par[K.P_HREST]
+    j = np.arange(g, g + n - 1)
+    cand = (~frozen[j] & ~frozen[j + 1] & rested[j] & rested[j + 1] & (q[j] == 0.0) & (q[j + 1] == 0.0)
+            & (hk[j] > thr) & (hk[j + 1] > thr))
+    assert np.all(ex[j][cand] == 0.0)
+    h4 = hk.copy()
+    assert K.settle_faces(setup.code, h4, q, rested, frozen, g, g + n - 1, setup.geos, setup.par, 1.0, 2.5) == 0
+    assert np.array_equal(h4, hk)
