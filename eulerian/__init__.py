@@ -76,6 +76,13 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   (``Result.stop_time``). KT: a cell held at the step's start stays exactly at rest through both
   stages (q = 0, no cell balance of the stage can move it) unless a moving neighbour (h > h_rest)
   pushes it beyond friction: the hold test decides, so a state judged held produces no update.
+  The cell balance and the face balance are two discretisations of the same static condition and can
+  disagree: a deposit can come to rest by the update (every cell thicker than ``h_rest`` stayed at
+  rest through the last step) with a face that friction does not hold. Then that face gives way: the
+  thickness that brings its gradient to the nearest one static friction holds moves across it
+  (conservative, :func:`eulerian._kernels.settle_faces`), and the classification starts again on the
+  settled state, without a step (so the run does not depend on its output times). Only a state that
+  has come to rest settles (never a release at t = 0, never a flowing one).
 * KT, rigid held faces: a wet cell held at the step's start (with a held neighbour: an isolated held
   cell inside a moving region is no static region) is rigid for its faces in both stages: no volume
   leaves it by numerical diffusion (into a moving, a resting or a dry neighbour), and a moving
