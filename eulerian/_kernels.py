@@ -501,21 +501,8 @@ def _face_holds(code, h, j, geos, par, rear, front):
     """Static equilibrium across the face j+1/2 between two wet cells at rest (Eq. 3 with u = 0):
     ``min_{K in [K_act, K_pass]} |sin zeta - eps K cos zeta (h_{j+1} - h_j)/dx| <= R`` at the face (K
     set-valued at rest, like friction), within 1e-13 (round-off on a slope where friction balances
-    gravity exactly)."""
-    pr = (code // 10000) % 10
-    hx = (h[j + 1] - h[j]) / par[P_DX]
-    sz = geos[2, j]
-    ba = _beta(code, 0.0, geos[3, j], par)
-    bp = ba
-    if pr == 2:
-        bp = par[P_EPS] * par[P_KPASS] * geos[3, j]
-    d1 = sz - ba * hx
-    d2 = sz - bp * hx
-    if d1 * d2 <= 0.0:
-        return True
-    d = min(abs(d1), abs(d2))
-    r = _resist(code, 0.0, 1.0, geos[1, j], geos[4, j], geos[0, j], geos[5, j], par, rear, front)
-    return d <= r + 1e-13
+    gravity exactly): where :func:`_face_excess` is 0."""
+    return _face_excess(code, h, j, geos, par, rear, front) == 0.0
 
 
 @_kernel
@@ -1430,17 +1417,7 @@ def fill_ghosts_np(h, q, n):
 
 def face_holds_np(code, h, geos, par, rear, front):
     """Twin of :func:`_face_holds` for every face j+1/2, j = 0 .. N-2 (bool array of length N-1)."""
-    pr = (code // 10000) % 10
-    j = np.arange(h.size - 1)
-    hx = (h[j + 1] - h[j]) / par[P_DX]
-    sz = geos[2, j]
-    ba = beta_np(code, np.zeros(j.size), geos[3, j], par)
-    bp = par[P_EPS] * par[P_KPASS] * geos[3, j] if pr == 2 else ba
-    d1 = sz - ba * hx
-    d2 = sz - bp * hx
-    d = np.minimum(np.abs(d1), np.abs(d2))
-    r = resist_np(code, 0.0, np.ones(j.size), geos[1, j], geos[4, j], geos[0, j], par, rear, front)
-    return (d1 * d2 <= 0.0) | (d <= r + 1e-13)
+    return face_excess_np(code, h, geos, par, rear, front) == 0.0
 
 
 def held_cells_np(code, h, q, rested, geo, par, rear, front, geos=None):
