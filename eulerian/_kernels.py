@@ -610,6 +610,39 @@ def frozen_cells(held, frozen, i0, i1, n):
         frozen[i] = f
 
 
+@_kernel
+def _kt_recon(code, h, q, a0, a1, geo, par, w, lim):
+    """The reconstruction of :func:`kt_stage` on cells [a0, a1] (faces of h, u and the wave speeds sqrt(beta h)
+    into the rows of ``w``). ``lim`` is passed as a literal: one compile per limiter."""
+    hd = par[P_HDRY]
+    hf = par[P_HFRONT]
+    hE = w[0]
+    hW = w[1]
+    uE = w[2]
+    uW = w[3]
+    bt = w[4]
+    uc = w[7]
+    cE = w[12]
+    cW = w[13]
+    sl = w[15]
+    for i in range(a0 - 1, a1 + 2):
+        uc[i] = _vel(h[i], q[i], hd)
+        sl[i] = _slope5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], lim, hf)
+    for i in range(a0, a1 + 1):
+        # limited reconstruction of h and of the velocity (face velocities stay within the
+        # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
+        # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
+        hW[i], hE[i] = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], sl[i - 1], sl[i], sl[i + 1], hf)
+        su = _limit(uc[i] - uc[i - 1], uc[i + 1] - uc[i], lim)
+        uE[i] = uc[i] + 0.5 * su
+        uW[i] = uc[i] - 0.5 * su
+        # Eq. (13): K by the sign of du/dxi (the limited slope, or the central difference: _kslope)
+        b = _beta(code, su if par[P_KSLOPE] == 0.0 else _kslope(h, uc, i, par[P_HFRONT]), geo[3, i], par)
+        bt[i] = b
+        cE[i] = math.sqrt(b * hE[i])
+        cW[i] = math.sqrt(b * hW[i])
+
+
 # ---------------------------------------------------------------------------------------------------
 # Kurganov-Tadmor: one forward-Euler stage
 @_kernel
@@ -644,36 +677,22 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     cW = w[13]
     dr = w[14]
     sl = w[15]
-    hf = par[P_HFRONT]
     a0 = lo - 1
     a1 = hi + 1
-    for i in range(a0 - 1, a1 + 2):
-        uc[i] = _vel(h[i], q[i], hd)
-        sl[i] = _slope5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], lim, hf)
-    for i in range(a0, a1 + 1):
-        # limited reconstruction of h and of the velocity (face velocities stay within the
-        # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
-        # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
-        hW[i], hE[i] = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], sl[i - 1], sl[i], sl[i + 1], hf)
-        su = _limit(uc[i] - uc[i - 1], uc[i + 1] - uc[i], lim)
-        uE[i] = uc[i] + 0.5 * su
-        uW[i] = uc[i] - 0.5 * su
-        # Eq. (13): K by the sign of du/dxi (the limited slope, or the central difference: _kslope)
-        b = _beta(code, su if par[P_KSLOPE] == 0.0 else _kslope(h, uc, i, par[P_HFRONT]), geo[3, i], par)
-        bt[i] = b
-        cE[i] = math.sqrt(b * hE[i])
-        cW[i] = math.sqrt(b * hW[i])
-    if dt < 0.0:
-        amax = 0.0
-        for i in range(max(slo - 1, a0), min(shi, a1 - 1) + 1):
-            al = abs(uE[i]) + cE[i]
-            ar = abs(uW[i + 1]) + cW[i + 1]
-            a = al if al > ar else ar
-            if a > amax:
-                amax = a
-        if amax < par[P_AFLOOR]:
-            amax = par[P_AFLOOR]
-        dt = par[P_CFL] * dx / amax
+    # the reconstruction, compiled once per limiter (the literal argument: the limiter's branches are
+    # constants there; the limiter is the one digit of the code that matters for speed)
+    if lim == 0:
+        _kt_recon(code, h, q, a0, a1, geo, par, w, 0)
+    elif lim == 1:
+        _kt_recon(code, h, q, a0, a1, geo, par, w, 1)
+    elif lim == 2:
+        _kt_recon(code, h, q, a0, a1, geo, par, w, 2)
+    else:
+        _kt_recon(code, h, q, a0, a1, geo, par, w, 3)
+    # dt < 0: the largest wave speed over the faces [m0, m1] of the non-frozen span, taken in the flux loop
+    amax = 0.0
+    m0 = max(slo - 1, a0)
+    m1 = min(shi, a1 - 1) if dt < 0.0 else m0 - 1
     for i in range(a0, a1):
         hl = hE[i]
         hr = hW[i + 1]
@@ -686,6 +705,13 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
         al = abs(ul) + cE[i]
         ar = abs(ur) + cW[i + 1]
         a = al if al > ar else ar
+        if m0 <= i <= m1 and a > amax:
+            amax = a
+        if not (held[i] or held[i + 1] or frozen[i] or frozen[i + 1]):
+            # (the common case: neither side held nor frozen, the central flux of the last branch below)
+            fh[i] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
+            fq[i] = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
+            continue
         # A wet side held by static friction at the step's start (for both stages) is rigid: no
         # volume leaves it by numerical diffusion, neither into a moving neighbour nor into a dry one,
         # and a moving neighbour sees it as a wall: the face carries the upwind flux of what the moving
@@ -713,6 +739,10 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
         else:
             fh[i] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
             fq[i] = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
+    if dt < 0.0:
+        if amax < par[P_AFLOOR]:
+            amax = par[P_AFLOOR]
+        dt = par[P_CFL] * dx / amax
     lam = dt / dx
     # Positivity: a cell may not lose more volume than it holds. With a linear reconstruction the
     # CFL condition guarantees it (outflow <= cfl (h_W + h_E) = 2 cfl h); the sub-cell wedge of a
@@ -720,14 +750,16 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     # would be driven negative. The mass flux leaving such a cell (and the advective part of its
     # momentum flux; not the pressure) is scaled by th = h / outflow, so that it empties in the
     # stage; a flux leaves exactly one cell, so this is conservative. th = 1 elsewhere.
+    scaled = False
     for i in range(lo, hi + 1):
         th = 1.0
         if not frozen[i]:
             o = lam * (max(fh[i], 0.0) + max(-fh[i - 1], 0.0))
             if o > h[i]:
                 th = h[i] / o * (1.0 - 1e-12)
+                scaled = True
         dr[i] = th
-    for i in range(a0, a1):
+    for i in range(a0, a1 if scaled else a0):
         th = 1.0
         if fh[i] > 0.0 and lo <= i <= hi:
             th = dr[i]
