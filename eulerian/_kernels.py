@@ -624,23 +624,34 @@ def _kt_recon(code, h, q, a0, a1, geo, par, w, lim):
     uc = w[7]
     cE = w[12]
     cW = w[13]
-    sl = w[15]
-    for i in range(a0 - 1, a1 + 2):
-        uc[i] = _vel(h[i], q[i], hd)
-        sl[i] = _slope5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], lim, hf)
+    # the velocity and the slope of h of each cell are computed once, one cell ahead of the faces
+    # (kept in registers: u_m, u_0, u_p and s_m, s_0, s_p of the cells i-1, i, i+1)
+    u_m = _vel(h[a0 - 1], q[a0 - 1], hd)
+    u_0 = _vel(h[a0], q[a0], hd)
+    uc[a0 - 1] = u_m
+    uc[a0] = u_0
+    s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf)
+    s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf)
     for i in range(a0, a1 + 1):
+        u_p = _vel(h[i + 1], q[i + 1], hd)
+        uc[i + 1] = u_p
+        s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], lim, hf)
         # limited reconstruction of h and of the velocity (face velocities stay within the
         # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
         # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
-        hW[i], hE[i] = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], sl[i - 1], sl[i], sl[i + 1], hf)
-        su = _limit(uc[i] - uc[i - 1], uc[i + 1] - uc[i], lim)
-        uE[i] = uc[i] + 0.5 * su
-        uW[i] = uc[i] - 0.5 * su
+        hW[i], hE[i] = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], s_m, s_0, s_p, hf)
+        su = _limit(u_0 - u_m, u_p - u_0, lim)
+        uE[i] = u_0 + 0.5 * su
+        uW[i] = u_0 - 0.5 * su
         # Eq. (13): K by the sign of du/dxi (the limited slope, or the central difference: _kslope)
         b = _beta(code, su if par[P_KSLOPE] == 0.0 else _kslope(h, uc, i, par[P_HFRONT]), geo[3, i], par)
         bt[i] = b
         cE[i] = math.sqrt(b * hE[i])
         cW[i] = math.sqrt(b * hW[i])
+        u_m = u_0
+        u_0 = u_p
+        s_m = s_0
+        s_0 = s_p
 
 
 # ---------------------------------------------------------------------------------------------------
