@@ -456,6 +456,8 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
     dx = par[P_DX]
     hd = par[P_HDRY]
     hf = par[P_HFRONT]
+    last = -10          # the last cell whose neighbourhood was reconstructed (its faces are reused)
+    hW0 = hE0 = hWp = hEp = 0.0
     for i in range(i0, i1 + 1):
         dsv[i] = 0.0
         rsv[i] = 0.0
@@ -465,13 +467,20 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
         if h[i] <= hd:
             held[i] = True
             continue
-        # faces of cells i-1, i, i+1 as kt_stage reconstructs them (wet/dry margin rule included)
+        # faces of cells i-1, i, i+1 as kt_stage reconstructs them (wet/dry margin rule included);
+        # those of i-1 and i are the last cell's when it was i-1 (a run of cells at rest)
         bm = _beta(code, 0.0, geo[3, i - 1], par)
         b0 = _beta(code, 0.0, geo[3, i], par)
         bp = _beta(code, 0.0, geo[3, i + 1], par)
-        hEm = _hfaces(h, i - 1, lim, hf)[1]
-        hW0, hE0 = _hfaces(h, i, lim, hf)
-        hWp = _hfaces(h, i + 1, lim, hf)[0]
+        if last == i - 1:
+            hEm = hE0
+            hW0 = hWp
+            hE0 = hEp
+        else:
+            hEm = _hfaces(h, i - 1, lim, hf)[1]
+            hW0, hE0 = _hfaces(h, i, lim, hf)
+        hWp, hEp = _hfaces(h, i + 1, lim, hf)
+        last = i
         pl = 0.25 * (bm * hEm * hEm + b0 * hW0 * hW0)
         pr = 0.25 * (b0 * hE0 * hE0 + bp * hWp * hWp)
         drive = -(pr - pl) / dx + h[i] * geo[2, i]
