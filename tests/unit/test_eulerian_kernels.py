@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -315,16 +317,24 @@ def test_k_slope_defaults_and_bad_value():
 
 
 # ----------------------------------------------------------------------------- unsigned indices
-def test_unsigned_index_rewrite_is_bit_identical():
+@functools.lru_cache(maxsize=None)
+def _kt_signed():
+    """The KT stage compiled as written (signed indices), once for all the tests below."""
+    from numba import njit
+
+    return njit(K._AS_WRITTEN["kt_stage"])
+
+
+@pytest.mark.parametrize("limiter", sorted(K.LIMITERS))
+def test_unsigned_index_rewrite_is_bit_identical(limiter):
     """The kernels are compiled with unsigned array indices (``K._kernel``, for speed); compiled as
     written (signed indices with numba's wraparound) the KT stage gives the same bits, on a rough state
     with dry stretches, cells at rest, held and frozen flags and a narrower speed span (the NT half step
-    and whole solves: the slow test below)."""
-    from numba import njit
-
-    kt_signed = njit(K._AS_WRITTEN["kt_stage"])
+    and whole solves: the slow test below). Its reconstruction, compiled once per limiter with the
+    limiter a literal (``K._kt_recon``), gives the same bits as with the limiter a run-time argument."""
+    kt_signed = _kt_signed()
     assert K._UNSIGNED and K.kt_stage.py_func is not K._AS_WRITTEN["kt_stage"]
-    setup = fv.build(_scene("chute"), 20, fv.Options(scheme="kt"))
+    setup = fv.build(_scene("chute"), 20, fv.Options(scheme="kt", limiter=limiter))
     rng = np.random.default_rng(13)
     h, q, frozen = _random_state(setup, rng)
     n, N = setup.n, h.size
@@ -342,6 +352,13 @@ def test_unsigned_index_rewrite_is_bit_identical():
     assert res[0][0] == res[1][0] and res[0][0][2] == -1
     for a, b in zip(res[0][1:], res[1][1:]):
         assert np.array_equal(a, b)
+    # the reconstruction with the limiter a run-time int64 (a call from python) against the literal one
+    # inside kt_stage: the rows it writes (faces of h and u, beta, cell velocities, wave speeds)
+    w = np.zeros((18, N))
+    K._kt_recon(setup.code, h, q, lo - 1, hi + 1, setup.geo, setup.par, w, K.LIMITERS[limiter])
+    assert any("Literal" not in str(sig[-1]) for sig in K._kt_recon.signatures)
+    rows = [0, 1, 2, 3, 4, 7, 12, 13]
+    assert np.array_equal(w[rows], res[0][-1][rows]) and np.count_nonzero(w[rows]) > 0
 
 
 _SOLVES = """
