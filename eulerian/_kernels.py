@@ -10,7 +10,9 @@ see :func:`make_code`) that every kernel takes at run time: one compile (cached 
 combination, and each effect test is a loop-invariant, well-predicted branch. (Measured 2026-12-16:
 compiling each combination with ``code`` a numba literal makes the KT step another 20-30 % faster, but
 costs a full compile, 10-15 s, per combination, and the default tests use 27 of them; opt-in:
-:func:`advance_for`.) The array indices of the kernels are compiled unsigned (:func:`_kernel`).
+:func:`advance_for`.) One digit is the exception: the KT reconstruction (:func:`_kt_recon`) is
+compiled once per limiter, with the limiter a numba literal (the digit that matters for speed; four
+small compiles). The array indices of the kernels are compiled unsigned (:func:`_kernel`).
 
 Every kernel here has a plain-numpy twin (``*_np``) that updates *all* cells; ``tests/unit`` holds them
 equal. The pointwise laws come from the core (:mod:`savage_hutter.physics`), jitted, never rewritten.
@@ -679,6 +681,15 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     SSP-RK2 combination applies the stopping rule once more to their averages).
     Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass).
     ``w`` is a work array of shape (>= 16, N) (rows 8-11 are ``dsave``/``rsave`` of the caller).
+
+    Speed (2026-12-16, shared 2-core Xeon, bare kernel, window off, dam break, minmod; interleaved runs,
+    CPU-time medians at load 0.2-0.9): 21.5-22 / 23-26 / 27 M cell-steps/s at 400 / 1600 / 6400 cells,
+    against 15-18 / 16-20 / 17-20 M before these changes; a 400-cell step after the first takes 15.7 us (best of 30 runs: 25.5 M).
+    What it takes, each bit-identical to the straightforward loops: the reconstruction
+    is compiled per limiter (:func:`_kt_recon`) and computes each cell's velocity and slope once, in
+    registers; the wave-speed maximum is taken in the flux loop; a face with neither side held nor
+    frozen takes the central flux before the rigid-face tests; the positivity rescaling pass runs only
+    when some cell lost more than it held.
     """
     lim = (code // 100000) % 10
     pr = (code // 10000) % 10
