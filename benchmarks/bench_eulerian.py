@@ -31,8 +31,9 @@ unsigned indices (main a642e35, with the wet/dry margin rule), 21.4 / 21.6 / 23.
 0.2-0.9, interleaved against main a693ffe): KT 15-18 / 16-20 / 17-20 M on main, 21.5-22 / 23-26 / 27 M
 with the limiter-literal reconstruction, the fused KT loops and the cheaper first classification
 (maxima 24 / 27.5 / 28.7 M). At 400 cells the first step of each run (every cell is classified at the
-release) and the call cost 3 % of a 35-step run: the later steps run at 25.5 M (best of 30 runs). This bench's rows
-are timed one after another, so load changes between rows show up: compare versions by interleaving.
+release) and the call cost 3 % of a 35-step run: the later steps run at 25.5 M (best of 30 runs).
+This bench's rows are timed one after another, so load changes between rows show up: compare
+versions by interleaving them.
 """
 
 from __future__ import annotations

@@ -684,7 +684,8 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
 
     Speed (2026-12-16, shared 2-core Xeon, bare kernel, window off, dam break, minmod; interleaved runs,
     CPU-time medians at load 0.2-0.9): 21.5-22 / 23-26 / 27 M cell-steps/s at 400 / 1600 / 6400 cells,
-    against 15-18 / 16-20 / 17-20 M before these changes; a 400-cell step after the first takes 15.7 us (best of 30 runs: 25.5 M).
+    against 15-18 / 16-20 / 17-20 M before these changes; a 400-cell step after the first takes 15.7 us
+    (best of 30 runs: 25.5 M).
     What it takes, each bit-identical to the straightforward loops: the reconstruction
     is compiled per limiter (:func:`_kt_recon`) and computes each cell's velocity and slope once, in
     registers; the wave-speed maximum is taken in the flux loop; a face with neither side held nor
