@@ -289,12 +289,20 @@ def _nt_margin5(hm2, hm, h0, hp, hp2, sm, s0, sp, thr):
                 side = -1
     if side == 0:
         return s0, h0, False
+    sw, centre = _wedge_halves(h0, s, side)
+    return sw, centre, True
+
+
+@_kernel
+def _wedge_halves(h0, s, side):
+    """The NT reading of a margin wedge (see :func:`_nt_margin`): the slope that gives the wedge's two
+    half volumes (signed by ``side``) and its value at the cell centre."""
     top = math.sqrt(2.0 * h0 * s)
     ell = 2.0 * h0 / top
     outer = 0.5 * s * (ell - 0.5) * (ell - 0.5) if ell > 0.5 else 0.0
     centre = top * (1.0 - 0.5 / ell) if ell > 0.5 else 0.0
     sw = 8.0 * (outer - 0.5 * h0)
-    return (sw if side == 1 else -sw), centre, True
+    return (sw if side == 1 else -sw), centre
 
 
 @_kernel
@@ -313,12 +321,8 @@ def _nt_margin(h, k, lim, thr):
     h0 = h[k]
     if side == 0:
         return _hslope(h, k, lim, thr), h0, False
-    top = math.sqrt(2.0 * h0 * s)
-    ell = 2.0 * h0 / top
-    outer = 0.5 * s * (ell - 0.5) * (ell - 0.5) if ell > 0.5 else 0.0
-    centre = top * (1.0 - 0.5 / ell) if ell > 0.5 else 0.0
-    sl = 8.0 * (outer - 0.5 * h0)
-    return (sl if side == 1 else -sl), centre, True
+    sl, centre = _wedge_halves(h0, s, side)
+    return sl, centre, True
 
 
 @_kernel
