@@ -697,7 +697,6 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     when some cell lost more than it held.
     """
     lim = (code // 100000) % 10
-    pr = (code // 10000) % 10
     bg = code % 10
     dx = par[P_DX]
     hd = par[P_HDRY]
@@ -712,7 +711,6 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     cE = w[12]
     cW = w[13]
     dr = w[14]
-    sl = w[15]
     a0 = lo - 1
     a1 = hi + 1
     # the reconstruction, compiled once per limiter (the literal argument: the limiter's branches are

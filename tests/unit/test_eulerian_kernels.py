@@ -76,6 +76,18 @@ def test_coulomb_jit_is_the_core_law():
     assert np.all(np.abs(got - want) <= 4.0 * np.finfo(float).eps * scale)
 
 
+def _rough_kt_state(setup, seed):
+    """A random state for the KT stage tests: some cells at rest and held (rigid faces), some with
+    q = 0 but not held, ghosts filled. Returns (h, q, frozen, held)."""
+    rng = np.random.default_rng(seed)
+    h, q, frozen = _random_state(setup, rng)
+    N = h.size
+    q[rng.random(N) < 0.3] = 0.0
+    K.fill_ghosts(h, q, setup.n)
+    held = (rng.random(N) < 0.5) | frozen
+    return h, q, frozen, held
+
+
 @pytest.mark.parametrize("kind", ["cap", "chute", "variable", "drag", "no_pressure", "isotropic"])
 @pytest.mark.parametrize("bg", ["source", "none"])
 @pytest.mark.parametrize("k_slope", ["limited", "central"])
@@ -83,13 +95,8 @@ def test_kt_stage_twin(kind, bg, k_slope):
     scene = _scene(kind)
     for lim in LIMITERS:
         setup = fv.build(scene, 20, fv.Options(scheme="kt", limiter=lim, beta_gradient=bg, k_slope=k_slope))
-        rng = np.random.default_rng(7)
-        h, q, frozen = _random_state(setup, rng)
+        h, q, frozen, held = _rough_kt_state(setup, 7)
         n, N = setup.n, h.size
-        # some cells at rest and held (rigid faces), some with q = 0 but not held
-        q[rng.random(N) < 0.3] = 0.0
-        K.fill_ghosts(h, q, n)
-        held = (rng.random(N) < 0.5) | frozen
         lo, hi = K.G, K.G + n - 1
         h1, q1 = h.copy(), q.copy()
         w = np.zeros((18, N))
@@ -335,12 +342,8 @@ def test_unsigned_index_rewrite_is_bit_identical(limiter):
     kt_signed = _kt_signed()
     assert K._UNSIGNED and K.kt_stage.py_func is not K._AS_WRITTEN["kt_stage"]
     setup = fv.build(_scene("chute"), 20, fv.Options(scheme="kt", limiter=limiter))
-    rng = np.random.default_rng(13)
-    h, q, frozen = _random_state(setup, rng)
+    h, q, frozen, held = _rough_kt_state(setup, 13)
     n, N = setup.n, h.size
-    q[rng.random(N) < 0.3] = 0.0
-    K.fill_ghosts(h, q, n)
-    held = (rng.random(N) < 0.5) | frozen
     lo, hi = K.G, K.G + n - 1
     res = []
     for f in (K.kt_stage, kt_signed):
