@@ -360,17 +360,23 @@ def _kslope(h, uc, i, hw):
 def _beta(code, du, cosz, par):
     """beta = eps K cos zeta with K by the sign of du/dxi (Eq. 13; a slope |du| <= par[P_DUMIN] counts
     as 0, hence K_act); 0 without earth pressure."""
-    pr = (code // 10000) % 10
+    return _beta_s((code // 10000) % 10, du, cosz, par[P_EPS], par[P_KACT], par[P_KPASS], par[P_DUMIN])
+
+
+@_kernel
+def _beta_s(pr, du, cosz, eps, kact, kpass, dumin):
+    """:func:`_beta` with the pressure digit and the parameters passed as scalars (hoisted out of the
+    reconstruction loop: numba cannot prove that the work rows written there leave ``par`` alone)."""
     if pr == 0:
         return 0.0
     if pr == 1:
-        return par[P_EPS] * par[P_KACT] * cosz
-    # a velocity difference below par[P_DUMIN] (= strain-rate threshold * dx) is no gradient: without
-    # this dead band a uniform flow, or a deposit nearly at rest, flips K between K_act and K_pass from
-    # cell to cell on noise, and the pressure jumps this causes keep the noise alive
-    if abs(du) <= par[P_DUMIN]:
+        return eps * kact * cosz
+    # a velocity difference below dumin (par[P_DUMIN] = strain-rate threshold * dx) is no gradient:
+    # without this dead band a uniform flow, or a deposit nearly at rest, flips K between K_act and
+    # K_pass from cell to cell on noise, and the pressure jumps this causes keep the noise alive
+    if abs(du) <= dumin:
         du = 0.0
-    return par[P_EPS] * _selk(du, par[P_KACT], par[P_KPASS]) * cosz
+    return eps * _selk(du, kact, kpass) * cosz
 
 
 @_kernel
@@ -462,8 +468,10 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
     dx = par[P_DX]
     hd = par[P_HDRY]
     hf = par[P_HFRONT]
-    last = -10          # the last cell whose neighbourhood was reconstructed (its faces are reused)
+    last = -10          # the last cell whose neighbourhood was reconstructed (its values are reused)
     hW0 = hE0 = hWp = hEp = 0.0
+    bm = b0 = bp = 0.0
+    s0 = sp = sq = 0.0
     for i in range(i0, i1 + 1):
         dsv[i] = 0.0
         rsv[i] = 0.0
@@ -473,19 +481,30 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
         if h[i] <= hd:
             held[i] = True
             continue
-        # faces of cells i-1, i, i+1 as kt_stage reconstructs them (wet/dry margin rule included);
-        # those of i-1 and i are the last cell's when it was i-1 (a run of cells at rest)
-        bm = _beta(code, 0.0, geo[3, i - 1], par)
-        b0 = _beta(code, 0.0, geo[3, i], par)
-        bp = _beta(code, 0.0, geo[3, i + 1], par)
+        # faces of cells i-1, i, i+1 as kt_stage reconstructs them (wet/dry margin rule included), from
+        # the slopes of cells i-2 .. i+2 (_faces5, as _hfaces); in a run of cells at rest (the last cell
+        # was i-1) its faces, betas and slopes are moved along and only cell i+2's slope is new
         if last == i - 1:
             hEm = hE0
             hW0 = hWp
             hE0 = hEp
+            bm = b0
+            b0 = bp
+            sm = s0
+            s0 = sp
+            sp = sq
         else:
-            hEm = _hfaces(h, i - 1, lim, hf)[1]
-            hW0, hE0 = _hfaces(h, i, lim, hf)
-        hWp, hEp = _hfaces(h, i + 1, lim, hf)
+            bm = _beta(code, 0.0, geo[3, i - 1], par)
+            b0 = _beta(code, 0.0, geo[3, i], par)
+            sn = _hslope(h, i - 2, lim, hf)
+            sm = _hslope(h, i - 1, lim, hf)
+            s0 = _hslope(h, i, lim, hf)
+            sp = _hslope(h, i + 1, lim, hf)
+            hEm = _faces5(h[i - 3], h[i - 2], h[i - 1], h[i], h[i + 1], sn, sm, s0, hf)[1]
+            hW0, hE0 = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], sm, s0, sp, hf)
+        bp = _beta(code, 0.0, geo[3, i + 1], par)
+        sq = _hslope(h, i + 2, lim, hf)
+        hWp, hEp = _faces5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], s0, sp, sq, hf)
         last = i
         pl = 0.25 * (bm * hEm * hEm + b0 * hW0 * hW0)
         pr = 0.25 * (b0 * hE0 * hE0 + bp * hWp * hWp)
@@ -647,6 +666,12 @@ def _kt_recon(code, h, q, a0, a1, geo, par, w, lim):
     uc[a0] = u_0
     s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf)
     s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf)
+    pr = (code // 10000) % 10
+    eps = par[P_EPS]
+    kact = par[P_KACT]
+    kpass = par[P_KPASS]
+    dumin = par[P_DUMIN]
+    limited = par[P_KSLOPE] == 0.0
     for i in range(a0, a1 + 1):
         u_p = _vel(h[i + 1], q[i + 1], hd)
         uc[i + 1] = u_p
@@ -659,7 +684,7 @@ def _kt_recon(code, h, q, a0, a1, geo, par, w, lim):
         uE[i] = u_0 + 0.5 * su
         uW[i] = u_0 - 0.5 * su
         # Eq. (13): K by the sign of du/dxi (the limited slope, or the central difference: _kslope)
-        b = _beta(code, su if par[P_KSLOPE] == 0.0 else _kslope(h, uc, i, par[P_HFRONT]), geo[3, i], par)
+        b = _beta_s(pr, su if limited else _kslope(h, uc, i, hf), geo[3, i], eps, kact, kpass, dumin)
         bt[i] = b
         cE[i] = math.sqrt(b * hE[i])
         cW[i] = math.sqrt(b * hW[i])
