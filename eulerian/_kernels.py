@@ -645,16 +645,22 @@ def frozen_cells(held, frozen, i0, i1, n):
 
 
 @_kernel
-def _kt_recon(code, h, q, a0, a1, geo, par, w, lim):
-    """The reconstruction of :func:`kt_stage` on cells [a0, a1] (faces of h, u and the wave speeds sqrt(beta h)
-    into the rows of ``w``). ``lim`` is passed as a literal: one compile per limiter."""
+def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
+    """The reconstruction and the fluxes of :func:`kt_stage`: faces of h, u, beta and the wave speeds
+    sqrt(beta h) of cells [a0, a1] into the rows of ``w``, the fluxes of the faces between them into
+    ``w[5]`` (h) and ``w[6]`` (hu), in one pass (each face as soon as both its cells are reconstructed).
+    Returns the largest wave speed over the faces [m0, m1]. ``lim`` is passed as a literal: one
+    compile per limiter."""
     hd = par[P_HDRY]
     hf = par[P_HFRONT]
+    hrs = par[P_HREST]
     hE = w[0]
     hW = w[1]
     uE = w[2]
     uW = w[3]
     bt = w[4]
+    fh = w[5]
+    fq = w[6]
     uc = w[7]
     cE = w[12]
     cW = w[13]
@@ -672,6 +678,9 @@ def _kt_recon(code, h, q, a0, a1, geo, par, w, lim):
     kpass = par[P_KPASS]
     dumin = par[P_DUMIN]
     limited = par[P_KSLOPE] == 0.0
+    amax = 0.0
+    # the east side of the cell before (the west side of its east face), in registers
+    hl = ul = bl = cl = 0.0
     for i in range(a0, a1 + 1):
         u_p = _vel(h[i + 1], q[i + 1], hd)
         uc[i + 1] = u_p
@@ -679,19 +688,76 @@ def _kt_recon(code, h, q, a0, a1, geo, par, w, lim):
         # limited reconstruction of h and of the velocity (face velocities stay within the
         # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
         # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
-        hW[i], hE[i] = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], s_m, s_0, s_p, hf)
+        hw, he = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], s_m, s_0, s_p, hf)
+        hW[i] = hw
+        hE[i] = he
         su = _limit(u_0 - u_m, u_p - u_0, lim)
-        uE[i] = u_0 + 0.5 * su
-        uW[i] = u_0 - 0.5 * su
+        ue = u_0 + 0.5 * su
+        uw = u_0 - 0.5 * su
+        uE[i] = ue
+        uW[i] = uw
         # Eq. (13): K by the sign of du/dxi (the limited slope, or the central difference: _kslope)
         b = _beta_s(pr, su if limited else _kslope(h, uc, i, hf), geo[3, i], eps, kact, kpass, dumin)
         bt[i] = b
-        cE[i] = math.sqrt(b * hE[i])
-        cW[i] = math.sqrt(b * hW[i])
+        ce = math.sqrt(b * he)
+        cw = math.sqrt(b * hw)
+        cE[i] = ce
+        cW[i] = cw
+        if i > a0:
+            # the face j + 1/2 between cells j = i - 1 (left: hl, ul, bl, cl) and i (right)
+            j = i - 1
+            hr = hw
+            ur = uw
+            br = b
+            ql = hl * ul
+            qr = hr * ur
+            al = abs(ul) + cl
+            ar = abs(ur) + cw
+            a = al if al > ar else ar
+            if m0 <= j <= m1 and a > amax:
+                amax = a
+            if not (held[j] or held[i] or frozen[j] or frozen[i]):
+                # (the common case: neither side held nor frozen, the central flux of the last branch below)
+                fh[j] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
+                fq[j] = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
+            else:
+                # A wet side held by static friction at the step's start (for both stages) is rigid: no
+                # volume leaves it by numerical diffusion, neither into a moving neighbour nor into a dry
+                # one, and a moving neighbour sees it as a wall: the face carries the upwind flux of what
+                # the moving side brings into it, ``(q u + beta h^2/2)`` of the moving side, or nothing
+                # when it moves away (then only its own pressure). The central diffusion
+                # ``a (h_R - h_L)/2`` would lift volume out of a held deposit onto a margin on a slope
+                # steeper than delta, from where it slides back: a stationary state in which the mass
+                # flux vanishes but u does not, so the deposit never comes to rest. The flux is one per
+                # face: mass and momentum stay conserved.
+                dryl = hl <= hd and h[j] <= hd
+                dryr = hr <= hd and h[i] <= hd
+                # (an isolated held cell inside a moving region is no static region: not rigid)
+                rigl = held[j] and not dryl and (held[j - 1] or held[i])
+                rigr = held[i] and not dryr and (held[j] or held[i + 1])
+                if (frozen[j] or frozen[i] or (rigl and (rigr or dryr or (q[i] == 0.0 and h[i] > hrs)))
+                        or (rigr and (dryl or (q[j] == 0.0 and h[j] > hrs)))):
+                    fh[j] = 0.0
+                    fq[j] = 0.25 * (bl * hl * hl + br * hr * hr)
+                elif rigr:
+                    fh[j] = ql if ql > 0.0 else 0.0
+                    fq[j] = fh[j] * ul + 0.5 * bl * hl * hl
+                elif rigl:
+                    fh[j] = qr if qr < 0.0 else 0.0
+                    fq[j] = fh[j] * ur + 0.5 * br * hr * hr
+                else:
+                    fh[j] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
+                    fq[j] = (0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr)
+                             - 0.5 * a * (qr - ql))
+        hl = he
+        ul = ue
+        bl = b
+        cl = ce
         u_m = u_0
         u_0 = u_p
         s_m = s_0
         s_0 = s_p
+    return amax
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -727,77 +793,27 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     hd = par[P_HDRY]
     hE = w[0]
     hW = w[1]
-    uE = w[2]
-    uW = w[3]
     bt = w[4]
     fh = w[5]
     fq = w[6]
     uc = w[7]
-    cE = w[12]
-    cW = w[13]
     dr = w[14]
     a0 = lo - 1
     a1 = hi + 1
-    # the reconstruction, compiled once per limiter (the literal argument: the limiter's branches are
-    # constants there; the limiter is the one digit of the code that matters for speed)
-    if lim == 0:
-        _kt_recon(code, h, q, a0, a1, geo, par, w, 0)
-    elif lim == 1:
-        _kt_recon(code, h, q, a0, a1, geo, par, w, 1)
-    elif lim == 2:
-        _kt_recon(code, h, q, a0, a1, geo, par, w, 2)
-    else:
-        _kt_recon(code, h, q, a0, a1, geo, par, w, 3)
     # dt < 0: the largest wave speed over the faces [m0, m1] of the non-frozen span, taken in the flux loop
-    amax = 0.0
     m0 = max(slo - 1, a0)
     m1 = min(shi, a1 - 1) if dt < 0.0 else m0 - 1
-    for i in range(a0, a1):
-        hl = hE[i]
-        hr = hW[i + 1]
-        ul = uE[i]
-        ur = uW[i + 1]
-        ql = hl * ul
-        qr = hr * ur
-        bl = bt[i]
-        br = bt[i + 1]
-        al = abs(ul) + cE[i]
-        ar = abs(ur) + cW[i + 1]
-        a = al if al > ar else ar
-        if m0 <= i <= m1 and a > amax:
-            amax = a
-        if not (held[i] or held[i + 1] or frozen[i] or frozen[i + 1]):
-            # (the common case: neither side held nor frozen, the central flux of the last branch below)
-            fh[i] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
-            fq[i] = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
-            continue
-        # A wet side held by static friction at the step's start (for both stages) is rigid: no
-        # volume leaves it by numerical diffusion, neither into a moving neighbour nor into a dry one,
-        # and a moving neighbour sees it as a wall: the face carries the upwind flux of what the moving
-        # side brings into it, ``(q u + beta h^2/2)`` of the moving side, or nothing when it moves away
-        # (then only its own pressure). The central diffusion ``a (h_R - h_L)/2`` would lift volume
-        # out of a held deposit onto a margin on a slope steeper than delta, from where it slides back:
-        # a stationary state in which the mass flux vanishes but u does not, so the deposit never
-        # comes to rest. The flux is one per face: mass and momentum stay conserved.
-        dryl = hl <= hd and h[i] <= hd
-        dryr = hr <= hd and h[i + 1] <= hd
-        # (an isolated held cell inside a moving region is no static region: not rigid)
-        rigl = held[i] and not dryl and (held[i - 1] or held[i + 1])
-        rigr = held[i + 1] and not dryr and (held[i] or held[i + 2])
-        hrs = par[P_HREST]
-        if (frozen[i] or frozen[i + 1] or (rigl and (rigr or dryr or (q[i + 1] == 0.0 and h[i + 1] > hrs)))
-                or (rigr and (dryl or (q[i] == 0.0 and h[i] > hrs)))):
-            fh[i] = 0.0
-            fq[i] = 0.25 * (bl * hl * hl + br * hr * hr)
-        elif rigr:
-            fh[i] = ql if ql > 0.0 else 0.0
-            fq[i] = fh[i] * ul + 0.5 * bl * hl * hl
-        elif rigl:
-            fh[i] = qr if qr < 0.0 else 0.0
-            fq[i] = fh[i] * ur + 0.5 * br * hr * hr
-        else:
-            fh[i] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
-            fq[i] = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
+    # the reconstruction and the fluxes (one pass), compiled once per limiter (the literal argument:
+    # the limiter's branches are constants there; the limiter is the one digit of the code that
+    # matters for speed)
+    if lim == 0:
+        amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 0)
+    elif lim == 1:
+        amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 1)
+    elif lim == 2:
+        amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 2)
+    else:
+        amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 3)
     if dt < 0.0:
         if amax < par[P_AFLOOR]:
             amax = par[P_AFLOOR]
@@ -831,6 +847,10 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     bad = -1
     clipped = 0.0
     hrs = par[P_HREST]
+    # (the effect digits of the update, decoded once: constant Coulomb friction without curvature
+    # needs no call of _resist, no drag none of _drag)
+    plain_r = (code // 1000) % 10 == 0 and (code // 100) % 10 == 0
+    has_drag = (code // 10) % 10 != 0
     for i in range(lo, hi + 1):
         if frozen[i]:
             h1[i] = h[i]
@@ -844,7 +864,10 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
         if bg == 1:
             drive += 0.5 * h[i] * h[i] * (bt[i + 1] - bt[i - 1]) / (2.0 * dx)
         # resistance at the stage's start state (explicit, so that SSP-RK2 stays second order)
-        r = h[i] * _resist(code, uc[i], h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
+        if plain_r:
+            r = h[i] * geo[5, i]
+        else:
+            r = h[i] * _resist(code, uc[i], h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
         rsave[i] = r
         if held[i] and q[i] == 0.0 and h[i] > hd and (abs(drive) <= r or not (
                 (q[i - 1] != 0.0 and h[i - 1] > hrs) or (q[i + 1] != 0.0 and h[i + 1] > hrs))):
@@ -856,8 +879,10 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
             drive = 0.0
         elif hn <= hd:
             qn = 0.0
-        else:
+        elif has_drag:
             qn = _drag(code, _cu(q[i], drive, r, dt), hn, par, dt)
+        else:
+            qn = _cu(q[i], drive, r, dt)
         dsave[i] = drive
         if bad < 0 and not (math.isfinite(hn) and math.isfinite(qn)):
             bad = i

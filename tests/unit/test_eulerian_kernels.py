@@ -355,12 +355,14 @@ def test_unsigned_index_rewrite_is_bit_identical(limiter):
     assert res[0][0] == res[1][0] and res[0][0][2] == -1
     for a, b in zip(res[0][1:], res[1][1:]):
         assert np.array_equal(a, b)
-    # the reconstruction with the limiter a run-time int64 (a call from python) against the literal one
-    # inside kt_stage: the rows it writes (faces of h and u, beta, cell velocities, wave speeds)
+    # the reconstruction and fluxes with the limiter a run-time int64 (a call from python) against the
+    # literal one inside kt_stage: the rows it writes (faces of h and u, beta, fluxes, cell velocities,
+    # wave speeds; the fluxes before kt_stage's positivity pass, which scales none on this state)
     w = np.zeros((18, N))
-    K._kt_recon(setup.code, h, q, lo - 1, hi + 1, setup.geo, setup.par, w, K.LIMITERS[limiter])
+    K._kt_recon(setup.code, h, q, held, frozen, lo - 1, hi + 1, lo + 1, hi - 3, setup.geo, setup.par, w,
+                K.LIMITERS[limiter])
     assert any("Literal" not in str(sig[-1]) for sig in K._kt_recon.signatures)
-    rows = [0, 1, 2, 3, 4, 7, 12, 13]
+    rows = [0, 1, 2, 3, 4, 5, 6, 7, 12, 13]
     assert np.array_equal(w[rows], res[0][-1][rows]) and np.count_nonzero(w[rows]) > 0
 
 
