@@ -10,9 +10,9 @@ see :func:`make_code`) that every kernel takes at run time: one compile (cached 
 combination, and each effect test is a loop-invariant, well-predicted branch. (Measured 2026-12-16:
 compiling each combination with ``code`` a numba literal makes the KT step another 20-30 % faster, but
 costs a full compile, 10-15 s, per combination, and the default tests use 27 of them; opt-in:
-:func:`advance_for`.) One digit is the exception: the KT reconstruction (:func:`_kt_recon`) is
-compiled once per limiter, with the limiter a numba literal (the digit that matters for speed; four
-small compiles). The array indices of the kernels are compiled unsigned (:func:`_kernel`).
+:func:`advance_for`.) One digit is the exception: the KT reconstruction and fluxes (:func:`_kt_recon`)
+are compiled once per limiter, with the limiter a numba literal (the digit that matters for speed;
+four small compiles). The array indices of the kernels are compiled unsigned (:func:`_kernel`).
 
 Every kernel here has a plain-numpy twin (``*_np``) that updates *all* cells; ``tests/unit`` holds them
 equal. The pointwise laws come from the core (:mod:`savage_hutter.physics`), jitted, never rewritten.
@@ -777,14 +777,16 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass).
     ``w`` is a work array of shape (>= 16, N) (rows 8-11 are ``dsave``/``rsave`` of the caller).
 
-    Speed (2026-12-16, shared 2-core Xeon, bare kernel, window off, dam break, minmod; interleaved runs,
-    CPU-time medians at load 0.2-0.9): 21.5-22 / 23-26 / 27 M cell-steps/s at 400 / 1600 / 6400 cells,
-    against 15-18 / 16-20 / 17-20 M before these changes; a 400-cell step after the first takes 15.7 us
-    (best of 30 runs: 25.5 M).
-    What it takes, each bit-identical to the straightforward loops: the reconstruction
-    is compiled per limiter (:func:`_kt_recon`) and computes each cell's velocity and slope once, in
-    registers; the wave-speed maximum is taken in the flux loop; a face with neither side held nor
-    frozen takes the central flux before the rigid-face tests; the positivity rescaling pass runs only
+    Speed (2026-12-16, shared 2-core Xeon, bare kernel, window off, dam break, minmod): see
+    benchmarks/bench_eulerian.py for the figures. One KT stage on 400 cells (best of 6 fresh processes,
+    the stage called in a compiled loop): 6.0 us before session 3's changes, 5.45 us after; the 35-step
+    400-cell bench run 557 -> 493 us (best of 300 runs), i.e. 25.1 -> 28.4 M cell-steps/s at best.
+    What it takes, each bit-identical to the straightforward loops: the reconstruction and the fluxes
+    are one pass compiled per limiter (:func:`_kt_recon`): each cell's velocity and slope are computed
+    once, in registers, and each face's flux as soon as both its cells are reconstructed, from
+    registers; the wave-speed maximum is taken in that pass; a face with neither side held nor
+    frozen takes the central flux before the rigid-face tests; the update decodes its effect digits
+    once; the positivity rescaling pass runs only
     when some cell lost more than it held.
     """
     lim = (code // 100000) % 10
