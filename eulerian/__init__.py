@@ -357,6 +357,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         "window_fraction": march.cell_updates / max(1, steps * n),
         "mass_clipped": float(march.fst[K.ST_CLIPPED]),
         "film_stopped": float(march.fst[K.ST_FILM]),
+        "creep_stopped": float(march.fst[K.ST_CREEP]),
         "mass_initial": march.mass0,
         "effects": [e.describe() for e in setup.effects],
         "stop_reason": controller.info.get("stop_reason"),

@@ -121,8 +121,8 @@ K_SLOPES = {"limited": 0.0, "central": 1.0}
 # indices into the persistent integer (ist) and float (fst) vectors of :func:`advance`
 ST_STEPS, ST_LO, ST_HI, ST_BAD, ST_UPDATES, ST_MAXSTEPS, ST_INIT, ST_PARTIAL = range(8)
 ST_ISIZE = 8
-ST_MASS_OUT, ST_DT, ST_CLIPPED, ST_FILM, ST_REAR, ST_OUTPART = range(6)
-ST_FSIZE = 6
+ST_MASS_OUT, ST_DT, ST_CLIPPED, ST_FILM, ST_REAR, ST_OUTPART, ST_CREEP = range(7)
+ST_FSIZE = 7
 
 
 # status returned by advance
@@ -633,6 +633,32 @@ def settle_faces(code, h, q, rested, frozen, i0, i1, geos, par, rear, front):
 
 
 @_kernel
+def _nt_end_game(code, h, q, held, moved, lo, hi, geo, geos, par, rear, front, n, tau):
+    """NT's stopping criterion: True when the deposit on [lo, hi] has come to rest up to the creep that
+    the staggered averaging sustains. Every cell there that is not held is a film (``h <= h_rest``) or
+    has moved since the release and is slower than the velocity friction removes in one march step,
+    ``|u| <= tau R`` (``tau = 2 dt``, the NT pair), and every face between two cells thicker than
+    ``h_rest`` (including the faces to the frozen cells at both ends) is in static equilibrium
+    (:func:`_face_holds`, K set-valued in [K_act, K_pass])."""
+    thr = par[P_HREST]
+    g0 = G
+    g1 = G + n - 1
+    for i in range(lo, hi + 1):
+        if held[i] or h[i] <= thr:
+            continue
+        if not moved[i]:
+            return False
+        u = _vel(h[i], q[i], par[P_HDRY])
+        r = _resist(code, u, h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
+        if abs(u) > tau * r:
+            return False
+    for j in range(max(lo - 1, g0), min(hi, g1 - 1) + 1):
+        if h[j] > thr and h[j + 1] > thr and not _face_holds(code, h, j, geos, par, rear, front):
+            return False
+    return True
+
+
+@_kernel
 def frozen_cells(held, frozen, i0, i1, n):
     """Frozen: the cell and the cells within 2 of it are held (ghost neighbours count as held)."""
     for i in range(i0, i1 + 1):
@@ -1078,7 +1104,7 @@ def margins(h, n, dx, thr, i0, i1):
 # ---------------------------------------------------------------------------------------------------
 # the driver
 @_kernel
-def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs, qs, h1, q1, hold, qold,
+def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, moved, hs, qs, h1, q1, hold, qold,
             w, ist, fst, full, hout, qout):
     """March the state (h, q) from t with its own CFL steps up to t_target, or until all mass is at rest.
 
@@ -1161,6 +1187,17 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs
             for i in range(lo, hi + 1):
                 if not held[i]:
                     fst[ST_FILM] += h[i] * par[P_DX]
+                    q[i] = 0.0
+            status = AT_REST
+            break
+        if scheme == 1 and fst[ST_DT] > 0.0 and _nt_end_game(code, h, q, held, moved, lo, hi, geo, geos, par, rear,
+                                                              front, n, 2.0 * fst[ST_DT]):
+            for i in range(lo, hi + 1):
+                if not held[i]:
+                    if h[i] <= par[P_HREST]:
+                        fst[ST_FILM] += h[i] * par[P_DX]
+                    else:
+                        fst[ST_CREEP] += h[i] * par[P_DX]
                     q[i] = 0.0
             status = AT_REST
             break
@@ -1334,6 +1371,15 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs
         ist[ST_UPDATES] += uhi - ulo + 1
         for i in range(ulo, uhi + 1):
             rested[i] = (qold[i] == 0.0) and (q[i] == 0.0)
+        if scheme == 1:
+            # NT's stopping criterion (_nt_end_game) needs to know which cells have flowed: been faster
+            # than the speed friction removes in one step of the march (2 dt, the pair)
+            for i in range(ulo, uhi + 1):
+                if q[i] != 0.0 and not moved[i] and h[i] > par[P_HREST]:
+                    u = _vel(h[i], q[i], par[P_HDRY])
+                    r = _resist(code, u, h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
+                    if abs(u) > 2.0 * dt * r:
+                        moved[i] = True
         ist[ST_STEPS] += 1
         fst[ST_DT] = dt
         t = t_new
@@ -1363,10 +1409,10 @@ def advance_for(code: int):
 def _specialize(literal_code: int):
     # literal_code is a closure variable: numba types it as a literal, and so do the kernels it is passed to
     @njit(cache=True)
-    def advance_literal(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs, qs, h1, q1, hold,
-                        qold, w, ist, fst, full, hout, qout):
-        return advance(literal_code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, hs, qs, h1, q1,
-                       hold, qold, w, ist, fst, full, hout, qout)
+    def advance_literal(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, moved, hs, qs, h1, q1,
+                        hold, qold, w, ist, fst, full, hout, qout):
+        return advance(literal_code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, moved, hs, qs, h1,
+                       q1, hold, qold, w, ist, fst, full, hout, qout)
     return advance_literal
 
 
