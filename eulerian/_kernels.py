@@ -1674,6 +1674,20 @@ def settle_faces_np(code, h, q, rested, frozen, i0, i1, geos, par, rear, front):
     return h, m
 
 
+def nt_end_game_np(code, h, q, held, moved, lo, hi, geo, geos, par, rear, front, n, tau):
+    """Twin of :func:`_nt_end_game`."""
+    thr = par[P_HREST]
+    i = np.arange(lo, hi + 1)
+    u = vel_np(h[i], q[i], par[P_HDRY])
+    r = resist_np(code, u, h[i], geo[1, i], geo[4, i], geo[0, i], par, rear, front)
+    cand = ~held[i] & (h[i] > thr)
+    cells = np.all(~cand | (moved[i] & (np.abs(u) <= tau * r)))
+    j = np.arange(max(lo - 1, G), min(hi, G + n - 2) + 1)
+    fh = face_holds_np(code, h, geos, par, rear, front)
+    faces = np.all(~((h[j] > thr) & (h[j + 1] > thr)) | fh[j])
+    return bool(cells and faces)
+
+
 def frozen_cells_np(held, n):
     """Twin of :func:`frozen_cells` over the physical cells (ghost neighbours count as held)."""
     N = held.size

@@ -441,3 +441,73 @@ def test_settle_faces_twin_conserves_and_holds(kind):
     h4 = hk.copy()
     assert K.settle_faces(setup.code, h4, q, rested, frozen, g, g + n - 1, setup.geos, setup.par, 1.0, 2.5) == 0
     assert np.array_equal(h4, hk)
+
+
+def _admissible_ramp(setup):
+    """A wet state whose every face is in static equilibrium: the gradient that balances gravity with
+    K halfway between K_act and K_pass (a K in the set, so the face holds), ghosts filled."""
+    g, n, dx = K.G, setup.n, setup.dx
+    par = setup.par
+    kmid = 0.5 * (par[K.P_KACT] + par[K.P_KPASS])
+    h = np.zeros(setup.h0.size)
+    h[g] = 0.2
+    for j in range(g, g + n - 1):
+        h[j + 1] = h[j] + dx * setup.geos[2, j] / (par[K.P_EPS] * kmid * setup.geos[3, j])
+    q = np.zeros_like(h)
+    K.fill_ghosts(h, q, n)
+    return h, q
+
+
+@pytest.mark.parametrize("kind", ["cap", "chute", "variable", "drag"])
+def test_nt_end_game_twin_and_its_conditions(kind):
+    """NT's stopping criterion (kernel and twin equal): a statically admissible deposit whose cells
+    that are not held have flowed and are slower than tau R is at rest; one fast cell, one cell that
+    never flowed, or one face friction does not hold, and it is not; a film (h <= h_rest) does not
+    count, however fast."""
+    setup = fv.build(_scene(kind), 20, fv.Options(scheme="nt"))
+    g, n, N = K.G, setup.n, setup.h0.size
+    par, code = setup.par, setup.code
+    lo, hi = g, g + n - 1
+    rng = np.random.default_rng(5)
+    tau = 0.01
+    rear, front = 1.0, 2.5
+    h, q = _admissible_ramp(setup)
+    i = np.arange(N)
+    u_stop = tau * K.resist_np(code, 0.0, h, setup.geo[1], setup.geo[4], setup.geo[0], par, rear, front)
+
+    def both(h, q, held, moved):
+        a = K._nt_end_game(code, h, q, held, moved, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
+        b = K.nt_end_game_np(code, h, q, held, moved, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
+        assert a == b
+        return a
+
+    held = rng.random(N) < 0.3
+    moved = np.ones(N, dtype=np.bool_)
+    slow = h * u_stop * rng.uniform(-0.99, 0.99, N) * ~held
+    assert both(h, slow, held, moved)
+    k = g + n // 2
+    while held[k]:
+        k += 1
+    fast = slow.copy()
+    fast[k] = 1.01 * h[k] * u_stop[k]
+    assert not both(h, fast, held, moved)
+    fresh = moved.copy()
+    fresh[k] = False
+    assert not both(h, slow, held, fresh)
+    assert both(h, slow, held | (i == k), fresh)     # held cells need not have flowed
+    bent = h.copy()
+    bent[k + 1:hi + 1] += 20.0 * (h[k + 1] - h[k])    # the face k+1/2 21 times as steep, the others as before
+    K.fill_ghosts(bent, slow, n)
+    assert not K.face_holds_np(code, bent, setup.geos, par, rear, front)[k]
+    assert not both(bent, slow, held, moved)
+    film = h.copy()
+    film[k] = 0.5 * par[K.P_HREST]
+    film_q = slow.copy()
+    film_q[k] = film[k] * 10.0                        # a fast film
+    assert both(film, film_q, held, moved)
+    # random states: the twin agrees (mostly not at rest)
+    for _ in range(20):
+        hr, qr, _ = _random_state(setup, rng)
+        qr *= rng.choice([1e-6, 1e-3, 1.0])
+        hr = np.where(rng.random(N) < 0.5, h, hr)
+        both(hr, qr, rng.random(N) < 0.5, rng.random(N) < 0.9)
