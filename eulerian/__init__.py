@@ -83,6 +83,30 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   (conservative, :func:`eulerian._kernels.settle_faces`), and the classification starts again on the
   settled state, without a step (so the run does not depend on its output times). Only a state that
   has come to rest settles (never a release at t = 0, never a flowing one).
+* NT, stopping criterion: NT's staggered averaging gives each base cell the mean momentum
+  ``(q_a + q_b)/2`` of the two staggered cells it is made of, and the corrector starts a cell at rest
+  afresh from its own balance with K = K_act (Eq. 13's value at du/dxi = 0) where only a K nearer
+  K_pass holds it. A deposit whose every face the static test holds can therefore keep a stationary
+  creep of the pair, u ~ 1e-3 .. 1e-2 with the kinetic energy ~1e-7 of its peak (counter_slope,
+  drag_thin_margins and, at 32/64 cells, counter_slope with K = 1 never came to rest; the rear margin of
+  a deposit near the critical gradient is the usual place). NT therefore stops a deposit that has come
+  to rest up to that creep (:func:`eulerian._kernels._nt_end_game`): when every cell of the active
+  window that is not held is a film (``h <= h_rest``) or has flowed and is slower than the speed
+  friction removes in one step of the march, ``|u| <= 2 dt R`` (2 dt: the NT pair; R the basal
+  resistance per unit mass, ``mu (cos zeta + lambda kappa u^2)``), and every face between two cells
+  thicker than ``h_rest`` is in static equilibrium for some K in [K_act, K_pass] (the face test above,
+  the criterion the stress suite's equilibrium invariant applies), those cells are stopped where they
+  are and the state is final (their volume: ``info["creep_stopped"]``, films ``info["film_stopped"]``).
+  The threshold is the stopping rule's own: where a static balance exists, ``coulomb_update`` stops
+  such a cell within one step. It is O(dx) at fixed CFL (``dt = cfl dx / a_max``), so the criterion
+  tends to "u = 0 and in equilibrium" under refinement, and a cell it stops moved O(dx^2) per step.
+  "Has flowed" (once faster than that threshold) keeps a release, or a pile that starts slowly, from
+  being declared at rest before it moves. The decision is taken at the start of a step (never in the
+  shortened copy that lands on an output time), so the run does not depend on its output times.
+  Measured (minmod): every stress scene rests at 16/32/64/128 cells; pluss87 / pluss28 at 100-400
+  cells: fronts within 2e-5 L of the run without the criterion, stop times 0-0.4 earlier, at most
+  1.7e-4 of volume stopped by it. KT does not use it (its held cells are rigid and stay at rest by the
+  hold in ``kt_stage``).
 * KT, rigid held faces: a wet cell held at the step's start (with a held neighbour: an isolated held
   cell inside a moving region is no static region) is rigid for its faces in both stages: no volume
   leaves it by numerical diffusion (into a moving, a resting or a dry neighbour), and a moving
@@ -276,7 +300,9 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
     Result
         ``solver = "eulerian"``; x, h, u per output time on the cell centres; ``mass_out`` the volume
         that left the lower end; ``stop_time`` when all mass came to rest. ``info`` holds the step
-        count, the cell updates and the window's saving, the options and the effects.
+        count, the cell updates and the window's saving, the options and the effects, and the volumes
+        stopped where they were when the run came to rest (``film_stopped``: films thinner than
+        ``h_rest``; ``creep_stopped``: NT's stopping criterion, see the module docstring).
 
     Raises
     ------

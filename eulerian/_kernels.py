@@ -635,11 +635,15 @@ def settle_faces(code, h, q, rested, frozen, i0, i1, geos, par, rear, front):
 @_kernel
 def _nt_end_game(code, h, q, held, moved, lo, hi, geo, geos, par, rear, front, n, tau):
     """NT's stopping criterion: True when the deposit on [lo, hi] has come to rest up to the creep that
-    the staggered averaging sustains. Every cell there that is not held is a film (``h <= h_rest``) or
-    has moved since the release and is slower than the velocity friction removes in one march step,
-    ``|u| <= tau R`` (``tau = 2 dt``, the NT pair), and every face between two cells thicker than
-    ``h_rest`` (including the faces to the frozen cells at both ends) is in static equilibrium
-    (:func:`_face_holds`, K set-valued in [K_act, K_pass])."""
+    NT's staggered averaging sustains (see the module docstring of :mod:`eulerian`).
+
+    Every cell there that is not held is a film (``h <= h_rest``) or has flowed (``moved``: it was once
+    faster than the threshold, set by :func:`advance`) and is slower than the speed friction removes in
+    one step of the march, ``|u| <= tau R`` (``tau = 2 dt`` for the NT pair, R the basal resistance per
+    unit mass); and every face between two cells thicker than ``h_rest``, the faces to the frozen cells
+    at both ends included, is in static equilibrium for some K in [K_act, K_pass]
+    (:func:`_face_holds`). Where such a balance exists, the stopping rule stops a cell that slow within
+    one step: the threshold is the rule's own, O(dx) at fixed CFL, and vanishes under refinement."""
     thr = par[P_HREST]
     g0 = G
     g1 = G + n - 1
@@ -1118,6 +1122,10 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, mo
     grid) (1) marks the cells held by static friction and the frozen ones (held with held neighbours
     within 2 cells), (2) takes the non-frozen span as the active window, (3) updates that window only
     (or every cell when ``full``; the result is the same), and (4) checks that every value is finite.
+    The march ends at rest when every cell is frozen, when all that is not held is a film thinner than
+    ``h_rest``, or (NT) when :func:`_nt_end_game` finds the deposit at rest up to a creep; those cells
+    are stopped where they are. ``moved`` (NT) marks the cells that have flowed, once faster than that
+    criterion's threshold (persistent, like ``rested``).
     Persistent counters live in ``ist``/``fst`` (indices ``ST_*``).
     """
     scheme = (code // 1000000) % 10
@@ -1190,8 +1198,11 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, mo
                     q[i] = 0.0
             status = AT_REST
             break
-        if scheme == 1 and fst[ST_DT] > 0.0 and _nt_end_game(code, h, q, held, moved, lo, hi, geo, geos, par, rear,
-                                                              front, n, 2.0 * fst[ST_DT]):
+        # NT's stopping criterion: a statically admissible deposit whose cells that are not held only
+        # creep (slower than the friction of one step of the march removes) is stopped where it is, and
+        # the state is final (fst[ST_DT] = 0 before the first step: never a release at t = 0)
+        if scheme == 1 and fst[ST_DT] > 0.0 and _nt_end_game(code, h, q, held, moved, lo, hi, geo, geos, par,
+                                                              rear, front, n, 2.0 * fst[ST_DT]):
             for i in range(lo, hi + 1):
                 if not held[i]:
                     if h[i] <= par[P_HREST]:
