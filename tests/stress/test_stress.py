@@ -248,6 +248,26 @@ def test_no_motion_at_all(solver, options):
     assert np.all(np.asarray(rest.u[-1]) == 0.0)
 
 
+@pytest.mark.parametrize("name", ["counter_slope", "drag_thin_margins"])
+def test_nt_stopping_criterion_keeps_window_and_output_independence(name):
+    """NT's stopping criterion (eulerian._kernels._nt_end_game, stress_findings.md F7) ends these runs at
+    16 cells: it stops a creep (a volume it reports) of a deposit that static friction holds, and the
+    run over the active window, the full update and a run with other output times stop at the same step
+    with the same deposit (the decision is taken at the start of a step, never in the shortened copy
+    that lands on an output time)."""
+    scene = S.build(name)
+    solve = _solve("eulerian")
+    a = solve(scene, 16)
+    b = solve(scene, 16, window=False)
+    c = solve(scene, 16, dt_out=0.37)
+    assert a.stop_time is not None and a.info["creep_stopped"] > 0.0
+    assert a.stop_time == b.stop_time == c.stop_time
+    assert a.info["steps"] == b.info["steps"] == c.info["steps"]
+    assert np.array_equal(a.h, b.h) and np.array_equal(a.u, b.u)
+    assert np.array_equal(a.h[-1], c.h[-1]) and np.all(np.asarray(c.u[-1]) == 0.0)
+    assert inv.equilibrium_excess(a, scene)[0] <= 1e-12
+
+
 ENERGY_SCENES = ["tai_curved_bed", "box_on_chute+isotropic"]
 #: The configurations whose energy is asserted: every one but the paper's own viscosity, which is not
 #: dissipative (test_paper_viscosity_is_not_energy_stable below characterises it).
