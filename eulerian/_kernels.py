@@ -633,11 +633,11 @@ def settle_faces(code, h, q, rested, frozen, i0, i1, geos, par, rear, front):
 
 
 @_kernel
-def _nt_end_game(code, h, q, held, moved, lo, hi, geo, geos, par, rear, front, n, tau):
+def _nt_end_game(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n, tau):
     """NT's stopping criterion: True when the deposit on [lo, hi] has come to rest up to the creep that
     NT's staggered averaging sustains (see the module docstring of :mod:`eulerian`).
 
-    Every cell there that is not held is a film (``h <= h_rest``) or has flowed (``moved``: it was once
+    Every cell there that is not held is a film (``h <= h_rest``) or has flowed (``flowed``: it was once
     faster than the threshold, set by :func:`advance`) and is slower than the speed friction removes in
     one step of the march, ``|u| <= tau R`` (``tau = 2 dt`` for the NT pair, R the basal resistance per
     unit mass); and every face between two cells thicker than ``h_rest``, the faces to the frozen cells
@@ -650,7 +650,7 @@ def _nt_end_game(code, h, q, held, moved, lo, hi, geo, geos, par, rear, front, n
     for i in range(lo, hi + 1):
         if held[i] or h[i] <= thr:
             continue
-        if not moved[i]:
+        if not flowed[i]:
             return False
         u = _vel(h[i], q[i], par[P_HDRY])
         r = _resist(code, u, h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
@@ -1108,7 +1108,7 @@ def margins(h, n, dx, thr, i0, i1):
 # ---------------------------------------------------------------------------------------------------
 # the driver
 @_kernel
-def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, moved, hs, qs, h1, q1, hold, qold,
+def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, flowed, hs, qs, h1, q1, hold, qold,
             w, ist, fst, full, hout, qout):
     """March the state (h, q) from t with its own CFL steps up to t_target, or until all mass is at rest.
 
@@ -1124,7 +1124,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, mo
     (or every cell when ``full``; the result is the same), and (4) checks that every value is finite.
     The march ends at rest when every cell is frozen, when all that is not held is a film thinner than
     ``h_rest``, or (NT) when :func:`_nt_end_game` finds the deposit at rest up to a creep; those cells
-    are stopped where they are. ``moved`` (NT) marks the cells that have flowed, once faster than that
+    are stopped where they are. ``flowed`` (NT) marks the cells that have flowed, once faster than that
     criterion's threshold (persistent, like ``rested``).
     Persistent counters live in ``ist``/``fst`` (indices ``ST_*``).
     """
@@ -1201,7 +1201,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, mo
         # NT's stopping criterion: a statically admissible deposit whose cells that are not held only
         # creep (slower than the friction of one step of the march removes) is stopped where it is, and
         # the state is final (fst[ST_DT] = 0 before the first step: never a release at t = 0)
-        if scheme == 1 and fst[ST_DT] > 0.0 and _nt_end_game(code, h, q, held, moved, lo, hi, geo, geos, par,
+        if scheme == 1 and fst[ST_DT] > 0.0 and _nt_end_game(code, h, q, held, flowed, lo, hi, geo, geos, par,
                                                               rear, front, n, 2.0 * fst[ST_DT]):
             for i in range(lo, hi + 1):
                 if not held[i]:
@@ -1386,11 +1386,11 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, mo
             # NT's stopping criterion (_nt_end_game) needs to know which cells have flowed: been faster
             # than the speed friction removes in one step of the march (2 dt, the pair)
             for i in range(ulo, uhi + 1):
-                if q[i] != 0.0 and not moved[i] and h[i] > par[P_HREST]:
+                if q[i] != 0.0 and not flowed[i] and h[i] > par[P_HREST]:
                     u = _vel(h[i], q[i], par[P_HDRY])
                     r = _resist(code, u, h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
                     if abs(u) > 2.0 * dt * r:
-                        moved[i] = True
+                        flowed[i] = True
         ist[ST_STEPS] += 1
         fst[ST_DT] = dt
         t = t_new
@@ -1420,10 +1420,10 @@ def advance_for(code: int):
 def _specialize(literal_code: int):
     # literal_code is a closure variable: numba types it as a literal, and so do the kernels it is passed to
     @njit(cache=True)
-    def advance_literal(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, moved, hs, qs, h1, q1,
+    def advance_literal(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, flowed, hs, qs, h1, q1,
                         hold, qold, w, ist, fst, full, hout, qout):
-        return advance(literal_code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, moved, hs, qs, h1,
-                       q1, hold, qold, w, ist, fst, full, hout, qout)
+        return advance(literal_code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, flowed, hs, qs,
+                       h1, q1, hold, qold, w, ist, fst, full, hout, qout)
     return advance_literal
 
 
@@ -1685,14 +1685,14 @@ def settle_faces_np(code, h, q, rested, frozen, i0, i1, geos, par, rear, front):
     return h, m
 
 
-def nt_end_game_np(code, h, q, held, moved, lo, hi, geo, geos, par, rear, front, n, tau):
+def nt_end_game_np(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n, tau):
     """Twin of :func:`_nt_end_game`."""
     thr = par[P_HREST]
     i = np.arange(lo, hi + 1)
     u = vel_np(h[i], q[i], par[P_HDRY])
     r = resist_np(code, u, h[i], geo[1, i], geo[4, i], geo[0, i], par, rear, front)
     cand = ~held[i] & (h[i] > thr)
-    cells = np.all(~cand | (moved[i] & (np.abs(u) <= tau * r)))
+    cells = np.all(~cand | (flowed[i] & (np.abs(u) <= tau * r)))
     j = np.arange(max(lo - 1, G), min(hi, G + n - 2) + 1)
     fh = face_holds_np(code, h, geos, par, rear, front)
     faces = np.all(~((h[j] > thr) & (h[j + 1] > thr)) | fh[j])

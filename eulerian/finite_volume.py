@@ -233,7 +233,7 @@ class March:
         self.held = np.ones(N, dtype=np.bool_)
         self.rested = np.zeros(N, dtype=np.bool_)
         self.frozen = np.zeros(N, dtype=np.bool_)
-        self.moved = np.zeros(N, dtype=np.bool_)   # NT: cells that have flowed (K._nt_end_game)
+        self.flowed = np.zeros(N, dtype=np.bool_)   # NT: cells that have flowed (K._nt_end_game)
         self.hs = np.zeros(N)
         self.qs = np.zeros(N)
         self.h1 = np.zeros(N)
@@ -275,8 +275,8 @@ class March:
             return self.t
         s = self.s
         t, status, ready = self._advance(s.code, self.h, self.q, self.t_march, t_target, s.n, s.geo, s.geos,
-                                     s.par, self.held, self.rested, self.frozen, self.moved, self.hs, self.qs, self.h1,
-                                     self.q1, self.hold, self.qold, self.w, self.ist, self.fst,
+                                     s.par, self.held, self.rested, self.frozen, self.flowed, self.hs, self.qs,
+                                     self.h1, self.q1, self.hold, self.qold, self.w, self.ist, self.fst,
                                      not s.options.window, self.hout, self.qout)
         self.t_march = float(t)
         self.status = int(status)

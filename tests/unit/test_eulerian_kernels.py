@@ -475,23 +475,23 @@ def test_nt_end_game_twin_and_its_conditions(kind):
     i = np.arange(N)
     u_stop = tau * K.resist_np(code, 0.0, h, setup.geo[1], setup.geo[4], setup.geo[0], par, rear, front)
 
-    def both(h, q, held, moved):
-        a = K._nt_end_game(code, h, q, held, moved, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
-        b = K.nt_end_game_np(code, h, q, held, moved, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
+    def both(h, q, held, flowed):
+        a = K._nt_end_game(code, h, q, held, flowed, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
+        b = K.nt_end_game_np(code, h, q, held, flowed, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
         assert a == b
         return a
 
     held = rng.random(N) < 0.3
-    moved = np.ones(N, dtype=np.bool_)
+    flowed = np.ones(N, dtype=np.bool_)
     slow = h * u_stop * rng.uniform(-0.99, 0.99, N) * ~held
-    assert both(h, slow, held, moved)
+    assert both(h, slow, held, flowed)
     k = g + n // 2
     while held[k]:
         k += 1
     fast = slow.copy()
     fast[k] = 1.01 * h[k] * u_stop[k]
-    assert not both(h, fast, held, moved)
-    fresh = moved.copy()
+    assert not both(h, fast, held, flowed)
+    fresh = flowed.copy()
     fresh[k] = False
     assert not both(h, slow, held, fresh)
     assert both(h, slow, held | (i == k), fresh)     # held cells need not have flowed
@@ -499,12 +499,12 @@ def test_nt_end_game_twin_and_its_conditions(kind):
     bent[k + 1:hi + 1] += 20.0 * (h[k + 1] - h[k])    # the face k+1/2 21 times as steep, the others as before
     K.fill_ghosts(bent, slow, n)
     assert not K.face_holds_np(code, bent, setup.geos, par, rear, front)[k]
-    assert not both(bent, slow, held, moved)
+    assert not both(bent, slow, held, flowed)
     film = h.copy()
     film[k] = 0.5 * par[K.P_HREST]
     film_q = slow.copy()
     film_q[k] = film[k] * 10.0                        # a fast film
-    assert both(film, film_q, held, moved)
+    assert both(film, film_q, held, flowed)
     # random states: the twin agrees (mostly not at rest)
     for _ in range(20):
         hr, qr, _ = _random_state(setup, rng)
