@@ -249,7 +249,7 @@ def test_no_motion_at_all(solver, options):
 
 
 @pytest.mark.parametrize("name", ["counter_slope", "drag_thin_margins"])
-def test_nt_stopping_criterion_keeps_window_and_output_independence(name):
+def test_eulerian_nt_stopping_criterion_keeps_window_and_output_independence(name):
     """NT's stopping criterion (eulerian._kernels._nt_end_game, stress_findings.md F7) ends these runs at
     16 cells: it stops a creep (a volume it reports) of a deposit that static friction holds, and the
     run over the active window, the full update and a run with other output times stop at the same step
