@@ -103,9 +103,11 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   "Has flowed" (once faster than that threshold) keeps a release, or a pile that starts slowly, from
   being declared at rest before it moves. The decision is taken at the start of a step (never in the
   shortened copy that lands on an output time), so the run does not depend on its output times.
-  Measured (minmod): every stress scene rests at 16/32/64/128 cells; pluss87 / pluss28 at 100-400
-  cells: fronts within 2e-5 L of the run without the criterion, stop times 0-0.4 earlier, at most
-  1.7e-4 of volume stopped by it. KT does not use it (its held cells are rigid and stay at rest by the
+  Measured (minmod): slow_start, counter_slope (with and without K = 1), drag_thin_margins,
+  tai_curved_bed, thick_pile, box_on_chute rest at 16/32/64 cells (the first four and tai at 128 too),
+  each run bit for bit the one without the criterion up to the step at which it stops it; pluss87 /
+  pluss28 at 100-400 cells: fronts within 1e-5 L, stop times 0-0.4 earlier, at most 1.7e-4 of
+  volume stopped by it (stress_findings.md, F7 NT). KT does not use it (its held cells are rigid and stay at rest by the
   hold in ``kt_stage``).
 * KT, rigid held faces: a wet cell held at the step's start (with a held neighbour: an isolated held
   cell inside a moving region is no static region) is rigid for its faces in both stages: no volume
