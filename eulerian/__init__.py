@@ -107,8 +107,8 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   tai_curved_bed, thick_pile, box_on_chute rest at 16/32/64 cells (the first four and tai at 128 too),
   each run bit for bit the one without the criterion up to the step at which it stops it; pluss87 /
   pluss28 at 100-400 cells: fronts within 1e-5 L, stop times 0-0.4 earlier, at most 1.7e-4 of
-  volume stopped by it (stress_findings.md, F7 NT). KT does not use it (its held cells are rigid and stay at rest by the
-  hold in ``kt_stage``).
+  volume stopped by it (stress_findings.md, F7 NT). KT does not use it (its held cells are rigid and
+  stay at rest by the hold in ``kt_stage``).
 * KT, rigid held faces: a wet cell held at the step's start (with a held neighbour: an isolated held
   cell inside a moving region is no static region) is rigid for its faces in both stages: no volume
   leaves it by numerical diffusion (into a moving, a resting or a dry neighbour), and a moving
