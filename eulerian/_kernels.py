@@ -707,6 +707,7 @@ def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
     kact = par[P_KACT]
     kpass = par[P_KPASS]
     dumin = par[P_DUMIN]
+    twodx = 2.0 * par[P_DX]
     limited = par[P_KSLOPE] == 0.0
     amax = 0.0
     # the east side of the cell before (the west side of its east face), in registers
@@ -727,7 +728,14 @@ def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
         uE[i] = ue
         uW[i] = uw
         # Eq. (13): K by the sign of du/dxi (the limited slope, or the central difference: _kslope)
-        b = _beta_s(pr, su if limited else _kslope(h, uc, i, hf), geo[3, i], eps, kact, kpass, dumin)
+        du = su if limited else _kslope(h, uc, i, hf)
+        if du < -dumin and pr == 2:
+            # compression (K_pass) only where the neighbourhood moves faster than friction stops
+            # within one cell (see the docstring)
+            uc2 = twodx * geo[5, i]
+            if u_m * u_m <= uc2 and u_0 * u_0 <= uc2 and u_p * u_p <= uc2:
+                du = 0.0
+        b = _beta_s(pr, du, geo[3, i], eps, kact, kpass, dumin)
         bt[i] = b
         ce = math.sqrt(b * he)
         cw = math.sqrt(b * hw)
