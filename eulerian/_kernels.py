@@ -1560,6 +1560,19 @@ def beta_np(code, du, cosz, par):
     return par[P_EPS] * np.where(du >= 0.0, par[P_KACT], par[P_KPASS]) * cosz
 
 
+def slow_k_np(code, du, uc, geo, par):
+    """The velocity differences of the KT reconstruction with a compression (du < -dumin) in a
+    neighbourhood slower than friction stops within one cell (u^2 <= 2 dx R/h for the cell and both
+    neighbours, ``R/h = geo[5]``) set to 0, as :func:`_kt_recon` does before Eq. (13)."""
+    if (code // 10000) % 10 != 2:
+        return du
+    c2 = 2.0 * par[P_DX] * geo[5]
+    u2 = uc * uc
+    slow = np.zeros(du.size, dtype=bool)
+    slow[1:-1] = (u2[:-2] <= c2[1:-1]) & (u2[1:-1] <= c2[1:-1]) & (u2[2:] <= c2[1:-1])
+    return np.where((du < -par[P_DUMIN]) & slow, 0.0, du)
+
+
 def resist_np(code, u, h, zeta, lamk, x, par, rear, front):
     """Twin of :func:`_resist` (the core's laws on arrays)."""
     fr = (code // 1000) % 10
@@ -1735,7 +1748,8 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     hW, hE = hfaces_np(h, lim, par[P_HFRONT])
     su[1:-1] = limit_np(uc[1:-1] - uc[:-2], uc[2:] - uc[1:-1], lim)
     uE, uW = uc + 0.5 * su, uc - 0.5 * su
-    bt = beta_np(code, su if par[P_KSLOPE] == 0.0 else kslope_np(h, uc, par[P_HFRONT]), geo[3], par)
+    du = su if par[P_KSLOPE] == 0.0 else kslope_np(h, uc, par[P_HFRONT])
+    bt = beta_np(code, slow_k_np(code, du, uc, geo, par), geo[3], par)
     j = np.arange(G - 1, G + n)          # faces j+1/2
     hl, hr, ul, ur = hE[j], hW[j + 1], uE[j], uW[j + 1]
     bl, br = bt[j], bt[j + 1]

@@ -162,7 +162,11 @@ def build(scene: sh.Scene, cells: int, options: Options) -> Setup:
     # base cells; the left ghosts mirror the first cells (sin zeta negated: the wall's mirror image)
     effects = sh.build_effects(scene)
     cf = sh.find_effect(effects, CoulombFriction)
-    mu_const = cf.mu if cf is not None else 0.0
+    # geo[5], the basal resistance at rest, is what the update uses with constant friction; with the
+    # variable friction of Eq. (20) (computed per cell and step) only KT's slow-neighbourhood K rule
+    # reads it, and takes the smaller of the two coefficients
+    vf0 = sh.find_effect(effects, VariableFriction)
+    mu_const = cf.mu if cf is not None else (min(vf0.mu_f, vf0.mu_r) if vf0 is not None else 0.0)
     xb = (idx - K.G + 0.5) * dx
     geo = _geometry(scene.bed, np.abs(xb), mu_const)
     geo[0] = xb
