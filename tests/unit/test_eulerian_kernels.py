@@ -119,6 +119,43 @@ def test_kt_stage_twin(kind, bg, k_slope):
         assert clipped == 0.0 and np.all(h1 >= 0.0)
 
 
+@pytest.mark.parametrize("k_slope", ["limited", "central"])
+def test_kt_no_passive_k_where_friction_stops_the_neighbourhood_within_a_cell(k_slope):
+    """KT's K switch (Eq. 13): a compression counts (K_pass) only where the cell or a neighbour moves
+    faster than friction stops within one cell, u^2 > 2 dx R/h (R/h = geo[5], the resistance at rest);
+    a slower neighbourhood takes K as at rest (K_act). On a uniform layer compressed by a linear velocity
+    ramp through 0 (du/dxi < 0 everywhere, far beyond the strain_min dead band) the cells near the
+    ramp's zero take K_act, the others K_pass, exactly by that bound (stress_findings.md F12)."""
+    setup = fv.build(_scene("chute"), 20, fv.Options(scheme="kt", k_slope=k_slope))
+    n, N, g = setup.n, setup.h0.size, K.G
+    x = setup.geo[0]
+    h = np.full(N, 0.3)
+    uc = np.sqrt(2.0 * setup.dx * setup.geo[5])
+    xm = x[g + n // 2]
+    u = -0.5 * uc[g + n // 2] * (x - xm) / (10.0 * setup.dx)   # |u| = u_c at 10 cells from the zero
+    q = h * u
+    K.fill_ghosts(h, q, n)
+    lo, hi = g + 2, g + n - 3
+    none = np.zeros(N, dtype=np.bool_)
+    w = np.zeros((18, N))
+    K.kt_stage(setup.code, h, q, h.copy(), q.copy(), none, none, lo, hi, lo, hi, -1.0, setup.geo, setup.par,
+               w, np.zeros(N), np.zeros(N), 1.0, 2.5, n)
+    i = np.arange(lo, hi + 1)
+    k = w[4, i] / (setup.par[K.P_EPS] * setup.geo[3, i])
+    u2 = np.maximum(np.maximum(u[i - 1] ** 2, u[i] ** 2), u[i + 1] ** 2)
+    slow = u2 <= uc[i] ** 2
+    assert 10 < np.count_nonzero(slow) < i.size - 10
+    np.testing.assert_allclose(k[slow], setup.par[K.P_KACT], rtol=1e-12)
+    np.testing.assert_allclose(k[~slow], setup.par[K.P_KPASS], rtol=1e-12)
+    # the twin takes the same velocity differences
+    uv = K.vel_np(h, q, setup.par[K.P_HDRY])
+    du = np.zeros(N)
+    du[1:-1] = K.limit_np(uv[1:-1] - uv[:-2], uv[2:] - uv[1:-1], 0)
+    if k_slope == "central":
+        du = K.kslope_np(h, uv, setup.par[K.P_HFRONT])
+    assert np.array_equal(K.slow_k_np(setup.code, du, uv, setup.geo, setup.par)[i] == 0.0, slow)
+
+
 @pytest.mark.parametrize("kind", ["cap", "chute", "variable", "drag", "no_pressure"])
 @pytest.mark.parametrize("k_slope", ["limited", "central"])
 def test_nt_half_twin(kind, k_slope):
