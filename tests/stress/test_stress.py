@@ -59,10 +59,7 @@ CONFIG_IDS = ["lagrangian", "lagrangian-dissipative", "eulerian-nt", "eulerian-k
 #: Bugs found by this suite that were not fixed by the deadline (stress_findings.md): test name and
 #: case id -> reason. Those cases are xfail(strict=True): a fix makes them XPASS, which fails, so the
 #: entry must then be removed.
-_F12 = 'stress_findings.md F12 (eulerian kt, open at 07:20): at 3200 cells pluss87 never rests (max |u| 3e-2 at t_max = 100) and its deposit jitters at grid scale (835 sign changes of d2h)'
-KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ('test_fine_mesh', 'paper_chute-3200-eulerian-kt'): _F12,
-}
+KNOWN_BUGS: dict[tuple[str, str], str] = {}
 
 
 def _cases(test: str, rows, ids):
