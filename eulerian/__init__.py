@@ -61,9 +61,20 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   runout depends on this choice: pluss87, NT, minmod, 400 cells, front 11.327 L limited / 11.436 L
   central (Lagrangian 11.45 L); the point behind which 99 % of the deposit lies 11.039 / 11.124 L
   (Lagrangian 11.136 L). Defaults: ``"central"`` for NT (it also brings the slow_start stress case to
-  rest), ``"limited"`` for KT: with central K the KT deposits keep an odd-even velocity mode and do
+  rest), ``"limited"`` for KT: with central K the KT deposits kept an odd-even velocity mode and did
   not come to rest (slow_start, counter_slope, drag_thin_margins at 16 cells; stress_findings.md
-  F17). The harness shows what the choice changes (``python -m comparisons.runout``, variants).
+  F17; since the rule below they do, but the default stays). The harness shows what the choice
+  changes (``python -m comparisons.runout``, variants).
+  KT, a deposit coming to rest: a compression selects K_pass only where the cell or a neighbour
+  moves faster than friction stops within one cell (``u^2 > 2 dx R/h``, R/h the basal resistance at
+  rest); a slower neighbourhood takes K as at rest (K_act). Such a neighbourhood stops before it
+  has moved by one cell, so the sign of its velocity differences is grid-scale noise of the
+  stopping, not a resolved deformation. Without the rule the fine meshes never came to rest
+  (pluss87 from ~800 cells on: the deposit's rear slope, held with K_act but not with K_pass, failed
+  wherever that noise was compressive, and the failure spread through the deposit as grid-scale
+  creep, |u| ~ 3e-2 at t = 100 at 3200 cells; the ``strain_min`` dead band, a strain rate, is far
+  below the noise); with it pluss87 rests at t = 9.2 at 400-3200 cells and counter_slope at 16-64
+  (stress_findings.md F12). NT (its own K and rest logic) does not use it.
 * Friction: the momentum update is ``q_new = coulomb_update(q, drive, h R, dt)`` with the core's
   stopping rule (never reverses motion). Static regions: a cell is *held* when it is at rest
   (q = 0 exactly) and either its static drive ``-(P_{i+1/2} - P_{i-1/2})/dx + h sin zeta``

@@ -680,7 +680,21 @@ def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
     sqrt(beta h) of cells [a0, a1] into the rows of ``w``, the fluxes of the faces between them into
     ``w[5]`` (h) and ``w[6]`` (hu), in one pass (each face as soon as both its cells are reconstructed).
     Returns the largest wave speed over the faces [m0, m1]. ``lim`` is passed as a literal: one
-    compile per limiter."""
+    compile per limiter.
+
+    K (Eq. 13) by the sign of the velocity difference (``k_slope``), with one KT rule for a deposit
+    coming to rest: a compression (du < -dumin) selects K_pass only where the cell or one of its
+    neighbours moves faster than friction stops within one cell, ``u^2 > 2 dx R/h`` (``R/h = geo[5]``,
+    the basal resistance at rest); a slower neighbourhood takes K as at rest (du = 0, K_act). Such a
+    neighbourhood comes to rest before it has moved by one cell: the sign of its velocity differences
+    is the grid-scale noise of the stopping, not a deformation the grid resolves. Without the rule, on
+    pluss87 the rear slope of the deposit (eps K_act h_x < tan delta < eps K_pass h_x) fails wherever
+    that noise is compressive: the K_pass patches slide back into the cells behind them (a held cell
+    next to one is pushed beyond friction), the failure spreads and roughens h at grid scale, and from
+    ~800 cells on the deposit creeps with |u| ~ 1e-3 .. 3e-2 (800 cells rest at t = 52, 1600 and 3200
+    cells never; the strain_min dead band, ``dumin = strain_min dx``, is far below that noise).
+    With it they rest at t = 9.2 (stress_findings.md F12). Runouts while the mass moves are unchanged
+    within ~1e-3 L (pluss87 / pluss28, 100-400 cells)."""
     hd = par[P_HDRY]
     hf = par[P_HFRONT]
     hrs = par[P_HREST]
