@@ -693,8 +693,8 @@ def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
     next to one is pushed beyond friction), the failure spreads and roughens h at grid scale, and from
     ~800 cells on the deposit creeps with |u| ~ 1e-3 .. 3e-2 (800 cells rest at t = 52, 1600 and 3200
     cells never; the strain_min dead band, ``dumin = strain_min dx``, is far below that noise).
-    With it they rest at t = 9.2 (stress_findings.md F12). Runouts while the mass moves are unchanged
-    within ~1e-3 L (pluss87 / pluss28, 100-400 cells)."""
+    With it they rest at t = 9.2 (stress_findings.md F12). The runouts move by at most 1.4e-3 L
+    (pluss87 / pluss28, 100-400 cells)."""
     hd = par[P_HDRY]
     hf = par[P_HFRONT]
     hrs = par[P_HREST]
