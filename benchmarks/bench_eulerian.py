@@ -95,34 +95,39 @@ def cell_steps(quick: bool) -> dict:
     print(f"1. bare kernel, every grid cell updated each step (window off), single thread ({_load()} before)")
     print("   dam break on the 35 deg plane, release over 90 % of the 30-long grid, from t = 0 to t = 2 (the")
     print("   grid stays ~95 % wet and moving); cell-steps = updated cells x full steps (KT: one SSP-RK2 step of")
-    print("   two stages; NT: one pair of staggered steps); median over samples of >= 0.2 s each")
+    print("   two stages; NT: one pair of staggered steps); median over samples of >= 0.2 s each, the three")
+    print("   sizes sampled in turn")
     print(f"{'scheme':>10} {'cells':>6} {'steps':>6} {'wet':>5} {'Mcell-steps/s':>14} {'(CPU time)':>11} {'spread':>12}")
-    reps = 3 if quick else 7
+    reps = 3 if quick else 9
     scene = _wet_scene(30.0)
     rates: dict = {}
     first_call = {}
     import inspect
     literal = "specialize" in inspect.signature(fv.March).parameters     # (older versions: no such option)
     for scheme, specialize in (("kt", False), ("nt", False)) + ((("kt", True), ("nt", True)) if literal else ()):
+        label = scheme + "-literal" * specialize
+        runs = []
         for n in (400, 1600, 6400):
             cells = int(round(n * 0.9))          # release length 27 of the 30-long bed
             setup = fv.build(scene, cells, fv.Options(scheme=scheme, window=False))
             probe = fv.March(setup, specialize) if specialize else fv.March(setup)
             t0 = time.perf_counter()
             probe.advance_to(1e-9)                # compile / load
-            first_call.setdefault(scheme + "-literal" * specialize, time.perf_counter() - t0)
+            first_call.setdefault(label, time.perf_counter() - t0)
             probe.advance_to(T_CELL_STEPS)        # the steps to t = 2
-            steps = probe.steps
             h, _ = probe.physical()
-            wall, cpu = [], []
-            for _ in range(reps):
+            runs.append((setup, probe.steps, float(np.mean(h > setup.options.h_dry)), [], []))
+        # the samples of the three sizes interleaved (400, 1600, 6400, 400, ...): a slow phase of the
+        # shared host then slows every size alike instead of one row
+        for _ in range(reps):
+            for setup, steps, _wet, wall, cpu in runs:
                 u, w, c = _timed(setup, steps, 0.2, specialize)
                 wall.append(u / w / 1e6)
                 cpu.append(u / c / 1e6)
-            label = scheme + "-literal" * specialize
+        for setup, steps, wet, wall, cpu in runs:
             rates[label, setup.n] = float(np.median(wall))
             rates[label + "-cpu", setup.n] = float(np.median(cpu))
-            print(f"{label:>10} {setup.n:>6} {steps:>6} {np.mean(h > setup.options.h_dry):>5.2f} "
+            print(f"{label:>10} {setup.n:>6} {steps:>6} {wet:>5.2f} "
                   f"{np.median(wall):>14.1f} {np.median(cpu):>11.1f} {min(wall):>5.1f}-{max(wall):<5.1f}")
     print(f"   ({_load()} after; NT per staggered step: twice its figure)")
     print("   -literal: fv.March(setup, specialize=True), the driver compiled for this effect code alone (same")
