@@ -32,8 +32,16 @@ unsigned indices (main a642e35, with the wet/dry margin rule), 21.4 / 21.6 / 23.
 with the limiter-literal reconstruction, the fused KT loops and the cheaper first classification
 (maxima 24 / 27.5 / 28.7 M). At 400 cells the first step of each run (every cell is classified at the
 release) and the call cost 3 % of a 35-step run: the later steps run at 25.5 M (best of 30 runs).
-This bench's rows are timed one after another, so load changes between rows show up: compare
-versions by interleaving them.
+Session 3 (2026-12-16, 03:00-04:10 UTC): the KT fluxes computed in the reconstruction's pass, the K
+parameters hoisted, held_cells' slopes moved along a run of cells at rest (all bit-identical): one KT
+stage at 400 cells 6.0 -> 5.45 us, a 35-step 400-cell run 557 -> 493 us (best of 300). Section 1 at
+load ~1 (nothing else running in this VM; the host is shared), KT medians 400 / 1600 / 6400 cells, three
+interleaved runs of 9 samples per size: 23.6 / 27.5 / 28.0, 25.4 / 28.1 / 29.7, 25.8 / 29.1 / 30.4 M
+cell-steps/s (maxima 25.9 / 29.2 / 30.6). The target is met in quiet phases of the host with a thin
+margin at 400 cells (the first step's classification and the call are ~3 % of a 35-step run there);
+slow phases of the host (NT's figures halve then too) pull single rows below it.
+The sizes' samples are interleaved, but the schemes are timed one after another, so load changes
+between schemes show up: compare versions by interleaving them.
 """
 
 from __future__ import annotations
