@@ -472,9 +472,9 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
     hW0 = hE0 = hWp = hEp = 0.0
     bm = b0 = bp = 0.0
     s0 = sp = sq = 0.0
+    lone = False        # some wet cell at rest is not held on its own (the pairs below)
     for i in range(i0, i1 + 1):
-        dsv[i] = 0.0
-        rsv[i] = 0.0
+        # (dsv, rsv are written for the wet cells at rest only: the pairs read no other)
         if q[i] != 0.0:
             held[i] = False
             continue
@@ -517,8 +517,10 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
         held[i] = rested[i] or abs(drive) <= r
         if held[i]:
             held[i] = _faces_hold(code, h, q, i, geos, par, rear, front, n)
+        if not held[i]:
+            lone = True
     # pairs: a wet cell at rest not held alone, next to a wet cell held alone (no chains)
-    for i in range(i0, i1 + 1):
+    for i in range(i0, i1 + 1 if lone else i0):
         if held[i] or q[i] != 0.0 or h[i] <= hd:
             continue
         ok = False
