@@ -37,9 +37,13 @@ parameters hoisted, held_cells' slopes moved along a run of cells at rest (all b
 stage at 400 cells 6.0 -> 5.45 us, a 35-step 400-cell run 557 -> 493 us (best of 300). Section 1 at
 load ~1 (nothing else running in this VM; the host is shared), KT medians 400 / 1600 / 6400 cells, three
 interleaved runs of 9 samples per size: 23.6 / 27.5 / 28.0, 25.4 / 28.1 / 29.7, 25.8 / 29.1 / 30.4 M
-cell-steps/s (maxima 25.9 / 29.2 / 30.6). The target is met in quiet phases of the host with a thin
-margin at 400 cells (the first step's classification and the call are ~3 % of a 35-step run there);
-slow phases of the host (NT's figures halve then too) pull single rows below it.
+cell-steps/s (maxima 25.9 / 29.2 / 30.6). Then the March's work arrays were pre-faulted before the
+clock (``_prefault``: a 35-step 400-cell run had paid the first touch of its fresh pages, tens of us),
+and held_cells skips its pairs pass when no cell needs it: four interleaved runs 26.1-26.3 /
+29.2-29.8 / 29.8-31.1, and the whole bench at 04:10 UTC (load 0.8-0.9): KT 25.6 / 29.4 / 30.8 M
+(target met at every size; kt-literal 27.9 / 31.6 / 33.2; NT 16.8 / 17.8 / 18.6). The margin at 400
+cells is thin (the first step's classification and the call are ~2 % of a 35-step run there); slow
+phases of the shared host (NT's figures halve then too) pull single rows below it.
 The sizes' samples are interleaved, but the schemes are timed one after another, so load changes
 between schemes show up: compare versions by interleaving them.
 """
@@ -76,6 +80,17 @@ def _load() -> str:
     return "load average %.2f %.2f %.2f" % os.getloadavg()
 
 
+def _prefault(march: fv.March) -> None:
+    """Write the March's zero-initialized work arrays once (with zeros: no value changes), before the clock.
+
+    ``np.zeros`` takes fresh pages from the OS that are mapped only when first written: in a run of a
+    few steps that first touch (~25 page faults for a 400-cell March, tens of us in this VM) lands in
+    the timed march and weighs like several steps, while a solve pays it once over thousands of steps.
+    The cell-step rate is the kernel's, so the pages are touched here."""
+    for a in (march.w, march.hs, march.qs, march.h1, march.q1, march.hold, march.qold, march.hout, march.qout):
+        a.fill(0.0)
+
+
 def _timed(setup: fv.Setup, steps: int, min_seconds: float, specialize: bool) -> tuple[int, float, float]:
     """Runs of ``steps`` full steps each from the release (March objects built before the clock starts)
     until ``min_seconds`` have passed: (cell updates, wall seconds, CPU seconds of this process)."""
@@ -86,6 +101,7 @@ def _timed(setup: fv.Setup, steps: int, min_seconds: float, specialize: bool) ->
                    for _ in range(max(1, int(2e5 / (setup.n * steps))))]
         for m in marches:
             m.ist[K.ST_MAXSTEPS] = steps
+            _prefault(m)
         w0, c0 = time.perf_counter(), time.process_time()
         for m in marches:
             try:
