@@ -179,7 +179,8 @@ def _held_short_cap():
 #: Failures found by this fuzzer, kept as regression cases (stress_findings.md F10, F13):
 #: all mass leaves a short frictionless plane (front/rear became NaN), a pile held at once (the
 #: Eulerian run ended at t = 0.12 instead of t_end), and a short cap held by static friction everywhere
-#: (margin +0.089) whose rear the Eulerian scheme spread upslope, raising the energy by 8e-6.
+#: (margin +0.089) whose rear the Eulerian scheme spread upslope, raising the energy by 8e-6; and (F19,
+#: open) a box on a gentle plane with delta = phi whose front slumps while the energy rises.
 def _frictionless_chute():
     return {"name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
             "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
@@ -197,15 +198,33 @@ def _profile_plane():
     return d
 
 
+def _box_slump():
+    """A box on a 5 deg plane with delta = phi = 15 deg (K constant): its front slumps and stops (F19)."""
+    return {"name": "fuzz-plane-box", "units": "dimensionless", "scales": {"eps": 0.05},
+            "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+            "material": {"bed_friction_deg": 15.0, "internal_friction_deg": 15.0},
+            "release": {"shape": "box", "rear": 1.5, "length": 2.0, "height": 1.0},
+            "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}
+
+
 REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "held-at-once": (_plane(5.0, 15.0, 15.0, 0.0), 8),
                "held-short-cap": (_held_short_cap(), 8),
                "frictionless-chute": (_frictionless_chute(), 16),
-               "profile-negative-h": (_profile_plane(), 21)}
+               "profile-negative-h": (_profile_plane(), 21),
+               "box-slump": (_box_slump(), 18)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
-KNOWN_BUGS: dict[tuple[str, str], str] = {}
+_F19 = ("stress_findings.md F19 (open, session 3): the box's vertical front is not statically admissible and "
+        "slumps; while it does, the mechanical energy (K constant) rises by 5-24 % of what is released, at 18-96 "
+        "cells in the Lagrangian solver (both viscosity forms), at 18 cells in kt; it does not shrink with the "
+        "resolution. Found by fuzzing kt (600 random examples)")
+KNOWN_BUGS: dict[tuple[str, str], str] = {
+    ("lagrangian", "box-slump"): _F19,
+    ("lagrangian-dissipative", "box-slump"): _F19,
+    ("eulerian-kt", "box-slump"): _F19,
+}
 #: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
 PAPER_VISCOSITY_GAINS = {"frictionless-chute"}
@@ -217,7 +236,8 @@ PAPER_VISCOSITY_GAINS = {"frictionless-chute"}
 #: the dissipative viscosity; F14's case is kept below as an xfail regression of the default.
 FUZZ_CONFIGS = [("lagrangian", "lagrangian", {}, False),
                 ("lagrangian-dissipative", "lagrangian", {"viscosity_form": "dissipative"}, True),
-                ("eulerian", "eulerian", {}, True)]
+                ("eulerian", "eulerian", {}, True),
+                ("eulerian-kt", "eulerian", {"scheme": "kt"}, True)]
 
 
 @pytest.mark.parametrize("cid,solver,options,energy", FUZZ_CONFIGS, ids=[c[0] for c in FUZZ_CONFIGS])
