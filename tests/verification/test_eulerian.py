@@ -204,7 +204,11 @@ def test_shock_moves_up_the_slope_at_the_jump_speed(scheme):
                    "nt meets the same 1.5 % bound. Cause (notes/front.md): the captured shock leaves an overshoot "
                    "in the cells it stops (wall cell 1.035 h2 at t = 0.8, 50 cells) and a held cell is rigid, it "
                    "cannot lose volume: the overshoot is locked in (with rigid faces switched off it relaxes to "
-                   "1.0 %); not the wall's mirror flux (the exact wall pressure there gives 2.6 %)")
+                   "1.0 %); not the wall's mirror flux (the exact wall pressure there gives 2.6 %). The "
+                   "wall cells' profile is the same in cell units at 25, 50 and 100 cells (1.0248, 1.0218, 1.0198, "
+                   "1.0166 h2, ...): a start-up error of the captured shock confined to a fixed number of cells, "
+                   "the shallow-water analogue of 'wall heating' (Noh 1987), locked in by the rigid held cells; "
+                   "its L1 error is first order (the shock test above)")
 def test_kt_wall_cells_overshoot():
     """The thickness behind the shock at the wall within 1.5 % of the jump-condition value, as for nt."""
     scene = sh.load_scene("shock_plane")
