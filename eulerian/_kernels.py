@@ -784,6 +784,14 @@ def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
                 # steeper than delta, from where it slides back: a stationary state in which the mass
                 # flux vanishes but u does not, so the deposit never comes to rest. The flux is one per
                 # face: mass and momentum stay conserved.
+                # Energy at the wall (F19): the rigid face does not move, so it may do no work. Per unit
+                # width, the face adds ``u_i (p_face - beta h_i^2/2) / dx`` to the moving cell i's energy
+                # (v_i . F_face less the entropy flux beta h_i^2 u_i / 2 of its own state; v the energy
+                # variables): when the moving side moves away (no mass through the face) the face
+                # pressure must not exceed its own, beta h_i^2/2. Its reconstructed face value next to
+                # a thicker held cell is larger than its mean (a box's slumping front: the wall pushed
+                # the sliding cells on for ever, +5.4e-4 of energy at 18 cells), so it is taken at most
+                # the mean there; where the reconstruction is the smaller (a margin wedge) it stays.
                 dryl = hl <= hd and h[j] <= hd
                 dryr = hr <= hd and h[i] <= hd
                 # (an isolated held cell inside a moving region is no static region: not rigid)
@@ -795,10 +803,13 @@ def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
                     fq[j] = 0.25 * (bl * hl * hl + br * hr * hr)
                 elif rigr:
                     fh[j] = ql if ql > 0.0 else 0.0
-                    fq[j] = fh[j] * ul + 0.5 * bl * hl * hl
+                    # moving away from the wall: its pressure at most the moving cell's own (F19)
+                    hp = h[j] if (ql <= 0.0 and h[j] < hl) else hl
+                    fq[j] = fh[j] * ul + 0.5 * bl * hp * hp
                 elif rigl:
                     fh[j] = qr if qr < 0.0 else 0.0
-                    fq[j] = fh[j] * ur + 0.5 * br * hr * hr
+                    hp = h[i] if (qr >= 0.0 and h[i] < hr) else hr
+                    fq[j] = fh[j] * ur + 0.5 * br * hp * hp
                 else:
                     fh[j] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
                     fq[j] = (0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr)
@@ -1791,8 +1802,11 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     fh = np.where(onlyl, np.minimum(qr, 0.0), fh)
     fq = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
     fq = np.where(zero, 0.25 * (bl * hl * hl + br * hr * hr), fq)
-    fq = np.where(onlyr, fh * ul + 0.5 * bl * hl * hl, fq)
-    fq = np.where(onlyl, fh * ur + 0.5 * br * hr * hr, fq)
+    # a moving side that moves away from a rigid face: the face pressure at most its own (F19)
+    hpl = np.where((ql <= 0.0) & (h[j] < hl), h[j], hl)
+    hpr = np.where((qr >= 0.0) & (h[j + 1] < hr), h[j + 1], hr)
+    fq = np.where(onlyr, fh * ul + 0.5 * bl * hpl * hpl, fq)
+    fq = np.where(onlyl, fh * ur + 0.5 * br * hpr * hpr, fq)
     i = np.arange(G, G + n)
     k = i - (G - 1)  # index of face i+1/2 in j
     # outflow bounded by the content (the sub-cell wedges of margin cells)

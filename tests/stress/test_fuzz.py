@@ -223,7 +223,6 @@ _F19 = ("stress_findings.md F19 (open, session 3): the box's vertical front is n
 KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "box-slump"): _F19,
     ("lagrangian-dissipative", "box-slump"): _F19,
-    ("eulerian-kt", "box-slump"): _F19,
 }
 #: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
