@@ -17,6 +17,11 @@ Choices the paper leaves open, and why:
   with or without viscosity). A ghost cell with h = 0 mirrored across the margin (``h / dxi``) was
   measured too: it halves the margin force, and with mu = 0.02 the cap then converges to a wrong
   solution (front off by 0.05 at t = 2 for every resolution) and the pluss87 rear converges barely.
+  Energy: the ghost form's force ``beta h^2/2`` is the gradient of the margin cell's pressure energy
+  ``beta m h/2``; the one-sided form's ``beta h^2`` (on the lumped mass m/2) does twice that work, so it
+  gains up to ``beta m h(0)/2`` per margin: O(dx^3) at a smooth margin, first order where the release
+  has a step (a box slumping on a plane it is held on: 5-24 % of the energy released at 18-192 cells;
+  stress_findings.md F19).
 * **Dry-front bound.** At a margin where the release has a step (the dam break of a box), the massless
   margin boundary is kicked by the one-sided gradient to a speed that does not converge to the exact
   2 c0 + m t (measured: the front overshoots by +0.26 at t = 4 in the limit). The margins are therefore

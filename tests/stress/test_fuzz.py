@@ -180,7 +180,7 @@ def _held_short_cap():
 #: all mass leaves a short frictionless plane (front/rear became NaN), a pile held at once (the
 #: Eulerian run ended at t = 0.12 instead of t_end), and a short cap held by static friction everywhere
 #: (margin +0.089) whose rear the Eulerian scheme spread upslope, raising the energy by 8e-6; and (F19,
-#: open) a box on a gentle plane with delta = phi whose front slumps while the energy rises.
+#: kt fixed, Lagrangian open) a box on a gentle plane with delta = phi whose front slumps while the energy rises.
 def _frictionless_chute():
     return {"name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
             "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
@@ -216,10 +216,11 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
-_F19 = ("stress_findings.md F19 (open, session 3): the box's vertical front is not statically admissible and "
-        "slumps; while it does, the mechanical energy (K constant) rises by 5-24 % of what is released, at 18-96 "
-        "cells in the Lagrangian solver (both viscosity forms), at 18 cells in kt; it does not shrink with the "
-        "resolution. Found by fuzzing kt (600 random examples)")
+_F19 = ("stress_findings.md F19 (session 3, cause found, not fixed): the box's vertical front slumps; the "
+        "Lagrangian margin force of Eq. (11), one-sided 2h/dxi on the lumped mass m/2, is beta h^2, twice the "
+        "gradient of the margin cell's pressure energy: it injects up to beta m h(0)/2 per margin (first order in "
+        "dl where h(0) = 1, a box), 5-24 % of what is released at 18-192 cells (rise 0 with the energy-consistent "
+        "beta h/dxi, which the solver rejected for the cap's convergence); the paper's viscosity adds F14's gain")
 KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "box-slump"): _F19,
     ("lagrangian-dissipative", "box-slump"): _F19,
