@@ -328,7 +328,9 @@ _H2_ENERGY = pytest.mark.xfail(strict=True, reason=(
     "open: with the kinetic energy from the boundary velocities (savage_hutter.energy since 6767ab0) the "
     "dissipative_h2 form's energy rises by 2.0e-5 (explicit) / 1.1e-5 (implicit) of the released energy at "
     "64 cells, cfl 0.5; its viscous power is <= 0 in the scheme's own lumped kinetic energy, so the "
-    "functional and the scheme disagree somewhere - not explained yet (the form is for studies only)"))
+    "functional and the scheme disagree somewhere (the form is for studies only). Likely cause "
+    "(stress_findings.md F19 addendum): the one-sided margin force does twice the work of the margin cell's "
+    "pressure energy; with a minmod-limited margin slope (tried, reverted) this test XPASSed"))
 
 
 @pytest.mark.parametrize("form", ["dissipative", pytest.param("dissipative_h2", marks=_H2_ENERGY)])
