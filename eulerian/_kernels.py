@@ -867,7 +867,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     dr = w[14]
     a0 = lo - 1
     a1 = hi + 1
-    # dt < 0: the largest wave speed over the faces [m0, m1] of the non-frozen span, taken in the flux loop
+    # dt < 0: the largest wave speed over the faces [m0, m1] of the non-frozen span, taken in _kt_recon
     m0 = max(slo - 1, a0)
     m1 = min(shi, a1 - 1) if dt < 0.0 else m0 - 1
     # the reconstruction and the fluxes (one pass), compiled once per limiter (the literal argument:
