@@ -490,7 +490,6 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
             hE0 = hEp
             bm = b0
             b0 = bp
-            sm = s0
             s0 = sp
             sp = sq
         else:
