@@ -149,11 +149,18 @@ def _cell_conductance(xi, mass, i, mu, form):
 
 @njit(cache=True, inline="always")
 def _nodal_mass(mass, j, n):
-    """The lumped mass M_j of boundary j: half of each neighbouring cell's mass."""
-    m = 0.0
-    if j > 0:
-        m += 0.5 * mass[j - 1]
-    if j < n:
+    """The lumped mass M_j of boundary j: the mass of its dual cell, from the centre of the cell behind
+    to the centre of the cell ahead. An interior cell is uniform (half of its mass on each side); a margin
+    cell is the wedge the margin gradient assumes (h = 0 at the margin), whose outer half holds a quarter
+    of its mass: ``M_0 = m_0 / 4``, ``M_1 = 3 m_0 / 4 + m_1 / 2``, ... (see :func:`nodal_masses_np`)."""
+    if j == 0:
+        return 0.25 * mass[0]
+    if j == n:
+        return 0.25 * mass[n - 1]
+    m = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
+    if j == n - 1:
+        m += 0.75 * mass[n - 1]
+    else:
         m += 0.5 * mass[j]
     return m
 
@@ -184,10 +191,24 @@ def _conductances_np(xi, mass, mu, form):
 
 
 def nodal_masses_np(mass):
-    """Lumped nodal masses ``M_j = (m_{j-1} + m_j) / 2`` (one cell at the ends)."""
-    m = np.zeros(mass.size + 1)
-    m[:-1] += 0.5 * mass
-    m[1:] += 0.5 * mass
+    """Lumped nodal masses, the twin of ``_nodal_mass``: ``M_j = (m_{j-1} + m_j) / 2`` at the interior
+    boundaries, a quarter of the margin cell's mass at a margin and three quarters of it at the
+    boundary next to it (the margin cell a wedge, h = 0 at the margin).
+
+    Why a quarter: the margin gradient ``-/+ 2 h / dxi`` (``node_forces``) puts the force
+    ``beta h^2 / 2 = -dP/dxi_margin`` (P = beta m^2 / (2 dxi), the margin cell's pressure energy) on the
+    mass m/4, so the scheme's margin closure conserves ``sum M_j u_j^2 / 2 + P`` with exactly these weights
+    (with m/2 it would inject ``beta h^2 |u| / 2``: stress_findings.md F19). This is the summation-by-parts
+    property of a boundary closure and its energy norm (Kreiss & Scherer 1974; Strand 1994, J. Comput.
+    Phys. 110): the closure fixes the boundary weights of the norm in which the scheme is stable.
+    """
+    n = mass.size
+    m = np.empty(n + 1)
+    m[1:n] = 0.5 * mass[:-1] + 0.5 * mass[1:]
+    m[1] = 0.75 * mass[0] + (0.75 if n == 2 else 0.5) * mass[1]
+    m[n - 1] = (0.75 if n == 2 else 0.5) * mass[n - 2] + 0.75 * mass[n - 1]
+    m[0] = 0.25 * mass[0]
+    m[n] = 0.25 * mass[n - 1]
     return m
 
 

@@ -439,11 +439,11 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         reason = "time limit reached before rest"
 
     return _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate, u,
-                   time.perf_counter() - wall0, t_goal)
+                   time.perf_counter() - wall0, t_goal, mass)
 
 
 def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate, u_half, seconds,
-            t_goal) -> sh.Result:
+            t_goal, cell_mass) -> sh.Result:
     t = np.array(rec_t, dtype=float)
     xs = np.array([r[0] for r in rec])
     hs = np.array([r[1] for r in rec])
@@ -466,6 +466,7 @@ def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate,
         "effects": [e.describe() for e in effects],
         "edges": xs,
         "u_edges": us,
+        "nodal_masses": K.nodal_masses_np(cell_mass),
         "xi_boundaries": xs[-1].copy(),
         "u_boundaries": us[-1].copy(),
         "u_half_step": u_half.copy(),

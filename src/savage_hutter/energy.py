@@ -194,14 +194,19 @@ def energy_series(result, scene, k_ref: float | None = None) -> EnergySeries:
     ke, pe, we = np.empty(n), np.empty(n), np.empty(n)
     info = result.info if isinstance(result.info, dict) else {}
     u_edges = info.get("u_edges")
+    nodal = info.get("nodal_masses")
+    nodal = None if nodal is None else np.asarray(nodal, float)
     for k in range(n):
         w = cell_widths(result, k)
         ke[k], pe[k], we[k] = state_energy(scene, result.x[k], result.h[k], result.u[k], w, kr)
         if u_edges is not None and np.ndim(u_edges) == 2:
             # Lagrangian: the boundary velocities with the lumped boundary masses (the scheme's own
             # kinetic energy, sum M_j u_j^2 / 2), not the cell means
-            m = np.asarray(result.h[k], float) * w
-            M = np.concatenate([[0.5 * m[0]], 0.5 * (m[1:] + m[:-1]), [0.5 * m[-1]]])
+            if nodal is not None:
+                M = nodal
+            else:
+                m = np.asarray(result.h[k], float) * w
+                M = np.concatenate([[0.5 * m[0]], 0.5 * (m[1:] + m[:-1]), [0.5 * m[-1]]])
             ue = np.asarray(u_edges[k], float)
             ke[k] = float(np.sum(0.5 * M * ue * ue))
     mo = np.zeros(n) if result.mass_out is None else np.asarray(result.mass_out, float)

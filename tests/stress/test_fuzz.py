@@ -216,15 +216,7 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
-_F19 = ("stress_findings.md F19 (session 3, cause found, not fixed): the box's vertical front slumps; the "
-        "Lagrangian margin force of Eq. (11), one-sided 2h/dxi on the lumped mass m/2, is beta h^2, twice the "
-        "gradient of the margin cell's pressure energy: it injects up to beta m h(0)/2 per margin (first order in "
-        "dl where h(0) = 1, a box), 5-24 % of what is released at 18-192 cells (rise 0 with the energy-consistent "
-        "beta h/dxi, which the solver rejected for the cap's convergence); the paper's viscosity adds F14's gain")
-KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ("lagrangian", "box-slump"): _F19,
-    ("lagrangian-dissipative", "box-slump"): _F19,
-}
+KNOWN_BUGS: dict[tuple[str, str], str] = {}
 #: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
 PAPER_VISCOSITY_GAINS = {"frictionless-chute"}

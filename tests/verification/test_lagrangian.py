@@ -324,16 +324,7 @@ def _energy_rise(res, scene):
     return float(np.max(c - np.minimum.accumulate(c))), float(c[0] - np.min(c))
 
 
-_H2_ENERGY = pytest.mark.xfail(strict=True, reason=(
-    "open: with the kinetic energy from the boundary velocities (savage_hutter.energy since 6767ab0) the "
-    "dissipative_h2 form's energy rises by 2.0e-5 (explicit) / 1.1e-5 (implicit) of the released energy at "
-    "64 cells, cfl 0.5; its viscous power is <= 0 in the scheme's own lumped kinetic energy, so the "
-    "functional and the scheme disagree somewhere (the form is for studies only). Likely cause "
-    "(stress_findings.md F19 addendum): the one-sided margin force does twice the work of the margin cell's "
-    "pressure energy; with a minmod-limited margin slope (tried, reverted) this test XPASSed"))
-
-
-@pytest.mark.parametrize("form", ["dissipative", pytest.param("dissipative_h2", marks=_H2_ENERGY)])
+@pytest.mark.parametrize("form", ["dissipative", "dissipative_h2"])
 @pytest.mark.parametrize("viscosity", ["explicit", "implicit"])
 def test_dissipative_viscosity_never_raises_the_energy(viscosity, form):
     """K constant (isotropic): with the dissipative forms the corrected energy never rises, at two time
