@@ -59,7 +59,8 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``front``/``rear`` the end boundaries; ``mass`` the total volume; ``stop_time`` the rest time (or
         None); ``info`` with ``steps``, ``dt_min``/``dt_max``/``dt_mean``, ``mu``, ``cfl``, ``viscosity``,
         ``reason``, ``effects``, the boundary positions and velocities at every output (``edges``,
-        ``u_edges``, shape (n_t, cells + 1)) and at the last one (``xi_boundaries``, ``u_boundaries``).
+        ``u_edges``, shape (n_t, cells + 1)) and at the last one (``xi_boundaries``, ``u_boundaries``),
+        and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time).
         The scheme's choices (margins, the dry-front bound, variable steps, rest) are described in
         :mod:`lagrangian.moving_mesh`.
 

@@ -23,7 +23,7 @@ Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`):
 
 ``form`` is :data:`PAPER` (0.0: the paper's acceleration mu d2u/dxi2 at the interior boundaries) or
 :data:`DISSIPATIVE` (1.0: the divergence of the cell stresses sigma_i = mu h_i (u_{i+1} - u_i) / dl_i
-over the lumped nodal masses, none in the two margin cells) or :data:`DISSIPATIVE_H2` (2.0: the same
+over the lumped nodal masses of :func:`nodal_masses_np`, none in the two margin cells) or :data:`DISSIPATIVE_H2` (2.0: the same
 with sigma_i = mu h_i^2 (u_{i+1} - u_i) / dl_i in every cell); see :mod:`lagrangian.moving_mesh` for the
 derivation.
 

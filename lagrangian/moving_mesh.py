@@ -17,11 +17,23 @@ Choices the paper leaves open, and why:
   with or without viscosity). A ghost cell with h = 0 mirrored across the margin (``h / dxi``) was
   measured too: it halves the margin force, and with mu = 0.02 the cap then converges to a wrong
   solution (front off by 0.05 at t = 2 for every resolution) and the pluss87 rear converges barely.
-  Energy: the ghost form's force ``beta h^2/2`` is the gradient of the margin cell's pressure energy
-  ``beta m h/2``; the one-sided form's ``beta h^2`` (on the lumped mass m/2) does twice that work, so it
-  gains up to ``beta m h(0)/2`` per margin: O(dx^3) at a smooth margin, first order where the release
-  has a step (a box slumping on a plane it is held on: 5-24 % of the energy released at 18-192 cells;
-  stress_findings.md F19).
+* **Lumped masses and the energy norm.** Boundary j carries the mass of its dual cell (centre of the
+  cell behind to centre of the cell ahead): half of each interior cell; a margin cell is read as the
+  wedge the one-sided gradient assumes (h = 0 at the margin), whose outer half holds a quarter of its
+  mass, so ``M_0 = m_0/4``, ``M_1 = 3 m_0/4 + m_1/2``, and the same at the front
+  (:func:`lagrangian._kernels.nodal_masses_np`, reported in ``info["nodal_masses"]``). These weights
+  are forced by the margin closure: the one-sided acceleration ``2 beta h/dxi`` times ``m/4`` is
+  ``beta h^2/2``, exactly ``-dP/dxi_margin`` of the margin cell's pressure energy ``P = beta m h/2``,
+  so the margins do no spurious work in ``sum M_j u_j^2/2 + P`` (the summation-by-parts view: a
+  boundary closure fixes the boundary weights of the norm in which the scheme conserves energy;
+  Kreiss & Scherer 1974, Strand 1994, J. Comput. Phys. 110). With the mass m/2 the same force did twice
+  the work P pays and injected up to ``beta m h(0)/2`` per margin: O(dx^3) at a smooth margin, first
+  order where the release has a step (a box slumping on a plane that holds it: 5-24 % of the energy
+  released at 18-192 cells, stress_findings.md F19; 0 with m/4). The interior forces are ``-dP/dxi``
+  to second order where h is smooth (exactly on a uniform mesh, except ``beta (h_0 - h_1) h_0/4`` next
+  to a margin). The masses enter the dynamics only through the dissipative viscosity forms (their
+  stress divergence is divided by ``M_j``, so they dissipate in this norm); the paper's form, the
+  default, does not use them. The stress suite's energy functional takes them from the result.
 * **Dry-front bound.** At a margin where the release has a step (the dam break of a box), the massless
   margin boundary is kicked by the one-sided gradient to a speed that does not converge to the exact
   2 c0 + m t (measured: the front overshoots by +0.26 at t = 4 in the limit). The margins are therefore
@@ -77,22 +89,23 @@ Choices the paper leaves open, and why:
   viscous stress ``sigma = nu u_xi`` per unit mass; with ``h (u_t + u u_xi) = ... + sigma_xi`` and the mass
   balance its power is ``int u sigma_xi = -int nu u_xi^2 <= 0`` (free margins: no stress outside the
   pile) and its momentum ``int sigma_xi = 0``. On the mesh each cell i carries ``sigma_i = c_i du_i``,
-  ``du_i = u_{i+1} - u_i``, ``c_i = nu_i / dl_i >= 0``; boundary j has the lumped mass
-  ``M_j = (m_{j-1} + m_j) / 2`` and the force ``sigma_j - sigma_{j-1}``, so its acceleration is
+  ``du_i = u_{i+1} - u_i``, ``c_i = nu_i / dl_i >= 0``; boundary j has the lumped mass ``M_j``
+  (**Lumped masses**) and the force ``sigma_j - sigma_{j-1}``, so its acceleration is
   ``(sigma_j - sigma_{j-1}) / M_j``. Momentum: ``sum_j M_j a_j = sum_j (sigma_j - sigma_{j-1}) = 0`` (the
   sum telescopes). Power: ``sum_j M_j u_j a_j = -sum_i sigma_i du_i = -sum_i c_i du_i^2 <= 0``
   (summation by parts), so the viscous term alone can only lower the scheme's kinetic energy
-  ``sum M_j u_j^2 / 2``; any choice of cells with ``c_i = 0`` keeps both identities.
+  ``sum M_j u_j^2 / 2``; any positive masses and any choice of cells with ``c_i = 0`` keep both
+  identities.
 
   - ``"dissipative"``: ``nu = mu h`` (the operator ``(1/h)(mu h u_xi)_xi``; the paper's ``mu u_xx``
     where h is uniform), no stress in the two margin cells. There ``(1/h)(h u_xi)_xi = u_xx + u_xi h_xi/h``
-    is singular; with stress in them the margin boundary (lumped mass ~ h dl / 2) is braked by
-    ``2 mu u_xi / dl``, unbounded as dl -> 0, and a margin at the friction threshold creeps viscously
+    is singular; with stress in them the margin boundary (lumped mass h dl / 4) is braked by
+    ``4 mu u_xi / dl``, unbounded as dl -> 0, and a margin at the friction threshold creeps viscously
     instead of stopping (pluss87 at 400 cells never came to rest). Without it the singularity moves one
     cell in: the dam-break front at fixed mu = 0.02 falls further behind as the mesh is refined (below).
   - ``"dissipative_h2"``: ``nu = mu h^2`` (h in units of H: the operator ``(1/h)(mu h^2 u_xi)_xi``, the
     paper's term where h = 1, i.e. the scene's thickness scale; a viscosity proportional to the depth),
-    stress in every cell. Regular at the margins: the margin boundary gets ``2 mu h u_xi / dl``, which
+    stress in every cell. Regular at the margins: the margin boundary gets ``4 mu h u_xi / dl``, which
     stays bounded where h ~ distance (a cap) and vanishes at a dry front (h ~ s^2). But it is weak
     wherever the flow is thinner than H (a deposit of h ~ 0.2 has a fifth of the viscosity of the
     ``"dissipative"`` form), and the coarse meshes ripple: the stress suite's hard scenes at 16 / 32 / 64

@@ -46,9 +46,11 @@ Discretely, each cell contributes its mass ``m_i = h_i w_i`` (width ``w_i``) tim
 ``u_i^2/2 + Z(x_i) + beta(x_i) h_i / 2``. For the Lagrangian result ``u_i`` is the mean of the two
 boundary velocities (what the Result holds), so its kinetic energy is a slight underestimate of the
 scheme's own (mean of squares); when the Result carries the boundary velocities (``info["u_edges"]``,
-one row per output) the kinetic energy is taken from them with the lumped boundary masses
-``M_j = (m_{j-1} + m_j) / 2`` instead, the scheme's own ``sum M_j u_j^2 / 2``. Everything is
-dimensionless: E is in units of rho g H L^2 per unit width.
+one row per output) the kinetic energy is taken from them with the lumped boundary masses instead,
+the scheme's own ``sum M_j u_j^2 / 2``: ``info["nodal_masses"]`` when the result gives them (the
+Lagrangian scheme's: a quarter of the margin cell at a margin, lagrangian.moving_mesh, **Lumped masses**),
+else ``M_j = (m_{j-1} + m_j) / 2``. Everything is dimensionless: E is in units of rho g H L^2 per unit
+width.
 """
 
 from __future__ import annotations

@@ -180,7 +180,7 @@ def _held_short_cap():
 #: all mass leaves a short frictionless plane (front/rear became NaN), a pile held at once (the
 #: Eulerian run ended at t = 0.12 instead of t_end), and a short cap held by static friction everywhere
 #: (margin +0.089) whose rear the Eulerian scheme spread upslope, raising the energy by 8e-6; and (F19,
-#: kt fixed, Lagrangian open) a box on a gentle plane with delta = phi whose front slumps while the energy rises.
+#: fixed in both solvers) a box on a gentle plane with delta = phi whose front slumped while the energy rose.
 def _frictionless_chute():
     return {"name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
             "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
@@ -263,6 +263,23 @@ def test_fuzz_regression(solver, options, case, energy):
     the paper's viscosity on the case that shows its energy gain, PAPER_VISCOSITY_GAINS)."""
     data, cells = REGRESSIONS[case]
     fuzz_one(solver, data, cells, options, energy=energy)
+
+
+@pytest.mark.parametrize("cells", [18, 48, 96, 192])
+def test_box_slump_energy_does_not_rise_at_any_resolution(cells):
+    """F19 (stress_findings.md): the slumping box front, Lagrangian with the dissipative viscosity. With the
+    margin masses m/4 of the margin closure (lagrangian._kernels.nodal_masses_np) the corrected energy never
+    rises (measured 0 at 18 ... 192 cells); with m/2 it rose by 6.7e-2, 0.24, 0.22 of the energy released at
+    18, 48, 96 cells. The paper's viscosity passes at 18 cells and gains at 48 and more (F14: 3.5e-2, 0.21,
+    0.45 at 48, 96, 192), which is its own property, not the margin's."""
+    data, _ = REGRESSIONS["box-slump"]
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    res = _solve("lagrangian")(scene, cells, t_end=T_FUZZ, viscosity_form="dissipative")
+    inv.check_finite(res)
+    inv.check_mass(res, scene)
+    rise, scale, summary = inv.energy_rise(res, scene, "eq3")
+    assert scale > 1e-3, summary
+    assert rise <= ENERGY_C / cells * scale, (rise / scale, summary)
 
 
 def test_paper_viscosity_gains_energy_on_a_frictionless_chute():

@@ -425,3 +425,63 @@ def test_dissipative_explicit_step_limit_keeps_the_update_dissipative(name):
         v = np.random.default_rng(seed).standard_normal(xi.size)
         v2 = v + dt * K.viscous_accel_np(xi, v, mass, 0.02, form)
         assert np.sum(mj * v2 ** 2) <= np.sum(mj * v ** 2) * (1 + 1e-13)
+
+
+@pytest.mark.parametrize("cells", [2, 3, 7, 24])
+def test_nodal_masses_twin_and_margin_weights(cells):
+    """Lumped masses: the kernel equals its twin; they sum to the mass; a margin carries a quarter of its
+    cell, the boundary next to it three quarters (the margin cell the wedge of the margin gradient)."""
+    rng = np.random.default_rng(cells)
+    mass = rng.uniform(0.5, 2.0, cells)
+    mj = K.nodal_masses_np(mass)
+    assert np.array_equal(mj, np.array([K._nodal_mass(mass, j, cells) for j in range(cells + 1)]))
+    assert mj.sum() == pytest.approx(mass.sum(), rel=1e-14)
+    assert mj[0] == 0.25 * mass[0] and mj[-1] == 0.25 * mass[-1]
+    if cells > 2:
+        assert mj[1] == 0.75 * mass[0] + 0.5 * mass[1] and mj[-2] == 0.5 * mass[-2] + 0.75 * mass[-1]
+        np.testing.assert_array_equal(mj[2:-2], 0.5 * mass[1:-2] + 0.5 * mass[2:-1])
+    else:
+        assert mj[1] == 0.75 * mass[0] + 0.75 * mass[1]
+
+
+def _pressure_forces(scene, xi, mass):
+    """(the scheme's pressure force M_j a_j on each boundary, -dP/dxi_j of the energy functional's
+    pressure energy P = sum beta m_i^2 / (2 dl_i), beta) for the pile at rest (K = K_act), on a plane."""
+    terms = mm.build_terms(scene, mm.Options(mu=0.0))
+    h = mass / np.diff(xi)
+    u = np.zeros(xi.size)
+    a, r, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    zeta = scene.bed.zeta_nodes[0]
+    beta = terms.pressure[0] * terms.pressure[1] * np.cos(zeta)
+    hh = np.concatenate(([0.0], h, [0.0]))  # dP/dxi_j = beta (h_j^2 - h_{j-1}^2) / 2, h = 0 outside
+    return K.nodal_masses_np(mass) * (a - np.sin(zeta)), -0.5 * beta * (hh[1:] ** 2 - hh[:-1] ** 2), beta
+
+
+@pytest.mark.parametrize("shape", ["box", "cap"])
+def test_margin_closure_conserves_energy_with_the_lumped_masses(shape):
+    """The margin gradient's force on the margin's lumped mass is exactly -dP/dxi of the cells' pressure
+    energy at the margin, for a step (box) and a smooth margin (cap), on a perturbed mesh: the margin
+    closure does no spurious work in the energy sum M_j u_j^2/2 + P (stress_findings.md F19). With the
+    mass m/2 (the lumping before) the margin force would do twice the work that P pays."""
+    scene = sh.load_scene("cap_plane").with_changes({"release": {"shape": shape},
+                                                     "effects": {"earth_pressure": "isotropic"}})
+    xi, mass, _, _ = mm.initial_mesh(scene, 40)
+    rng = np.random.default_rng(7)
+    xi = xi + 0.2 * (xi[1] - xi[0]) * rng.uniform(-1.0, 1.0, xi.size)
+    force, exact, _ = _pressure_forces(scene, xi, mass)
+    for j in (0, xi.size - 1):
+        assert exact[j] != 0.0
+        assert force[j] == pytest.approx(exact[j], rel=1e-12), j
+        m = mass[min(j, mass.size - 1)]
+        assert force[j] / (0.25 * m) * (0.5 * m) == pytest.approx(2.0 * exact[j], rel=1e-12)
+
+
+def test_interior_pressure_forces_conserve_on_a_uniform_mesh():
+    """On the cap's uniform initial mesh the interior forces are -dP/dxi exactly, except next to the
+    margins, where the three-quarter weight leaves beta (h_0 - h_1) h_0 / 4 (O(dl^2) at a smooth margin)."""
+    scene = sh.load_scene("cap_plane").with_changes({"effects": {"earth_pressure": "isotropic"}})
+    xi, mass, h, _ = mm.initial_mesh(scene, 40)
+    force, exact, beta = _pressure_forces(scene, xi, mass)
+    np.testing.assert_allclose(force[2:-2], exact[2:-2], rtol=1e-12, atol=1e-15 * np.max(np.abs(exact)))
+    assert force[1] - exact[1] == pytest.approx(beta * (h[0] - h[1]) * h[0] / 4, rel=1e-9)
+    assert force[-2] - exact[-2] == pytest.approx(-beta * (h[-1] - h[-2]) * h[-1] / 4, rel=1e-9)
