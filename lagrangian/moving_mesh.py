@@ -81,8 +81,8 @@ Choices the paper leaves open, and why:
   ``-mu int h_xi u u_xi`` is positive at a margin where h falls while u grows outwards, and it is not the
   divergence of a stress (the margin boundaries feel nothing, so momentum is not conserved). Measured
   with the stress suite's energy functional (rise of the corrected energy over the energy released),
-  explicit, run to rest: box release on the pluss87 chute with K = 1: 1.4e-3, 2.4e-3, 3.4e-3, 5.0e-3 at
-  32, 64, 128, 256 cells; tai_curved_bed (K constant): 4.4e-3, 2.0e-3, 2.1e-3, 2.5e-3. It grows or stays
+  explicit, run to rest: box release on the pluss87 chute with K = 1: 6.5e-4, 1.8e-3, 3.1e-3, 4.8e-3 at
+  32, 64, 128, 256 cells; tai_curved_bed (K constant): 4.6e-3, 2.1e-3, 2.1e-3, 2.5e-3. It grows or stays
   with resolution, and the dam-break front runs away with refinement at fixed mu (F2).
 * **Energy: the dissipative viscosity** (``viscosity_form="dissipative"`` or ``"dissipative_h2"``).
   Derivation: a continuum term ``(1/h) d/dxi (nu du/dxi)`` with ``nu >= 0`` is the divergence of a
@@ -120,22 +120,29 @@ Choices the paper leaves open, and why:
   Euler ``(M + dtau S) v = M u*`` with the symmetric positive semi-definite stiffness S (tridiagonal,
   Thomas algorithm) dissipates for any step and keeps ``sum M v``.
 
-  Measured (rise of the stress suite's corrected energy over the energy released, explicit, to rest,
-  32 / 64 / 128 / 256 cells): box release on pluss87 with K = 1: paper 1.4e-3 / 2.4e-3 / 3.4e-3 / 5.0e-3,
-  both dissipative forms 0; tai_curved_bed: paper 4.7e-3 / 2.1e-3 / 2.1e-3 / 2.5e-3, ``"dissipative"``
-  0 / 0 / 0 / 1.5e-16, ``"dissipative_h2"`` 5.0e-5 / 0 / 0 / 0 (at 32 cells 1.3e-4 ... 1.6e-4 for cfl
-  0.25 ... 0.0625: not a time-step error and not the viscous term, whose power is <= 0 exactly; a
-  mismatch of the functional, which uses cell-mean velocities, at 32 cells). Dam break, implicit,
-  mu = 0.02, t = 1, front error at 64 / 256 / 1024 / 4096 cells: paper -0.086 / +0.125 / +0.440 / +0.959
-  (runs away), ``"dissipative"`` -0.172 / -0.210 / -0.287 / -0.352 (falls behind), ``"dissipative_h2"``
-  -0.223 / -0.211 / -0.218 / -0.224 (bounded: the viscous solution's front). Cap at t = 2, L1 of h at
+  Measured with the margin masses m/4 (session 4; rise of the stress suite's corrected energy over the
+  energy released, explicit, to rest, 32 / 64 / 128 / 256 cells): box release on pluss87 with K = 1:
+  paper 6.5e-4 / 1.8e-3 / 3.1e-3 / 4.8e-3, both dissipative forms 0 (with the masses m/2 before:
+  dissipative 5.3e-4 at 32 cells, h2 2.5e-5 / 2.0e-5 at 32 / 64, the margins' F19 work);
+  tai_curved_bed: paper 4.6e-3 / 2.1e-3 / 2.1e-3 / 2.5e-3, ``"dissipative"`` 0 (round-off, 4e-16),
+  ``"dissipative_h2"`` 4.0e-5 / 0 / 0 / 0 (the 32-cell rise is not the margin weights, 3.9e-5 with either,
+  and not the viscous term, whose power is <= 0 exactly; not explained). Dam break, implicit,
+  mu = 0.02, t = 1, front error at 64 / 256 / 1024 / 4096 / 16384 cells: paper -0.086 / +0.125 / +0.440 /
+  +0.959 at 64 ... 4096 (runs away), ``"dissipative"`` -0.168 / -0.198 / -0.276 / -0.345 / -0.391 (falls
+  behind), ``"dissipative_h2"`` -0.296 / -0.301 / -0.305 / -0.307 / -0.307 (bounded; but with the margin
+  masses m/2 the limit was -0.226, and the front at mu is about the front at 2 mu of the m/2 lumping:
+  the margin boundary's viscous braking sets it, a margin layer that does not vanish with dl, so this is
+  not a mesh-independent viscous solution's front; as mu -> 0 both go to 0). Cap at t = 2, L1 of h at
   50 ... 400 cells: mu = 0.02 paper 5.8e-4 -> 6.6e-5 (the paper's term vanishes for u linear),
-  dissipative 0.044 -> 0.039, h2 0.0359 (each converges to its own viscous solution); mu = 0.1 dxi:
-  orders 1.93 / 0.98 / 0.99. Their runouts differ from the paper's by O(mu), not vanishing with N (see
-  the closing notes for pluss87 in mm). ``"dissipative"`` deposits approach rest slowly (a boundary at
-  the friction threshold, coupled viscously to resting neighbours, creeps: stop time on tai_curved_bed
-  14 / 14 / 47 / 102 at 32 ... 256 cells, against 15.5 / 15.5 / 15.4 / 15.2 with ``"dissipative_h2"``
-  and 16 ... 20 with the paper's form); see **Rest**.
+  dissipative 0.044 -> 0.039, h2 0.0357 ... 0.0358 (each converges to its own viscous solution);
+  mu = 0.1 dxi: orders 1.93 / 0.97 / 0.99. Their runouts differ from the paper's by O(mu), not vanishing
+  with N (see the closing notes for pluss87 in mm). ``"dissipative"`` deposits approach rest slowly (a
+  boundary at the friction threshold, coupled viscously to resting neighbours, creeps: stop time on
+  tai_curved_bed 14.5 / 37.8 / 44.6 / 91.7 at 32 ... 256 cells, against 15.5 / 15.5 / 15.4 / 15.3 with
+  ``"dissipative_h2"`` and 16 ... 20 with the paper's form; pluss87 9.0 / 22.5 / 48.9 at 100 / 200 /
+  400 cells); see **Rest**. ``"dissipative_h2"`` on pluss87 at 400 cells does not come to rest by the
+  time limit: its rear margin creeps upslope (max |u| 4.6e-4 at t = 120, decaying like t^-0.8; the same
+  with the masses m/2).
 * **Failure.** A cell whose length falls to zero, or whose thickness passes 100 times the release's
   greatest (a collapsing cell: the first sign of a shock with too little viscosity), a non-finite value
   (of a velocity, or of the drive or resistance: the core's stopping rule maps a NaN drive to 0, so the
