@@ -141,7 +141,7 @@ Choices the paper leaves open, and why:
   tai_curved_bed 14.5 / 37.8 / 44.6 / 91.7 at 32 ... 256 cells, against 15.5 / 15.5 / 15.4 / 15.3 with
   ``"dissipative_h2"`` and 16 ... 20 with the paper's form; pluss87 9.0 / 22.5 / 48.9 at 100 / 200 /
   400 cells); see **Rest**. ``"dissipative_h2"`` on pluss87 at 400 cells does not come to rest by the
-  time limit: its rear margin creeps upslope (max |u| 4.6e-4 at t = 120, decaying like t^-0.8; the same
+  time limit: its rear margin creeps backwards (max |u| 4.6e-4 at t = 120, decaying like t^-0.8; the same
   with the masses m/2).
 * **Failure.** A cell whose length falls to zero, or whose thickness passes 100 times the release's
   greatest (a collapsing cell: the first sign of a shock with too little viscosity), a non-finite value
