@@ -153,8 +153,17 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   frozen, and a frozen cell lies two cells or more from anything that moves, farther than the fastest
   wave reaches in one step at CFL <= 1/2 (one cell per stage); so updating every cell
   (``window=False``) gives the same numbers.
-* Boundaries: reflective wall at xi = 0; zero-gradient outflow at the grid's end, the volume that
-  leaves is ``Result.mass_out`` (mass + mass_out is conserved to round-off).
+* Boundaries: reflective wall at xi = 0; at the grid's end (option ``outlet``) an outflow that
+  nothing re-enters (``"outflow"``, the default: zero-gradient while the last cell flows out, dry
+  while it flows back), or ``"transmissive"`` (zero-gradient always: the state at the end continues
+  beyond it, e.g. a uniform layer flowing in from below, as in the shock test). The volume that leaves
+  (net of what enters with ``"transmissive"``) is ``Result.mass_out`` (mass + mass_out is conserved to
+  round-off). Why one-way by default (stress_findings.md F20): a finite mass that crosses the end of
+  a bed rising there and turns back was fed by the copied ghost state; on a frictionless valley whose
+  counter-slope ends the bed, 0.5 of the 0.58 that had left re-entered with the last cell's velocity
+  and the energy rose by 11 % of that in motion at every resolution (16 ... 256 cells, both schemes).
+  The Lagrangian scheme instead continues the bed beyond its end (``Bed.zeta``); the two agree as long
+  as nothing reaches the end.
 * Known limitations (measured, see tests/verification/test_eulerian.py): the margin rule assumes
   a linear margin; at a wet/dry rarefaction tip (the dam break, h vanishing quadratically) the
   wedge is shorter than the thin tip, and the h_front contour lags the exact tip by 0.24 / 0.20 L
@@ -256,8 +265,8 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
           scheme: str = "nt", limiter: str = "minmod", cfl: float = 0.45, progress: bool = False,
           storage: str | Path | None = None, *, beta_gradient: str = "source", window: bool = True,
           h_dry: float = 1e-8, h_front: float = 1e-4, h_rest: float = 1e-4, strain_min: float = 1e-3,
-          k_slope: str | None = None, specialize: bool = False, t_max: float = 100.0,
-          dt_out: float = 0.1, max_steps: int = 5_000_000) -> sh.Result:
+          k_slope: str | None = None, outlet: str = "outflow", specialize: bool = False,
+          t_max: float = 100.0, dt_out: float = 0.1, max_steps: int = 5_000_000) -> sh.Result:
     """Solve the conservative Savage-Hutter equations (Eqs. 2-3 of HSN89, NOTES.md) with NOC/TVD finite volumes.
 
     Parameters
@@ -296,6 +305,10 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         Which velocity difference's sign selects K (Eq. 13): the central difference
         ``(u_{i+1} - u_{i-1})/2`` or the TVD-limited slope (0, hence K_act, at every local extremum of
         u). Default: ``"central"`` for NT, ``"limited"`` for KT (see the module docstring, "K switch").
+    outlet : {"outflow", "transmissive"}
+        The lower end of the grid: ``"outflow"`` (default), what crosses it has left the bed and nothing
+        re-enters; ``"transmissive"``, the state at the end continues beyond it (a uniform layer that
+        flows in from below, as in the shock test). See the module docstring, "Boundaries".
     specialize : bool
         Compile the march for this scene's combination of scheme, limiter and effects, with every
         effect test a compile-time constant (``eulerian._kernels.advance_for``): KT about 20-30 %
@@ -339,11 +352,13 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
                    h_rest, strain_min, t_max, dt_out, max_steps)
     if k_slope is not None and k_slope not in K.K_SLOPES:
         raise _bad("k_slope", f"must be one of {sorted(K.K_SLOPES)}, got {k_slope!r}")
+    if not isinstance(outlet, str) or outlet not in K.OUTLETS:
+        raise _bad("outlet", f"must be one of {sorted(K.OUTLETS)}, got {outlet!r}")
     if not isinstance(specialize, (bool, np.bool_)):
         raise _bad("specialize", f"must be True or False, got {specialize!r}")
     opts = Options(scheme=scheme, limiter=limiter, cfl=cfl, beta_gradient=beta_gradient, window=window,
                    h_dry=h_dry, h_front=h_front, max_steps=max_steps, strain_min=strain_min, h_rest=h_rest,
-                   k_slope=k_slope)
+                   k_slope=k_slope, outlet=outlet)
     if t_end is None:
         t_end = scene.run.t_end
     times, t_final, to_rest = _output_times(t_end, output_times, t_max, dt_out)
@@ -388,7 +403,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
     info = {
         "scheme": scheme, "limiter": limiter, "cfl": cfl, "beta_gradient": beta_gradient,
         "window": window, "h_dry": h_dry, "h_front": h_front, "h_rest": h_rest, "strain_min": strain_min,
-        "k_slope": opts.k_slope_used, "specialize": bool(specialize),
+        "k_slope": opts.k_slope_used, "outlet": outlet, "specialize": bool(specialize),
         "dx": setup.dx, "n_cells_grid": n, "grid_length": setup.length,
         "steps": steps,
         "output_steps": int(march.ist[K.ST_PARTIAL]),

@@ -114,8 +114,10 @@ _selk = njit(cache=True)(_phys.select_k)
 
 
 # indices into the float parameter vector ``par``
-P_EPS, P_KACT, P_KPASS, P_MU, P_MUF, P_MUR, P_COE, P_HDRY, P_DX, P_CFL, P_HFRONT, P_AFLOOR, P_DUMIN, P_HREST, P_KSLOPE = range(15)
-P_SIZE = 15
+P_EPS, P_KACT, P_KPASS, P_MU, P_MUF, P_MUR, P_COE, P_HDRY, P_DX, P_CFL, P_HFRONT, P_AFLOOR, P_DUMIN, P_HREST, P_KSLOPE, P_OUTLET = range(16)
+P_SIZE = 16
+#: values of par[P_OUTLET]: the lower end (see :func:`fill_ghosts`)
+OUTLETS = {"transmissive": 0.0, "outflow": 1.0}
 #: values of par[P_KSLOPE]: which velocity difference's sign selects K (Eq. 13), see :func:`_kslope`
 K_SLOPES = {"limited": 0.0, "central": 1.0}
 # indices into the persistent integer (ist) and float (fst) vectors of :func:`advance`
@@ -424,26 +426,42 @@ def _drag(code, q, h, par, dt):
 # ---------------------------------------------------------------------------------------------------
 # boundaries
 @_kernel
-def fill_ghosts(h, q, n):
-    """Wall at xi = 0 (mirror: h even, q odd), zero-gradient outflow at the lower end."""
+def fill_ghosts(h, q, n, oneway):
+    """Wall at xi = 0 (mirror: h even, q odd); zero-gradient at the lower end (a copy of the last cell),
+    except that with ``oneway`` (``outlet="outflow"``, the default) nothing re-enters: while the last
+    cell flows back (q < 0) the ghosts are dry (h = q = 0). What crossed the end has left the bed
+    (``mass_out``); a copy would feed a flow that turns back at the end with mass and momentum from
+    beyond it (stress_findings.md F20). ``outlet="transmissive"`` keeps the copy: the continuation of
+    a uniform state beyond the end (the infinite layer of the shock test)."""
+    back = oneway and q[G + n - 1] < 0.0
     for k in range(G):
         h[G - 1 - k] = h[G + k]
         q[G - 1 - k] = -q[G + k]
-        h[G + n + k] = h[G + n - 1]
-        q[G + n + k] = q[G + n - 1]
+        if back:
+            h[G + n + k] = 0.0
+            q[G + n + k] = 0.0
+        else:
+            h[G + n + k] = h[G + n - 1]
+            q[G + n + k] = q[G + n - 1]
 
 
 @_kernel
-def fill_ghosts_stag(h, q, n):
-    """Staggered grid: cell G-1 is centred on the wall (q = 0 there), mirror beyond; outflow copy."""
+def fill_ghosts_stag(h, q, n, oneway):
+    """Staggered grid: cell G-1 is centred on the wall (q = 0 there), mirror beyond; at the lower end
+    the rule of :func:`fill_ghosts` (a copy, or dry while the last cell flows back when ``oneway``)."""
     q[G - 1] = 0.0
     for k in range(1, G):
         h[G - 1 - k] = h[G - 1 + k]
         q[G - 1 - k] = -q[G - 1 + k]
+    back = oneway and q[G + n - 1] < 0.0
     for k in range(1, G + 1):
         if G + n - 1 + k < h.size:
-            h[G + n - 1 + k] = h[G + n - 1]
-            q[G + n - 1 + k] = q[G + n - 1]
+            if back:
+                h[G + n - 1 + k] = 0.0
+                q[G + n - 1 + k] = 0.0
+            else:
+                h[G + n - 1 + k] = h[G + n - 1]
+                q[G + n - 1 + k] = q[G + n - 1]
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -1182,7 +1200,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
         if ist[ST_STEPS] >= ist[ST_MAXSTEPS]:
             status = STEP_LIMIT
             break
-        fill_ghosts(h, q, n)
+        fill_ghosts(h, q, n, par[P_OUTLET] != 0.0)
         rear = 0.0
         front = 0.0
         if fr == 1:
@@ -1296,7 +1314,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                 dt = t_target - t
                 dt, out1, bad1, cl1 = kt_stage(code, H, Q, h1, q1, frozen, held, ulo, uhi, lo, hi, dt, geo, par,
                                                w, w[8], w[9], rear, front, n)
-            fill_ghosts(h1, q1, n)
+            fill_ghosts(h1, q1, n, par[P_OUTLET] != 0.0)
             _, out2, bad2, cl2 = kt_stage(code, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w,
                                           w[10], w[11], rear, front, n)
             # Heun: h = (h + h2)/2; momentum: the stopping rule applied to the whole step with the
@@ -1356,7 +1374,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             umax = 2.0 * amax  # bound of predicted velocities (generous: accelerating fronts have c -> 0)
             bad1, cl1 = nt_half(code, H, Q, hs, qs, frozen, True, jlo, jhi, 0, dt, umax, geo, geos, par, w,
                                 RA, w[13], FA, rear, front)
-            fill_ghosts_stag(hs, qs, n)
+            fill_ghosts_stag(hs, qs, n, par[P_OUTLET] != 0.0)
             # staggered -> base: base i between stag i-1 and i
             bad2, cl2 = nt_half(code, hs, qs, h1, q1, frozen, False, ulo, uhi, -1, dt, umax, geos, geo, par,
                                 w, w[15], LB, FB, rear, front)
@@ -1378,6 +1396,10 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                     gl = RA[i - 1] - LB[i - 1] + lam * (FA[i - 1] + FB[i - 1]) if i == ulo else gl
                 right_zero = frozen[i] or (i < g1 and frozen[i + 1])
                 gr = 0.0 if right_zero else RA[i] - LB[i] + lam * (FA[i] + FB[i])
+                if i == g1 and gr < 0.0 and par[P_OUTLET] != 0.0:
+                    # one-way outlet: no volume enters through the lower end (the staggered cell on it
+                    # holds only what came from inside; its return is not let in: fill_ghosts, F20)
+                    gr = 0.0
                 if frozen[i]:
                     H[i] = hold[i]
                     Q[i] = qold[i]
@@ -1409,7 +1431,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
         if partial:
             ist[ST_PARTIAL] += 1
             fst[ST_OUTPART] = vout
-            fill_ghosts(hout, qout, n)
+            fill_ghosts(hout, qout, n, par[P_OUTLET] != 0.0)
             ready = 1
             break
         fst[ST_MASS_OUT] += vout
@@ -1428,7 +1450,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
         ist[ST_STEPS] += 1
         fst[ST_DT] = dt
         t = t_new
-    fill_ghosts(h, q, n)
+    fill_ghosts(h, q, n, par[P_OUTLET] != 0.0)
     return t, status, ready
 
 
@@ -1628,13 +1650,13 @@ def drag_np(code, q, h, par, dt):
     return np.where((q == 0.0) | (h <= 0.0), q, qn)
 
 
-def fill_ghosts_np(h, q, n):
+def fill_ghosts_np(h, q, n, oneway=True):
     """Twin of :func:`fill_ghosts` (in place)."""
-    for k in range(G):
-        h[G - 1 - k] = h[G + k]
-        q[G - 1 - k] = -q[G + k]
-        h[G + n + k] = h[G + n - 1]
-        q[G + n + k] = q[G + n - 1]
+    h[G - 1::-1][:G] = h[G:2 * G]
+    q[G - 1::-1][:G] = -q[G:2 * G]
+    back = oneway and q[G + n - 1] < 0.0
+    h[G + n:G + n + G] = 0.0 if back else h[G + n - 1]
+    q[G + n:G + n + G] = 0.0 if back else q[G + n - 1]
 
 
 def face_holds_np(code, h, geos, par, rear, front):

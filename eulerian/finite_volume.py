@@ -66,6 +66,12 @@ class Options:
         Strain-rate threshold of the K switch (units of sqrt(g/L)): where the limited velocity slope
         ``|du/dxi| <= strain_min`` the flow counts as not deforming, and K = K_act as at du/dxi = 0
         (Eq. 13). K is set-valued there; without the threshold noise flips K between cells.
+    outlet : {"outflow", "transmissive"}
+        The lower end of the grid (:func:`eulerian._kernels.fill_ghosts`). ``"outflow"``: what crosses
+        it has left the bed and nothing re-enters (zero-gradient while the last cell flows out, dry
+        while it flows back). ``"transmissive"``: zero-gradient always, the continuation of the state
+        at the end beyond it (an infinite uniform layer, as in the shock test); a flow that turns back
+        at the end is then fed with mass and momentum from beyond it.
     k_slope : {"central", "limited"} or None
         Which velocity difference's sign selects K in Eq. (13) (:func:`eulerian._kernels._kslope`):
         ``"central"`` ``(u_{i+1} - u_{i-1})/2`` (as the Lagrangian scheme at its nodes), ``"limited"``
@@ -85,6 +91,7 @@ class Options:
     strain_min: float = 1e-3
     h_rest: float = 1e-4
     k_slope: str | None = None
+    outlet: str = "outflow"
 
     @property
     def k_slope_used(self) -> str:
@@ -110,6 +117,8 @@ class Options:
             raise ValueError("strain_min must be >= 0")
         if self.k_slope is not None and self.k_slope not in K.K_SLOPES:
             raise ValueError(f"k_slope must be one of {sorted(K.K_SLOPES)} or None, got {self.k_slope!r}")
+        if self.outlet not in K.OUTLETS:
+            raise ValueError(f"outlet must be one of {sorted(K.OUTLETS)}, got {self.outlet!r}")
         if self.max_steps < 1:
             raise ValueError("max_steps must be positive")
 
@@ -207,6 +216,7 @@ def build(scene: sh.Scene, cells: int, options: Options) -> Setup:
     par[K.P_DUMIN] = options.strain_min * dx
     par[K.P_HREST] = options.h_rest
     par[K.P_KSLOPE] = K.K_SLOPES[options.k_slope_used]
+    par[K.P_OUTLET] = K.OUTLETS[options.outlet]
     code = K.make_code(K.SCHEMES[options.scheme], K.LIMITERS[options.limiter], pressure,
                        0 if cf is not None else 1, int(bool(fr.curvature)), int(dr is not None),
                        K.BETA_GRADIENT[options.beta_gradient])

@@ -180,7 +180,8 @@ def _held_short_cap():
 #: all mass leaves a short frictionless plane (front/rear became NaN), a pile held at once (the
 #: Eulerian run ended at t = 0.12 instead of t_end), and a short cap held by static friction everywhere
 #: (margin +0.089) whose rear the Eulerian scheme spread upslope, raising the energy by 8e-6; and (F19,
-#: fixed in both solvers) a box on a gentle plane with delta = phi whose front slumped while the energy rose.
+#: fixed in both solvers) a box on a gentle plane with delta = phi whose front slumped while the energy rose;
+#: (F20) a valley whose counter-slope ends the bed: the Eulerian outflow ghosts fed the flow sliding back.
 def _frictionless_chute():
     return {"name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
             "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
@@ -207,19 +208,32 @@ def _box_slump():
             "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}
 
 
+def _valley_outlet():
+    """A frictionless cap slides into a valley and over the top of the counter-slope, where the bed ends;
+    part of it leaves, the rest slides back (F20: the outflow ghosts fed the reversed flow)."""
+    return {"name": "fuzz-profile-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+            "bed": {"type": "profile", "s": [0.0, 4.0, 5.0, 8.0], "zeta_deg": [20.0, 20.0, -13.0, -13.0]},
+            "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+            "release": {"shape": "cap", "rear": 1.5, "length": 1.0, "height": 1.0},
+            "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}
+
+
 REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "held-at-once": (_plane(5.0, 15.0, 15.0, 0.0), 8),
                "held-short-cap": (_held_short_cap(), 8),
                "frictionless-chute": (_frictionless_chute(), 16),
                "profile-negative-h": (_profile_plane(), 21),
-               "box-slump": (_box_slump(), 18)}
+               "box-slump": (_box_slump(), 18),
+               "valley-outlet": (_valley_outlet(), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {}
 #: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
-PAPER_VISCOSITY_GAINS = {"frictionless-chute"}
+#: valley-outlet (frictionless too): the paper form gains 2.6e-2 of the energy in motion at 16 ... 256 cells
+#: (1.30e-2 / 1.31e-2 absolute at 16 / 256), the dissipative form 1.8e-5 at 16 cells and 0 from 32 on.
+PAPER_VISCOSITY_GAINS = {"frictionless-chute", "valley-outlet"}
 
 
 #: Fuzzed configurations: (id, solver, options, energy asserted). The Lagrangian default (the paper's

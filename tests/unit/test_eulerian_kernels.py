@@ -31,7 +31,7 @@ def _random_state(setup, rng, frac_frozen=0.2):
     N, n = setup.h0.size, setup.n
     h = np.abs(rng.normal(0.5, 0.3, N)) * (rng.random(N) > 0.15)
     q = h * rng.normal(0.2, 0.4, N) * (rng.random(N) > 0.2)
-    K.fill_ghosts(h, q, n)
+    K.fill_ghosts(h, q, n, True)
     frozen = np.zeros(N, dtype=np.bool_)
     frozen[K.G:K.G + n] = rng.random(n) < frac_frozen
     return h, q, frozen
@@ -83,7 +83,7 @@ def _rough_kt_state(setup, seed):
     h, q, frozen = _random_state(setup, rng)
     N = h.size
     q[rng.random(N) < 0.3] = 0.0
-    K.fill_ghosts(h, q, setup.n)
+    K.fill_ghosts(h, q, setup.n, True)
     held = (rng.random(N) < 0.5) | frozen
     return h, q, frozen, held
 
@@ -134,7 +134,7 @@ def test_kt_no_passive_k_where_friction_stops_the_neighbourhood_within_a_cell(k_
     xm = x[g + n // 2]
     u = -0.5 * uc[g + n // 2] * (x - xm) / (10.0 * setup.dx)   # |u| = u_c at 10 cells from the zero
     q = h * u
-    K.fill_ghosts(h, q, n)
+    K.fill_ghosts(h, q, n, True)
     lo, hi = g + 2, g + n - 3
     none = np.zeros(N, dtype=np.bool_)
     w = np.zeros((18, N))
@@ -191,7 +191,7 @@ def test_held_and_frozen_twins(kind):
     rng = np.random.default_rng(3)
     h, q, _ = _random_state(setup, rng)
     q[rng.random(q.size) < 0.5] = 0.0
-    K.fill_ghosts(h, q, setup.n)
+    K.fill_ghosts(h, q, setup.n, True)
     rested = rng.random(h.size) < 0.1
     held = np.ones(h.size, dtype=np.bool_)
     g, n = K.G, setup.n
@@ -491,7 +491,7 @@ def _admissible_ramp(setup):
     for j in range(g, g + n - 1):
         h[j + 1] = h[j] + dx * setup.geos[2, j] / (par[K.P_EPS] * kmid * setup.geos[3, j])
     q = np.zeros_like(h)
-    K.fill_ghosts(h, q, n)
+    K.fill_ghosts(h, q, n, True)
     return h, q
 
 
@@ -534,7 +534,7 @@ def test_nt_end_game_twin_and_its_conditions(kind):
     assert both(h, slow, held | (i == k), fresh)     # held cells need not have flowed
     bent = h.copy()
     bent[k + 1:hi + 1] += 20.0 * (h[k + 1] - h[k])    # the face k+1/2 21 times as steep, the others as before
-    K.fill_ghosts(bent, slow, n)
+    K.fill_ghosts(bent, slow, n, True)
     assert not K.face_holds_np(code, bent, setup.geos, par, rear, front)[k]
     assert not both(bent, slow, held, flowed)
     film = h.copy()

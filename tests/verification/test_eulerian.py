@@ -174,7 +174,9 @@ def test_shock_moves_up_the_slope_at_the_jump_speed(scheme):
     assert scene.material.k_act == pytest.approx(scene.material.k_pass)   # beta the same on both sides
     h1, h2, S = _shock_exact(scene)
     for cells in [25, 50, 100]:
-        r = eulerian.solve(scene, cells, output_times=[0.0, 2.0, 4.0, 6.0, 8.0], scheme=scheme)
+        # the exact solution is for an infinite layer: it flows in through the lower end (transmissive)
+        r = eulerian.solve(scene, cells, output_times=[0.0, 2.0, 4.0, 6.0, 8.0], scheme=scheme,
+                           outlet="transmissive")
         dx = r.info["dx"]
         assert r.t[-1] == 8.0            # scene.run.t_end
         mid = 0.5 * (h1 + h2)
@@ -214,14 +216,14 @@ def test_kt_wall_cells_overshoot():
     scene = sh.load_scene("shock_plane")
     h1, h2, S = _shock_exact(scene)
     for cells in [25, 50, 100]:
-        r = eulerian.solve(scene, cells, output_times=[0.0, 8.0], scheme="kt")
+        r = eulerian.solve(scene, cells, output_times=[0.0, 8.0], scheme="kt", outlet="transmissive")
         behind = r.x[-1] < S * 8.0 - 5 * r.info["dx"]
         assert np.max(np.abs(r.h[-1][behind] - h2)) < 0.015 * h2
 
 
 def test_beta_gradient_option_is_neutral_where_beta_is_constant_and_not_on_the_chute():
-    a = eulerian.solve("shock_plane", 30, scheme="kt", beta_gradient="source")
-    b = eulerian.solve("shock_plane", 30, scheme="kt", beta_gradient="none")
+    a = eulerian.solve("shock_plane", 30, scheme="kt", beta_gradient="source", outlet="transmissive")
+    b = eulerian.solve("shock_plane", 30, scheme="kt", beta_gradient="none", outlet="transmissive")
     assert np.array_equal(a.h, b.h)
     c = eulerian.solve("pluss87", 30, scheme="kt", beta_gradient="source", t_end=4.0)
     d = eulerian.solve("pluss87", 30, scheme="kt", beta_gradient="none", t_end=4.0)
@@ -297,6 +299,39 @@ def test_active_window_is_identical_to_full_update(name, scheme):
     assert a.stop_time == b.stop_time and a.info["steps"] == b.info["steps"]
     assert b.info["window_fraction"] == 1.0
     assert a.info["window_fraction"] < (0.65 if name == "pluss87" else 0.4)
+
+
+@pytest.mark.parametrize("scheme", SCHEMES)
+def test_outflow_is_one_way(scheme):
+    """F20: a frictionless cap crosses the top of a counter-slope that ends the bed; part leaves, the rest
+    slides back. With the default outlet nothing re-enters: mass_out never falls, the mass that stays is
+    conserved with it, and the corrected energy does not rise (it rose by 11 % of the energy in motion
+    with the copied ghost state, at every resolution). The transmissive outlet keeps the old behaviour:
+    mass flows back in (mass_out falls)."""
+    from tests.stress.test_fuzz import REGRESSIONS
+    from tests.stress.invariants import energy_rise
+    scene = sh.scene_from_dict(REGRESSIONS["valley-outlet"][0], source="<valley-outlet>")
+    for cells in (16, 64):
+        r = eulerian.solve(scene, cells, t_end=12.0, scheme=scheme)
+        assert r.info["outlet"] == "outflow"
+        assert 0.3 * r.mass[0] < r.mass_out[-1] < 0.95 * r.mass[0]
+        if scheme == "kt":
+            assert np.all(np.diff(r.mass_out) >= 0.0)
+        else:
+            # NT: the march is one-way (its outflow per pair is clamped at >= 0), but an output time
+            # inside a pair is a shortened copy of it, whose outflow may exceed the full pair's
+            # (measured: -1.4e-3 of 0.57 at 16 cells, 0 at 64; the copied ghosts gave -0.50)
+            assert np.min(np.diff(r.mass_out)) >= -3e-3 * r.mass[0]
+        np.testing.assert_allclose(r.mass + r.mass_out, r.mass[0], rtol=0, atol=1e-13)
+        rise, scale, _ = energy_rise(r, scene, "eq3")
+        assert rise <= 0.2 / cells * scale, rise / scale   # measured 2.7e-3 / 2.6e-4 (nt), 2.4e-3 / 2.3e-4 (kt)
+    t = eulerian.solve(scene, 16, t_end=12.0, scheme=scheme, outlet="transmissive")
+    assert np.min(np.diff(t.mass_out)) < -1e-2
+
+
+def test_outlet_option_checked():
+    with pytest.raises(sh.SceneError, match="outlet"):
+        eulerian.solve("cap_plane", 10, t_end=0.1, outlet="wall")
 
 
 def test_outflow_counted_mass_conserved():
