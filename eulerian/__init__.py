@@ -49,6 +49,13 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   ``cfl dx / max(|u| + sqrt(beta h))`` over the active window only (dry and frozen cells do not
   limit it). Front and rear: where h crosses ``h_front`` (default 1e-4 H), linearly interpolated
   between cell centres (sub-cell).
+* NT, draining cells: a cell that loses more than half its volume in a pair keeps the momentum the
+  sources gave its start volume (gravity on all of it); on what is left that can be a spurious speed
+  (stress_findings.md F22: without earth pressure, an output state held a film of h 1e-8 at u = 9580).
+  Its speed is bounded by ``2 a_max + 2 dt (1 + tan delta)``, twice the pair's largest wave speed (the
+  dry-front speed u + 2c) plus what gravity and friction add; the momentum removed is
+  ``info["momentum_capped"]`` (measured: 3e-7 and 1e-10 of a peak momentum 1.9 on cap_plane at 100 and
+  400 cells, 0 on pluss87). Where the bound does not act the run is bit for bit the same.
 * K switch (Eq. 13, option ``k_slope``): by the sign of a velocity difference across the cell;
   where ``|du/dxi| <= strain_min`` (default 1e-3) the flow counts as not deforming and K = K_act (as
   at du/dxi = 0). Without this dead band round-off or near-rest noise flips K between neighbouring
@@ -412,6 +419,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         "mass_clipped": float(march.fst[K.ST_CLIPPED]),
         "film_stopped": float(march.fst[K.ST_FILM]),
         "creep_stopped": float(march.fst[K.ST_CREEP]),
+        "momentum_capped": float(march.fst[K.ST_CAPPED]),
         "mass_initial": march.mass0,
         "effects": [e.describe() for e in setup.effects],
         "stop_reason": controller.info.get("stop_reason"),

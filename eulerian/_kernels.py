@@ -123,8 +123,8 @@ K_SLOPES = {"limited": 0.0, "central": 1.0}
 # indices into the persistent integer (ist) and float (fst) vectors of :func:`advance`
 ST_STEPS, ST_LO, ST_HI, ST_BAD, ST_UPDATES, ST_MAXSTEPS, ST_INIT, ST_PARTIAL = range(8)
 ST_ISIZE = 8
-ST_MASS_OUT, ST_DT, ST_CLIPPED, ST_FILM, ST_REAR, ST_OUTPART, ST_CREEP = range(7)
-ST_FSIZE = 7
+ST_MASS_OUT, ST_DT, ST_CLIPPED, ST_FILM, ST_REAR, ST_OUTPART, ST_CREEP, ST_CAPPED = range(8)
+ST_FSIZE = 8
 
 
 # status returned by advance
@@ -1387,6 +1387,10 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             # cell come out negative, its deficit is taken from the next cell down (the transfer
             # through its right face is reduced): conservative and h >= 0.
             lam = dt / par[P_DX]
+            # the speed no cell that drains in the pair may exceed (see below): twice the pair's
+            # largest wave speed (the dry-front speed u + 2c of its states) and what gravity and
+            # friction add over the pair
+            ucap = 2.0 * amax + 2.0 * dt * (1.0 + par[P_MU] + par[P_MUF] + par[P_MUR])
             gl = 0.0
             gr = 0.0
             for i in range(ulo, uhi + 1):
@@ -1412,7 +1416,16 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                             gr += hn
                         hn = 0.0
                     H[i] = hn
-                    Q[i] = q1[i] if hn > par[P_HDRY] else 0.0
+                    qn = q1[i] if hn > par[P_HDRY] else 0.0
+                    if hn < 0.5 * hold[i] and abs(qn) > ucap * hn:
+                        # a cell that lost most of its volume in the pair keeps the momentum its
+                        # start volume took from the sources (gravity on all of it); on what is left
+                        # that is a spurious speed (F22: a film of h 1e-8 at |u| ~ 1e4). Its speed is
+                        # bounded by ucap; the momentum removed is booked in ST_CAPPED
+                        qc = math.copysign(ucap * hn, qn)
+                        fst[ST_CAPPED] += abs(qn - qc) * par[P_DX]
+                        qn = qc
+                    Q[i] = qn
                 gl = gr
             vout = gr * par[P_DX] if uhi == g1 else 0.0
             fst[ST_CLIPPED] += (cl1 * 0.5 + cl2) * par[P_DX]

@@ -181,7 +181,8 @@ def _held_short_cap():
 #: Eulerian run ended at t = 0.12 instead of t_end), and a short cap held by static friction everywhere
 #: (margin +0.089) whose rear the Eulerian scheme spread upslope, raising the energy by 8e-6; and (F19,
 #: fixed in both solvers) a box on a gentle plane with delta = phi whose front slumped while the energy rose;
-#: (F20) a valley whose counter-slope ends the bed: the Eulerian outflow ghosts fed the flow sliding back.
+#: (F20) a valley whose counter-slope ends the bed: the Eulerian outflow ghosts fed the flow sliding back;
+#: (F22) a pressureless cap whose draining rear cells kept the momentum of their start volume (NT).
 def _frictionless_chute():
     return {"name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
             "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
@@ -218,13 +219,24 @@ def _valley_outlet():
             "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}
 
 
+def _pressureless_plane_cap():
+    """Earth pressure off, frictionless 6 deg plane: a cap's rear cells drain while gravity drives them
+    (F22: an NT output state held a film of h 1e-8 at u = 9580)."""
+    return {"name": "fuzz-plane-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+            "bed": {"type": "plane", "slope_deg": 6.0, "length": 6.0},
+            "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+            "release": {"shape": "cap", "rear": 0.75, "length": 0.9388069451215363, "height": 1.0},
+            "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}
+
+
 REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "held-at-once": (_plane(5.0, 15.0, 15.0, 0.0), 8),
                "held-short-cap": (_held_short_cap(), 8),
                "frictionless-chute": (_frictionless_chute(), 16),
                "profile-negative-h": (_profile_plane(), 21),
                "box-slump": (_box_slump(), 18),
-               "valley-outlet": (_valley_outlet(), 16)}
+               "valley-outlet": (_valley_outlet(), 16),
+               "pressureless-plane-cap": (_pressureless_plane_cap(), 20)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.

@@ -329,6 +329,25 @@ def test_outflow_is_one_way(scheme):
     assert np.min(np.diff(t.mass_out)) < -1e-2
 
 
+def test_draining_cells_keep_no_spurious_speed():
+    """F22: without earth pressure the rear cells of a cap on a frictionless plane drain while gravity
+    drives them; a cell that lost most of its volume in a pair kept the momentum of its start volume (an
+    NT output at t = 1.68, 20 cells, held h 1.04e-8 at u = 9580 and the energy rose by 7.2e-2 of that in
+    motion). Its speed is now bounded by twice the pair's largest wave speed plus what gravity and
+    friction add; the momentum removed is reported and tiny."""
+    from tests.stress.test_fuzz import REGRESSIONS
+    from tests.stress.invariants import energy_rise
+    scene = sh.scene_from_dict(REGRESSIONS["pressureless-plane-cap"][0], source="<pressureless-plane-cap>")
+    for cells in (16, 20, 24):
+        r = eulerian.solve(scene, cells, t_end=12.0)
+        # films (h ~ 1e-7) still run ahead of the bulk (1.10), but no longer at 15 / 9580 / 96 (16 / 20 /
+        # 24 cells, before): measured 3.43 / 1.63 / 1.96
+        assert np.max(np.abs(r.u)) < 5.0, np.max(np.abs(r.u))
+        assert r.info["momentum_capped"] < 1e-4                   # measured 2.2e-5 at 20 cells
+        rise, scale, _ = energy_rise(r, scene, "eq3")
+        assert rise <= 0.2 / cells * scale, rise / scale          # measured 5.5e-5 at 20 cells
+
+
 def test_outlet_option_checked():
     with pytest.raises(sh.SceneError, match="outlet"):
         eulerian.solve("cap_plane", 10, t_end=0.1, outlet="wall")
