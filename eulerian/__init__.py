@@ -414,6 +414,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         "dx": setup.dx, "n_cells_grid": n, "grid_length": setup.length,
         "steps": steps,
         "output_steps": int(march.ist[K.ST_PARTIAL]),
+        "steps_rejected": int(march.ist[K.ST_REJECTED]),
         "cell_updates": march.cell_updates,
         "window_fraction": march.cell_updates / max(1, steps * n),
         "mass_clipped": float(march.fst[K.ST_CLIPPED]),

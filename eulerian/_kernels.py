@@ -104,6 +104,8 @@ def _kernel(fn):
 G = 5  # ghost cells each side (the NT pair reads 4 cells beyond the updated range, its margin slopes 5)
 # a wave speed above 1e6 sqrt(g L) is a blow-up, not a flow: the march stops with an error (no hang)
 A_COLLAPSE = 1e-6
+KT_CFL_MAX = 1.0
+KT_MAX_REJECT = 8
 
 # core pointwise laws, jitted (not rewritten)
 _cu = njit(cache=True)(_phys.coulomb_update)
@@ -121,8 +123,8 @@ OUTLETS = {"transmissive": 0.0, "outflow": 1.0}
 #: values of par[P_KSLOPE]: which velocity difference's sign selects K (Eq. 13), see :func:`_kslope`
 K_SLOPES = {"limited": 0.0, "central": 1.0}
 # indices into the persistent integer (ist) and float (fst) vectors of :func:`advance`
-ST_STEPS, ST_LO, ST_HI, ST_BAD, ST_UPDATES, ST_MAXSTEPS, ST_INIT, ST_PARTIAL = range(8)
-ST_ISIZE = 8
+ST_STEPS, ST_LO, ST_HI, ST_BAD, ST_UPDATES, ST_MAXSTEPS, ST_INIT, ST_PARTIAL, ST_REJECTED = range(9)
+ST_ISIZE = 9
 ST_MASS_OUT, ST_DT, ST_CLIPPED, ST_FILM, ST_REAR, ST_OUTPART, ST_CREEP, ST_CAPPED = range(8)
 ST_FSIZE = 8
 
@@ -886,7 +888,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     a1 = hi + 1
     # dt < 0: the largest wave speed over the faces [m0, m1] of the non-frozen span, taken in _kt_recon
     m0 = max(slo - 1, a0)
-    m1 = min(shi, a1 - 1) if dt < 0.0 else m0 - 1
+    m1 = min(shi, a1 - 1)
     # the reconstruction and the fluxes (one pass), compiled once per limiter (the literal argument:
     # the limiter's branches are constants there; the limiter is the one digit of the code that
     # matters for speed)
@@ -898,9 +900,9 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
         amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 2)
     else:
         amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 3)
+    if amax < par[P_AFLOOR]:
+        amax = par[P_AFLOOR]
     if dt < 0.0:
-        if amax < par[P_AFLOOR]:
-            amax = par[P_AFLOOR]
         dt = par[P_CFL] * dx / amax
     lam = dt / dx
     # Positivity: a cell may not lose more volume than it holds. With a linear reconstruction the
@@ -975,7 +977,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     out = 0.0
     if hi == G + n - 1:
         out = dt * fh[hi]
-    return dt, out, bad, clipped
+    return dt, out, bad, clipped, amax
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -1157,6 +1159,83 @@ def margins(h, n, dx, thr, i0, i1):
     return max(rear, 0.0), min(front, n * dx)
 
 
+@_kernel
+def _kt_pair(code, h, q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w, rear, front, n):
+    """The two stages of one KT step from (h, q): stage 1 into (h1, q1), stage 2 into (hs, qs), with
+    the drives and resistances in ``w[8]``-``w[11]`` for :func:`_kt_heun`. ``dt < 0``: chosen by the
+    first stage (``cfl dx / a_max``). The second stage is checked against the CFL condition (F21):
+    it runs with the first stage's dt on the first stage's state, whose wave speeds ``a2`` can exceed
+    those of the step's start by far where the first stage nearly emptied a cell (a margin cell whose
+    sub-cell wedge holds its volume at the inner face: the volume leaves, the momentum of the gravity
+    source of the whole start mass stays, q1/h1 is large). When ``a2 dt > KT_CFL_MAX dx`` the step is
+    rejected and retried with ``dt = cfl dx / a2`` (Clawpack's rule), at most ``KT_MAX_REJECT`` times.
+    Returns (dt, out1, out2, bad1, bad2, clipped1, clipped2, rejections); dt below
+    ``A_COLLAPSE cfl dx`` only on a collapse (then the stages' results are incomplete)."""
+    dx = par[P_DX]
+    tries = 0
+    while True:
+        dt, out1, bad1, cl1, _ = kt_stage(code, h, q, h1, q1, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w,
+                                          w[8], w[9], rear, front, n)
+        if dt < A_COLLAPSE * par[P_CFL] * dx:
+            return dt, out1, 0.0, bad1, -1, cl1, 0.0, tries
+        fill_ghosts(h1, q1, n, par[P_OUTLET] != 0.0)
+        _, out2, bad2, cl2, a2 = kt_stage(code, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w,
+                                          w[10], w[11], rear, front, n)
+        if a2 * dt <= KT_CFL_MAX * dx or tries >= KT_MAX_REJECT or bad1 >= 0 or bad2 >= 0:
+            return dt, out1, out2, bad1, bad2, cl1, cl2, tries
+        tries += 1
+        dt = par[P_CFL] * dx / a2
+
+
+@_kernel
+def _kt_heun(code, H, Q, hs, w, dt, ulo, uhi, frozen, par):
+    """Heun's combination of the two KT stages (:func:`_kt_pair`) into (H, Q): h = (h + h2)/2; momentum:
+    the stopping rule applied to the whole step with the averaged drive and resistance (the same as
+    (q + q2)/2 while the sign holds; exactly 0 where friction stops the cell, which averaging would only
+    halve)."""
+    d1 = w[8]
+    r1 = w[9]
+    d2 = w[10]
+    r2 = w[11]
+    for i in range(ulo, uhi + 1):
+        if frozen[i]:
+            continue
+        hn = 0.5 * (H[i] + hs[i])
+        if hn <= par[P_HDRY]:
+            qn = 0.0
+        else:
+            qn = _drag(code, _cu(Q[i], 0.5 * (d1[i] + d2[i]), 0.5 * (r1[i] + r2[i]), dt), hn, par, dt)
+        H[i] = hn
+        Q[i] = qn
+
+
+@_kernel
+def _kt_output(code, H, Q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, tau, geo, par, w, rear, front, n, fst):
+    """The state ``tau`` after (H, Q) (a copy of the march's state: an output inside a step), in place.
+
+    One shortened copy of the step, checked like a step of the march (:func:`_kt_pair`): the first
+    stage's state depends on the step's length, and a shorter step can leave a nearly empty cell that the
+    full one emptied (16 cells of F21's case: u = -56 in an output). Should its second stage exceed
+    ``KT_CFL_MAX``, the output is reached by shorter steps of the copy, each checked; the march's own
+    steps are not affected. Returns (volume out through the lower end, index of a non-finite cell, -1
+    if none, or -2 on a collapsing step); the clipped volume is added to ``fst``."""
+    vout = 0.0
+    bad = -1
+    while True:
+        d, o1, o2, b1, b2, c1, c2, _ = _kt_pair(code, H, Q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, tau,
+                                                geo, par, w, rear, front, n)
+        if d < tau and d < A_COLLAPSE * par[P_CFL] * par[P_DX]:
+            return vout, -2
+        _kt_heun(code, H, Q, hs, w, d, ulo, uhi, frozen, par)
+        vout += 0.5 * (o1 + o2)
+        fst[ST_CLIPPED] += 0.5 * (c1 + c2) * par[P_DX]
+        bad = b1 if b1 >= 0 else b2
+        if d >= tau or bad >= 0:
+            return vout, bad
+        tau -= d
+        fill_ghosts(H, Q, n, par[P_OUTLET] != 0.0)
+
+
 # ---------------------------------------------------------------------------------------------------
 # the driver
 @_kernel
@@ -1298,45 +1377,61 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             for i in range(uhi + 1, min(h.size, uhi + G + 1)):
                 h1[i] = h[i]
                 q1[i] = q[i]
-            dt, out1, bad1, cl1 = kt_stage(code, h, q, h1, q1, frozen, held, ulo, uhi, lo, hi, -1.0, geo, par, w,
-                                           w[8], w[9], rear, front, n)
+            dt, out1, bad1, cl1, _ = kt_stage(code, h, q, h1, q1, frozen, held, ulo, uhi, lo, hi, -1.0, geo, par, w,
+                                              w[8], w[9], rear, front, n)
             if dt < A_COLLAPSE * par[P_CFL] * par[P_DX]:
                 status = DT_COLLAPSE
                 break
+            fill_ghosts(h1, q1, n, par[P_OUTLET] != 0.0)
+            _, out2, bad2, cl2, a2 = kt_stage(code, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w,
+                                              w[10], w[11], rear, front, n)
+            if a2 * dt > KT_CFL_MAX * par[P_DX] and bad1 < 0 and bad2 < 0:
+                # the second stage beyond the CFL condition (F21, :func:`_kt_pair`): the step is rejected and
+                # retried with cfl dx / a2 (a rare path, out of line: the common step's code stays as it was)
+                dt, out1, out2, bad1, bad2, cl1, cl2, tries = _kt_pair(code, h, q, h1, q1, hs, qs, frozen, held,
+                                                                        ulo, uhi, lo, hi, par[P_CFL] * par[P_DX] / a2,
+                                                                        geo, par, w, rear, front, n)
+                if dt < A_COLLAPSE * par[P_CFL] * par[P_DX]:
+                    status = DT_COLLAPSE
+                    break
+                if t + dt <= t_target:
+                    ist[ST_REJECTED] += tries + 1
             if t + dt > t_target:
-                # the output lies inside this step: a shortened copy of it, the march stays at t
+                # the output lies inside this step: a shortened copy of it, the march stays at t (the step
+                # was decided, and if need be rejected, on its full length: the march's steps do not depend
+                # on the output times). The copy is checked like a step (:func:`_kt_output`)
                 partial = True
                 for i in range(h.size):
                     hout[i] = h[i]
                     qout[i] = q[i]
                 H = hout
                 Q = qout
-                dt = t_target - t
-                dt, out1, bad1, cl1 = kt_stage(code, H, Q, h1, q1, frozen, held, ulo, uhi, lo, hi, dt, geo, par,
-                                               w, w[8], w[9], rear, front, n)
-            fill_ghosts(h1, q1, n, par[P_OUTLET] != 0.0)
-            _, out2, bad2, cl2 = kt_stage(code, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w,
-                                          w[10], w[11], rear, front, n)
-            # Heun: h = (h + h2)/2; momentum: the stopping rule applied to the whole step with the
-            # averaged drive and resistance (the same as (q + q2)/2 while the sign holds; exactly 0
-            # where friction stops the cell, which averaging would only halve)
-            d1 = w[8]
-            r1 = w[9]
-            d2 = w[10]
-            r2 = w[11]
-            for i in range(ulo, uhi + 1):
-                if frozen[i]:
-                    continue
-                hn = 0.5 * (H[i] + hs[i])
-                if hn <= par[P_HDRY]:
-                    qn = 0.0
-                else:
-                    qn = _drag(code, _cu(Q[i], 0.5 * (d1[i] + d2[i]), 0.5 * (r1[i] + r2[i]), dt), hn, par, dt)
-                H[i] = hn
-                Q[i] = qn
-            vout = 0.5 * (out1 + out2)  # dt * flux: a volume already
-            fst[ST_CLIPPED] += 0.5 * (cl1 + cl2) * par[P_DX]
-            bad = bad1 if bad1 >= 0 else bad2
+                vout, bad = _kt_output(code, H, Q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, t_target - t,
+                                       geo, par, w, rear, front, n, fst)
+                if bad == -2:
+                    status = DT_COLLAPSE
+                    break
+            else:
+                # Heun: h = (h + h2)/2; momentum: the stopping rule applied to the whole step with the
+                # averaged drive and resistance (the same as (q + q2)/2 while the sign holds; exactly 0
+                # where friction stops the cell, which averaging would only halve)
+                d1 = w[8]
+                r1 = w[9]
+                d2 = w[10]
+                r2 = w[11]
+                for i in range(ulo, uhi + 1):
+                    if frozen[i]:
+                        continue
+                    hn = 0.5 * (h[i] + hs[i])
+                    if hn <= par[P_HDRY]:
+                        qn = 0.0
+                    else:
+                        qn = _drag(code, _cu(q[i], 0.5 * (d1[i] + d2[i]), 0.5 * (r1[i] + r2[i]), dt), hn, par, dt)
+                    h[i] = hn
+                    q[i] = qn
+                vout = 0.5 * (out1 + out2)  # dt * flux: a volume already
+                fst[ST_CLIPPED] += 0.5 * (cl1 + cl2) * par[P_DX]
+                bad = bad1 if bad1 >= 0 else bad2
             t_new = t + dt
         else:
             # ---- NT: a pair of staggered steps with one dt

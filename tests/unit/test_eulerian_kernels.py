@@ -102,7 +102,7 @@ def test_kt_stage_twin(kind, bg, k_slope):
         w = np.zeros((18, N))
         ds, rs = np.zeros(N), np.zeros(N)
         rear, front = 1.0, 2.5
-        dt, out, bad, clipped = K.kt_stage(setup.code, h, q, h1, q1, frozen, held, lo, hi, lo, hi, -1.0,
+        dt, out, bad, clipped, _ = K.kt_stage(setup.code, h, q, h1, q1, frozen, held, lo, hi, lo, hi, -1.0,
                                            setup.geo, setup.par, w, ds, rs, rear, front, n)
         h1n, q1n, dtn, outn, dn, rn = K.kt_stage_np(setup.code, h, q, frozen, -1.0, setup.geo, setup.par, n,
                                                     rear, front, held=held)
