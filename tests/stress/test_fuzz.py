@@ -182,6 +182,7 @@ def _held_short_cap():
 #: (margin +0.089) whose rear the Eulerian scheme spread upslope, raising the energy by 8e-6; and (F19,
 #: fixed in both solvers) a box on a gentle plane with delta = phi whose front slumped while the energy rose;
 #: (F20) a valley whose counter-slope ends the bed: the Eulerian outflow ghosts fed the flow sliding back;
+#: (F21) a pressureless box on a frictionless arc whose KT energy rose by an upslope jet;
 #: (F22) a pressureless cap whose draining rear cells kept the momentum of their start volume (NT).
 def _frictionless_chute():
     return {"name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
@@ -229,6 +230,18 @@ def _pressureless_plane_cap():
             "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}
 
 
+def _pressureless_arc_box():
+    """A box on a frictionless arc bed (downhill everywhere), earth pressure off: KT's second stage ran at a
+    CFL number of 4.9 on a rear margin cell its first stage had nearly emptied, an upslope jet (u = -1.3)
+    raised the energy by 1.29e-2 of the energy in motion at 16 cells (> 0.2/16; F21, fixed by the
+    stage-2 CFL check with step rejection in eulerian._kernels._kt_pair)."""
+    return {"name": "fuzz-arc-box", "units": "dimensionless", "scales": {"eps": 0.01},
+            "bed": {"type": "arc", "slope_deg": 33.75, "a": 0.09375, "length": 8.0},
+            "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+            "release": {"shape": "box", "rear": 0.978515625, "length": 1.646484375, "height": 1.0},
+            "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}
+
+
 REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "held-at-once": (_plane(5.0, 15.0, 15.0, 0.0), 8),
                "held-short-cap": (_held_short_cap(), 8),
@@ -236,7 +249,8 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "profile-negative-h": (_profile_plane(), 21),
                "box-slump": (_box_slump(), 18),
                "valley-outlet": (_valley_outlet(), 16),
-               "pressureless-plane-cap": (_pressureless_plane_cap(), 20)}
+               "pressureless-plane-cap": (_pressureless_plane_cap(), 20),
+               "pressureless-arc-box": (_pressureless_arc_box(), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.

@@ -287,6 +287,39 @@ def test_pluss_runs_to_rest_in_the_runout(name, scheme):
     assert r.mass_out[-1] == 0.0
 
 
+# ----------------------------------------------------------------------------- KT stage-2 CFL check (F21)
+def _pressureless_arc_box():
+    # tests/stress/test_fuzz.py's regression "pressureless-arc-box": frictionless, earth pressure off, on
+    # an arc bed that is downhill everywhere (zeta = zeta0 (1 - a xi) > 0 on the whole bed)
+    return sh.scene_from_dict({
+        "name": "arc-box", "units": "dimensionless", "scales": {"eps": 0.01},
+        "bed": {"type": "arc", "slope_deg": 33.75, "a": 0.09375, "length": 8.0},
+        "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+        "release": {"shape": "box", "rear": 0.978515625, "length": 1.646484375, "height": 1.0},
+        "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}, source="<test>")
+
+
+@pytest.mark.parametrize("cells", [16, 64])
+def test_kt_no_upslope_jet_on_a_frictionless_downhill_bed(cells):
+    """F21 (stress_findings.md): without friction and pressure every particle of a box released on a bed
+    that is downhill everywhere accelerates downhill, u >= 0 at all times. KT's first stage nearly empties
+    the rear margin cell (its sub-cell wedge holds the volume at the inner face) while its momentum keeps
+    the gravity source of the whole start mass; the second stage then ran with the first stage's dt at a
+    CFL number of 4.9 (16 cells; ~1.7e4 at 64) and threw the margin back upslope: u = -1.25 in 0.014 of
+    volume at 16 cells, u = -3.9 at 64 before the fix. The step is now rejected and retried with
+    ``cfl dx / a2`` (``K.KT_CFL_MAX``): no u < 0 at 16 and 64 cells, with 1 and 5 rejected steps."""
+    scene = _pressureless_arc_box()
+    times = np.linspace(0.0, 4.0, 201)
+    r = eulerian.solve(scene, cells, output_times=times, scheme="kt")
+    assert r.info["steps_rejected"] >= 1            # the rule is exercised here
+    assert np.min(r.u) >= 0.0, (np.min(r.u), r.t[np.argmin(np.min(r.u, axis=1))])
+    # the march does not depend on the output times (rejections included; outputs inside a step are
+    # shortened copies reached by checked sub-steps): two outputs only, the same states and steps
+    r2 = eulerian.solve(scene, cells, output_times=[0.0, 2.0, 4.0], scheme="kt")
+    assert r2.info["steps"] == r.info["steps"] and r2.info["steps_rejected"] == r.info["steps_rejected"]
+    assert np.array_equal(r2.h[1:], r.h[[100, 200]]) and np.array_equal(r2.u[1:], r.u[[100, 200]])
+
+
 # ----------------------------------------------------------------------------- machinery
 @pytest.mark.parametrize("scheme", SCHEMES)
 @pytest.mark.parametrize("name", ["pluss87", "dambreak_plane"])
