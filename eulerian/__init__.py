@@ -49,6 +49,29 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   ``cfl dx / max(|u| + sqrt(beta h))`` over the active window only (dry and frozen cells do not
   limit it). Front and rear: where h crosses ``h_front`` (default 1e-4 H), linearly interpolated
   between cell centres (sub-cell).
+* KT, the second stage's CFL check (step rejection, stress_findings.md F21): SSP-RK2's second stage
+  runs with the first stage's dt on the first stage's state, whose wave speeds can exceed those of
+  the step's start by far: where the first stage nearly empties a margin cell (its sub-cell wedge
+  holds the volume at the inner face, so the volume leaves) its momentum keeps the gravity source of
+  the whole start mass, and q1/h1 is large. A step whose second stage has ``a2 dt > KT_CFL_MAX dx``
+  (``a2`` the largest face wave speed of the stage, taken in its reconstruction pass at no cost;
+  ``KT_CFL_MAX = 1``, the CFL condition of the three-cell stencil, Clawpack's ``cfl_max``) is rejected
+  and retried with ``dt = cfl dx / a2``, at most 8 times (``info["steps_rejected"]``). Not the bound
+  1/2 of a forward-Euler stage's positivity: the volume bound of the stage (above) already keeps h
+  >= 0, and 1/2 rejected 4-14 % of the steps of the case below (16-256 cells; with 1: 0-5 steps),
+  left films of ~1e-6 of the volume moving upslope at up to 0.47 there, and changed the bundled dam
+  break (100, 400 cells) and pluss87 (400 cells; stop time 9.286 -> 9.237). An output inside a step
+  is a shortened copy checked the same way (a shorter step can leave a nearly empty cell that the
+  full one emptied: u = -56 in an output without the check), reached by shorter checked steps of the
+  copy if need be; the march's steps are decided on their full length, so the run does not depend
+  on its output times. The case (a pressureless box on a
+  frictionless arc, 16 cells): the second stage ran at a CFL number of 4.9 and threw the rear margin
+  upslope (u = -1.25), the energy rose by 1.29e-2 of that in motion; with the check 3.1e-3 and u >= 0
+  (64 cells: a rejected second stage at CFL 1.7e4, u = -3.9 before). pluss87, cap_plane,
+  dambreak_plane and shock_plane at 100 and 400 cells never trigger it (bit-identical). NT's pair of staggered steps also takes one dt (from the
+  base state's speeds) for both halves; it is not checked this way (its predicted velocities are
+  bounded by twice the step's a_max; this case: 2.2e-3 at 16 cells, no u < 0); its draining cells
+  have the speed bound of the next item (F22).
 * NT, draining cells: a cell that loses more than half its volume in a pair keeps the momentum the
   sources gave its start volume (gravity on all of it); on what is left that can be a spurious speed
   (stress_findings.md F22: without earth pressure, an output state held a film of h 1e-8 at u = 9580).
@@ -335,7 +358,8 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         that left the lower end; ``stop_time`` when all mass came to rest. ``info`` holds the step
         count, the cell updates and the window's saving, the options and the effects, and the volumes
         stopped where they were when the run came to rest (``film_stopped``: films thinner than
-        ``h_rest``; ``creep_stopped``: NT's stopping criterion, see the module docstring).
+        ``h_rest``; ``creep_stopped``: NT's stopping criterion, see the module docstring) and the
+        KT steps rejected by the second stage's CFL check (``steps_rejected``).
 
     Raises
     ------

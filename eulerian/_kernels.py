@@ -104,6 +104,8 @@ def _kernel(fn):
 G = 5  # ghost cells each side (the NT pair reads 4 cells beyond the updated range, its margin slopes 5)
 # a wave speed above 1e6 sqrt(g L) is a blow-up, not a flow: the march stops with an error (no hang)
 A_COLLAPSE = 1e-6
+# KT: the largest CFL number ``a2 dt / dx`` of the second stage accepted (F21, :func:`_kt_pair`): the CFL
+# condition of the three-cell stencil (Clawpack's cfl_max), and the retries of one step
 KT_CFL_MAX = 1.0
 KT_MAX_REJECT = 8
 
@@ -858,7 +860,10 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     step is chosen here, ``cfl dx / a_max`` over the faces of the non-frozen span [slo, shi].
     The drive and the resistance ``h R`` of each updated cell are saved in ``dsave`` and ``rsave`` (the
     SSP-RK2 combination applies the stopping rule once more to their averages).
-    Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass).
+    Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass,
+    a_max): ``a_max`` the largest face wave speed ``|u| + sqrt(beta h)`` of this stage's reconstruction
+    over the faces of [slo, shi] (at least ``a_floor``), taken in the reconstruction's pass for either
+    sign of dt: the second stage's is the CFL check of the step (:func:`_kt_pair`, F21).
     ``w`` is a work array of shape (>= 16, N) (rows 8-11 are ``dsave``/``rsave`` of the caller).
 
     Speed (2026-12-16, shared 2-core Xeon, bare kernel, window off, dam break, minmod): see
@@ -1253,6 +1258,12 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
     grid) (1) marks the cells held by static friction and the frozen ones (held with held neighbours
     within 2 cells), (2) takes the non-frozen span as the active window, (3) updates that window only
     (or every cell when ``full``; the result is the same), and (4) checks that every value is finite.
+    KT: a step whose second stage would exceed the CFL condition (``a2 dt > KT_CFL_MAX dx``, a2 the
+    second stage's largest wave speed) is rejected and retried with ``dt = cfl dx / a2``
+    (:func:`_kt_pair`, F21; counted in ``ist[ST_REJECTED]``); the step is decided on its full length
+    before an output inside it is computed (:func:`_kt_output`, the shortened copy checked the same
+    way), so the rejections do not depend on the output times either. The common step runs the code
+    it ran before the check (the retry is out of line), bit for bit.
     The march ends at rest when every cell is frozen, when all that is not held is a film thinner than
     ``h_rest``, or (NT) when :func:`_nt_end_game` finds the deposit at rest up to a creep; those cells
     are stopped where they are. ``flowed`` (NT) marks the cells that have flowed, once faster than that
@@ -1889,7 +1900,7 @@ def frozen_cells_np(held, n):
 
 
 def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=None, held=None):
-    """Twin of :func:`kt_stage` on all physical cells; returns (h1, q1, dt, out, drive, hR)."""
+    """Twin of :func:`kt_stage` on all physical cells; returns (h1, q1, dt, out, drive, hR, a_max)."""
     if held is None:
         held = np.zeros(h.size, dtype=bool)
     lim = (code // 100000) % 10
@@ -1910,9 +1921,9 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     hl, hr, ul, ur = hE[j], hW[j + 1], uE[j], uW[j + 1]
     bl, br = bt[j], bt[j + 1]
     a = np.maximum(np.abs(ul) + np.sqrt(bl * hl), np.abs(ur) + np.sqrt(br * hr))
+    sel = (j >= slo - 1) & (j <= shi)
+    amax = max(float(a[sel].max()) if sel.any() else 0.0, par[P_AFLOOR])
     if dt < 0.0:
-        sel = (j >= slo - 1) & (j <= shi)
-        amax = max(float(a[sel].max()) if sel.any() else 0.0, par[P_AFLOOR])
         dt = par[P_CFL] * dx / amax
     ql, qr = hl * ul, hr * ur
     dryl = (hl <= hd) & (h[j] <= hd)
@@ -1964,7 +1975,7 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     h1, q1 = h.copy(), q.copy()
     h1[i] = np.where(frozen[i], h[i], hn)
     q1[i] = np.where(frozen[i], q[i], qn)
-    return h1, q1, dt, dt * fh[-1], drive, r
+    return h1, q1, dt, dt * fh[-1], drive, r, amax
 
 
 def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, geoB, par, rear, front):

@@ -102,12 +102,19 @@ def test_kt_stage_twin(kind, bg, k_slope):
         w = np.zeros((18, N))
         ds, rs = np.zeros(N), np.zeros(N)
         rear, front = 1.0, 2.5
-        dt, out, bad, clipped, _ = K.kt_stage(setup.code, h, q, h1, q1, frozen, held, lo, hi, lo, hi, -1.0,
-                                           setup.geo, setup.par, w, ds, rs, rear, front, n)
-        h1n, q1n, dtn, outn, dn, rn = K.kt_stage_np(setup.code, h, q, frozen, -1.0, setup.geo, setup.par, n,
-                                                    rear, front, held=held)
+        dt, out, bad, clipped, amax = K.kt_stage(setup.code, h, q, h1, q1, frozen, held, lo, hi, lo, hi, -1.0,
+                                              setup.geo, setup.par, w, ds, rs, rear, front, n)
+        h1n, q1n, dtn, outn, dn, rn, amaxn = K.kt_stage_np(setup.code, h, q, frozen, -1.0, setup.geo, setup.par,
+                                                           n, rear, front, held=held)
         assert bad == -1
         assert dt == pytest.approx(dtn, rel=1e-14)
+        # the stage's wave-speed maximum (the second stage's CFL check, F21): the step's speed, and the
+        # same when the stage is given its dt (as the second stage is)
+        assert amax == pytest.approx(amaxn, rel=1e-14) and dt == setup.par[K.P_CFL] * setup.par[K.P_DX] / amax
+        w2 = np.zeros((18, N))
+        _, _, _, _, amax2 = K.kt_stage(setup.code, h, q, h.copy(), q.copy(), frozen, held, lo, hi, lo, hi,
+                                       0.5 * dt, setup.geo, setup.par, w2, ds.copy(), rs.copy(), rear, front, n)
+        assert amax2 == amax
         np.testing.assert_allclose(h1[lo:hi + 1], h1n[lo:hi + 1], rtol=1e-13, atol=1e-15)
         np.testing.assert_allclose(q1[lo:hi + 1], q1n[lo:hi + 1], rtol=1e-12, atol=1e-14)
         live = ~frozen[lo:hi + 1]
