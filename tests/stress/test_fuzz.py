@@ -183,7 +183,8 @@ def _held_short_cap():
 #: fixed in both solvers) a box on a gentle plane with delta = phi whose front slumped while the energy rose;
 #: (F20) a valley whose counter-slope ends the bed: the Eulerian outflow ghosts fed the flow sliding back;
 #: (F21) a pressureless box on a frictionless arc whose KT energy rose by an upslope jet;
-#: (F22) a pressureless cap whose draining rear cells kept the momentum of their start volume (NT).
+#: (F22) a pressureless cap whose draining rear cells kept the momentum of their start volume (NT);
+#: (F23, open) a cap against the wall on the static threshold whose Eulerian energy rises, nothing released.
 def _frictionless_chute():
     return {"name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
             "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
@@ -242,6 +243,18 @@ def _pressureless_arc_box():
             "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}
 
 
+def _wall_threshold_cap():
+    """A cap against the wall (rear 0) on a 9 deg plane, isotropic pressure, variable friction (Eq. 20)
+    from 7.875 deg at its rear to 10.5 deg at its front: the rear cells are near the static threshold and
+    the pile barely moves (F23: the Eulerian energy rises with nothing released)."""
+    return {"name": "fuzz-plane-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+            "bed": {"type": "plane", "slope_deg": 9.0, "length": 6.0},
+            "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 21.0},
+            "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 0.5},
+            "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
+                        "variable_friction": {"front_deg": 10.5, "rear_deg": 7.875}}}
+
+
 REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "held-at-once": (_plane(5.0, 15.0, 15.0, 0.0), 8),
                "held-short-cap": (_held_short_cap(), 8),
@@ -250,11 +263,21 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "box-slump": (_box_slump(), 18),
                "valley-outlet": (_valley_outlet(), 16),
                "pressureless-plane-cap": (_pressureless_plane_cap(), 20),
-               "pressureless-arc-box": (_pressureless_arc_box(), 16)}
+               "pressureless-arc-box": (_pressureless_arc_box(), 16),
+               "wall-threshold-cap": (_wall_threshold_cap(), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
-KNOWN_BUGS: dict[tuple[str, str], str] = {}
+_F23 = ("stress_findings.md F23 (session 4, open): a cap against the wall with its rear cells near the static "
+        "threshold barely moves (energy released ~1e-6) but the Eulerian corrected energy rises by more: NT's "
+        "first step moves 1.9e-3 of thickness from cell 2 into cells 0-1, upslope towards the wall (+9.9e-6 at "
+        "16 cells, then at rest); KT never comes to rest (|u| ~ 0.015) and rises by 1.4e-5; both shrink like "
+        "N^-3 (1.5e-2 ... 8.8e-7 of the pile's pressure energy at 16 ... 128 cells) but nothing is released to "
+        "measure them against. The Lagrangian scheme: 0")
+KNOWN_BUGS: dict[tuple[str, str], str] = {
+    ("eulerian", "wall-threshold-cap"): _F23,
+    ("eulerian-kt", "wall-threshold-cap"): _F23,
+}
 #: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
 #: valley-outlet (frictionless too): the paper form gains 2.6e-2 of the energy in motion at 16 ... 256 cells
