@@ -540,7 +540,8 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
             held[i] = _faces_hold(code, h, q, i, geos, par, rear, front, n)
         if not held[i]:
             lone = True
-    # pairs: a wet cell at rest not held alone, next to a wet cell held alone (no chains)
+    # pairs: a wet cell at rest not held alone, next to a wet cell held alone
+    left = False        # some wet cell at rest is held neither alone nor in a pair (the chains below)
     for i in range(i0, i1 + 1 if lone else i0):
         if held[i] or q[i] != 0.0 or h[i] <= hd:
             continue
@@ -551,6 +552,52 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
                 ok = True
         if ok:
             held[i] = _faces_hold(code, h, q, i, geos, par, rear, front, n)
+        if not held[i]:
+            left = True
+    # chains (F23): a maximal run [a, b] of wet cells at rest held neither alone nor in a pair, with
+    # the wet cells at rest held alone that adjoin it on either side (at least one): the block holds
+    # when |sum of drives| <= sum of resistances (its internal face pressures cancel) and every face
+    # of the run holds; then the whole run is held (else none of it)
+    i = i0
+    while left and i <= i1:
+        if held[i] or q[i] != 0.0 or h[i] <= hd:
+            i += 1
+            continue
+        a = i
+        b = i
+        while b + 1 <= i1 and not held[b + 1] and q[b + 1] == 0.0 and h[b + 1] > hd:
+            b += 1
+        ds = 0.0
+        rs = 0.0
+        for k in range(a, b + 1):
+            ds += dsv[k]
+            rs += rsv[k]
+        nb = 0
+        j = a - 1
+        while j >= i0 and held[j] and q[j] == 0.0 and h[j] > hd and abs(dsv[j]) <= rsv[j]:
+            ds += dsv[j]
+            rs += rsv[j]
+            nb += 1
+            j -= 1
+        j = b + 1
+        while j <= i1 and held[j] and q[j] == 0.0 and h[j] > hd and abs(dsv[j]) <= rsv[j]:
+            ds += dsv[j]
+            rs += rsv[j]
+            nb += 1
+            j += 1
+        # (a run that a moving neighbour pushes is not a static region: it is the moving mass's front)
+        pushed = (a - 1 >= G and q[a - 1] != 0.0 and h[a - 1] > par[P_HREST]) or \
+            (b + 1 <= G + n - 1 and q[b + 1] != 0.0 and h[b + 1] > par[P_HREST])
+        if nb > 0 and not pushed and abs(ds) <= rs:
+            ok = True
+            for k in range(a, b + 1):
+                if not _faces_hold(code, h, q, k, geos, par, rear, front, n):
+                    ok = False
+                    break
+            if ok:
+                for k in range(a, b + 1):
+                    held[k] = True
+        i = b + 1
 
 
 @_kernel
@@ -1783,8 +1830,9 @@ def face_holds_np(code, h, geos, par, rear, front):
     return face_excess_np(code, h, geos, par, rear, front) == 0.0
 
 
-def held_cells_np(code, h, q, rested, geo, par, rear, front, geos=None):
-    """Twin of :func:`held_cells` over the physical cells (ghosts filled); returns held (bool, all cells)."""
+def held_cells_np(code, h, q, rested, geo, par, rear, front, geos=None, chain=True):
+    """Twin of :func:`held_cells` over the physical cells (ghosts filled); returns held (bool, all cells).
+    ``chain=False``: without the chain rule (the rule before F23, for comparisons)."""
     lim = (code // 100000) % 10
     bg = code % 10
     dx = par[P_DX]
@@ -1820,6 +1868,38 @@ def held_cells_np(code, h, q, rested, geo, par, rear, front, geos=None):
         pair |= ok & alone[kk] & (np.abs(drive + drive[kk]) <= R + R[kk])
     cand = rest & wet0 & ~held[i] & pair & faces
     held[i] = held[i] | cand
+    # chains: a maximal run of wet cells at rest held neither alone nor in a pair, with the adjoining
+    # wet cells at rest held alone (at least one), holds as a whole when |sum d| <= sum R and every
+    # face of the run holds
+    hi_ = held[i].copy()
+    free = rest & wet0 & ~hi_
+    prop = rest & wet0 & hi_ & (np.abs(drive) <= R)
+    k = 0
+    while chain and k < m:
+        if not free[k]:
+            k += 1
+            continue
+        a = k
+        while k + 1 < m and free[k + 1]:
+            k += 1
+        b = k
+        lo_ = a
+        while lo_ - 1 >= 0 and prop[lo_ - 1]:
+            lo_ -= 1
+        hi2 = b
+        while hi2 + 1 < m and prop[hi2 + 1]:
+            hi2 += 1
+        # (summed in the kernel's order: the run, then outwards to the left, then to the right)
+        order = list(range(a, b + 1)) + list(range(a - 1, lo_ - 1, -1)) + list(range(b + 1, hi2 + 1))
+        ds = rs = 0.0
+        for c in order:
+            ds += float(drive[c])
+            rs += float(R[c])
+        pushed = (a - 1 >= 0 and q[i[a - 1]] != 0.0 and h[i[a - 1]] > thr) or \
+            (b + 1 < m and q[i[b + 1]] != 0.0 and h[i[b + 1]] > thr)
+        if (lo_ < a or hi2 > b) and not pushed and abs(ds) <= rs and faces[a:b + 1].all():
+            held[i[a:b + 1]] = True
+        k = b + 1
     return held
 
 

@@ -268,16 +268,7 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
-_F23 = ("stress_findings.md F23 (session 4, open): a cap against the wall with its rear cells near the static "
-        "threshold barely moves (energy released ~1e-6) but the Eulerian corrected energy rises by more: NT's "
-        "first step moves 1.9e-3 of thickness from cell 2 into cells 0-1, upslope towards the wall (+9.9e-6 at "
-        "16 cells, then at rest); KT never comes to rest (|u| ~ 0.015) and rises by 1.4e-5; both shrink like "
-        "N^-3 (1.5e-2 ... 8.8e-7 of the pile's pressure energy at 16 ... 128 cells) but nothing is released to "
-        "measure them against. The Lagrangian scheme: 0")
-KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ("eulerian", "wall-threshold-cap"): _F23,
-    ("eulerian-kt", "wall-threshold-cap"): _F23,
-}
+KNOWN_BUGS: dict[tuple[str, str], str] = {}
 #: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
 #: valley-outlet (frictionless too): the paper form gains 2.6e-2 of the energy in motion at 16 ... 256 cells

@@ -212,6 +212,66 @@ def test_held_and_frozen_twins(kind):
     assert np.array_equal(frozen[g:g + n], K.frozen_cells_np(held, n)[g:g + n])
 
 
+def _wall_threshold_cap_state(scheme="nt"):
+    """The fuzz regression wall-threshold-cap at t = 0 (stress_findings.md F23): a cap against the wall on a
+    9 deg plane, isotropic, friction 7.875 deg at its rear to 10.5 deg at its front, 16 cells per unit."""
+    data = {"name": "wall-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+            "bed": {"type": "plane", "slope_deg": 9.0, "length": 6.0},
+            "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 21.0},
+            "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 0.5},
+            "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
+                        "variable_friction": {"front_deg": 10.5, "rear_deg": 7.875}}}
+    setup = fv.build(sh.scene_from_dict(data, source="<test>"), 16, fv.Options(scheme=scheme))
+    h, q = setup.h0.copy(), np.zeros(setup.h0.size)
+    K.fill_ghosts(h, q, setup.n, True)
+    rear, front = K.margins(h, setup.n, setup.par[K.P_DX], setup.par[K.P_HFRONT], K.G, K.G + setup.n - 1)
+    return setup, h, q, rear, front
+
+
+def test_chain_holds_the_wall_cell_of_an_admissible_block():
+    """F23: the wall cell (flat by the mirror, so the wall face carries beta h0^2/2) is driven beyond its
+    friction and the pair with its neighbour is not held, but the block of the first three cells is
+    (|sum d| <= sum R): the chain rule holds it, so the pile is held everywhere and neither scheme takes a step."""
+    setup, h, q, rear, front = _wall_threshold_cap_state()
+    g, n, N = K.G, setup.n, h.size
+    rested = np.zeros(N, dtype=np.bool_)
+    old = K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear, front, setup.geos, chain=False)
+    assert np.nonzero(~old[g:g + n])[0].tolist() == [0]
+    held = np.ones(N, dtype=np.bool_)
+    K.held_cells(setup.code, h, q, rested, held, setup.geo, setup.geos, setup.par, g, g + n - 1, rear, front, n,
+                 np.zeros(N), np.zeros(N))
+    assert held[g:g + n].all()
+    assert np.array_equal(held[g:g + n], K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear,
+                                                         front, setup.geos)[g:g + n])
+    for scheme in ("nt", "kt"):
+        m = fv.March(fv.build(setup.scene, 16, fv.Options(scheme=scheme)))
+        m.advance_to(1.0)
+        assert m.at_rest and m.steps == 0 and m.stop_time == 0.0
+
+
+def test_chain_twin_on_perturbed_blocks():
+    """held_cells and its twin agree on chains: the F23 pile with random cells set moving (runs pushed by a
+    moving neighbour are not held as chains), random rested flags and random thickness perturbations."""
+    setup, h0, _, _, _ = _wall_threshold_cap_state("kt")
+    g, n, N = K.G, setup.n, h0.size
+    rng = np.random.default_rng(23)
+    fired = 0
+    for _ in range(200):
+        h = h0 * (1.0 + 0.02 * rng.normal(size=N) * (rng.random(N) < 0.3))
+        q = np.where(rng.random(N) < 0.15, 1e-3 * rng.normal(size=N), 0.0) * (h > 0)
+        K.fill_ghosts(h, q, n, True)
+        rested = rng.random(N) < 0.05
+        rear, front = K.margins(h, n, setup.par[K.P_DX], setup.par[K.P_HFRONT], g, g + n - 1)
+        held = np.ones(N, dtype=np.bool_)
+        K.held_cells(setup.code, h, q, rested, held, setup.geo, setup.geos, setup.par, g, g + n - 1, rear, front,
+                     n, np.zeros(N), np.zeros(N))
+        twin = K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear, front, setup.geos)
+        assert np.array_equal(held[g:g + n], twin[g:g + n])
+        old = K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear, front, setup.geos, chain=False)
+        fired += int(np.any(twin[g:g + n] & ~old[g:g + n]))
+    assert 10 <= fired <= 190        # the chains decide some of the cases, not all
+
+
 def test_wall_is_exact_and_mass_flux_zero_across_frozen_faces():
     """The reflective wall passes no mass (mirror ghosts), and no mass crosses a frozen cell's faces."""
     setup = fv.build(_scene("cap"), 20, fv.Options(scheme="kt"))
