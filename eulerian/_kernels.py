@@ -541,7 +541,9 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
         if not held[i]:
             lone = True
     # pairs: a wet cell at rest not held alone, next to a wet cell held alone
-    left = False        # some wet cell at rest is held neither alone nor in a pair (the chains below)
+    left = False        # some wet cell at rest is held neither alone nor in a pair (the chains below) ...
+    clo = i1            # ... the first and the last such cell (the chains are looked for between them)
+    chi = i0
     for i in range(i0, i1 + 1 if lone else i0):
         if held[i] or q[i] != 0.0 or h[i] <= hd:
             continue
@@ -553,13 +555,16 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
         if ok:
             held[i] = _faces_hold(code, h, q, i, geos, par, rear, front, n)
         if not held[i]:
+            if not left:
+                clo = i
             left = True
+            chi = i
     # chains (F23): a maximal run [a, b] of wet cells at rest held neither alone nor in a pair, with
     # the wet cells at rest held alone that adjoin it on either side (at least one): the block holds
     # when |sum of drives| <= sum of resistances (its internal face pressures cancel) and every face
     # of the run holds; then the whole run is held (else none of it)
-    i = i0
-    while left and i <= i1:
+    i = clo
+    while left and i <= chi:
         if held[i] or q[i] != 0.0 or h[i] <= hd:
             i += 1
             continue
