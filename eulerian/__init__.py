@@ -167,7 +167,17 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   region: a cell at rest whose own drive exceeds its friction is still held if the pair it forms
   with a neighbour held on its own is (their common face's pressure cancels) - the thin edge cell of
   a pile held everywhere (tests/stress/test_fuzz.py, the held short cap) is otherwise pushed away by
-  its thick neighbour's pressure. Cost (measured on shock_plane): the
+  its thick neighbour's pressure. The pair extends to a chain (F23): a maximal run of wet cells at
+  rest held neither alone nor in a pair, next to wet cells at rest held alone, is held as a whole when
+  the block of the run and those adjoining cells (on both sides, up to the first cell that is not held
+  alone) satisfies ``|sum d| <= sum R`` (the internal face pressures cancel) and every face of the
+  run holds; not when a moving neighbour (h > h_rest) adjoins the run (a run a moving mass pushes is
+  that mass's front, not a static region: without this exception counter_slope NT at 100 cells,
+  which rests at t = 29.0, never does by t = 100). The case: a cap against the wall on the static
+  threshold (fuzz regression wall-threshold-cap), whose wall cell is flat by the mirror (h even), so
+  that the wall face carries ``beta h_0^2/2`` and drives the cell beyond its friction, while the
+  block of the first three cells holds; unheld, NT's staggered averaging moved volume upslope into
+  it and KT let it slide for ever. Cost (measured on shock_plane): the
   mid-height contour of a shock running into held material lags by 0.04-0.23 dx, and the first
   cells held at the wall hold 2.5 % too much volume at every resolution: the captured shock
   leaves an overshoot in the cells it stops (3.5 % in the wall cell at t = 0.8 at 50 cells); a held

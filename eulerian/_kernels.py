@@ -482,6 +482,15 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
     its friction is still held when, together with a neighbour held on its own, the pair is (the
     pressure at their common face is internal to the pair and cancels): the thin edge cell of a pile
     is pushed by the pressure of its thick neighbour, which its own friction alone cannot balance.
+    Chains (F23): a maximal run [a, b] of wet cells at rest held neither alone nor in a pair is held
+    as a whole when the block it forms with the wet cells at rest held alone that adjoin it (on both
+    sides, up to the first cell that is not; at least one) satisfies ``|sum d| <= sum R`` (the
+    internal face pressures cancel), every face of the run holds (:func:`_faces_hold`), and no
+    moving wet neighbour (q != 0, h > h_rest) adjoins the run (a run that a moving mass pushes is its
+    front, not a static region). A run that fails any of these is left unheld as a whole. The case:
+    a cap against the wall on the static threshold, whose wall cell (flat by the mirror, the wall face
+    carrying ``beta h_0^2/2``) is driven beyond its friction while the block of three cells holds.
+    The chains are looked for between the first and last cell the pairs left unheld (no extra scan).
     Every held wet cell must also be in static equilibrium across its faces (:func:`_faces_hold`).
     ``dsv``, ``rsv``: work arrays for the drives and resistances of the cells at rest.
     """
