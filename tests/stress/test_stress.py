@@ -59,7 +59,22 @@ CONFIG_IDS = ["lagrangian", "lagrangian-dissipative", "eulerian-nt", "eulerian-k
 #: Bugs found by this suite that were not fixed by the deadline (stress_findings.md): test name and
 #: case id -> reason. Those cases are xfail(strict=True): a fix makes them XPASS, which fails, so the
 #: entry must then be removed.
-KNOWN_BUGS: dict[tuple[str, str], str] = {}
+_F24 = ("stress_findings.md F24 (session 4, open): at 400 cells KT's deposit keeps creeping on these hard scenes "
+        "(max |u| at t = 100: counter_slope 7.0e-4, counter_slope+isotropic 1.0e-4 (6.7e-4 at 100 cells), "
+        "slow_start 2.9e-4, drag_thin_margins 3.8e-2); at 100 cells it rests (but counter_slope+isotropic); "
+        "NT rests on all four; the same before this session (7ce20a1). The F12 family: K and static friction "
+        "at the stopping stage")
+_DISS_CREEP = ("stress_findings.md F24 (session 4, open): the dissipative viscosity's deposit approaches rest only "
+               "asymptotically (moving_mesh docstring, Rest): counter_slope at 400 cells max |u| 9.6e-6 at t = 100, "
+               "counter_slope+isotropic 1.3e-10")
+KNOWN_BUGS: dict[tuple[str, str], str] = {
+    ("test_medium_mesh_rest", "counter_slope-eulerian-kt"): _F24,
+    ("test_medium_mesh_rest", "counter_slope+isotropic-eulerian-kt"): _F24,
+    ("test_medium_mesh_rest", "slow_start-eulerian-kt"): _F24,
+    ("test_medium_mesh_rest", "drag_thin_margins-eulerian-kt"): _F24,
+    ("test_medium_mesh_rest", "counter_slope-lagrangian-dissipative"): _DISS_CREEP,
+    ("test_medium_mesh_rest", "counter_slope+isotropic-lagrangian-dissipative"): _DISS_CREEP,
+}
 
 
 def _cases(test: str, rows, ids):
@@ -328,6 +343,23 @@ FINE_CONFIGS = [("lagrangian", {"viscosity": "implicit"}),
 def test_fine_mesh(solver, options, name, cells):
     scene = S.build(name)
     _run_checked(solver, scene, cells, energy=inv.constant_k(scene), options=options)
+
+
+# ------------------------------------------------------------------------------------ rest at 400 cells
+#: The hard scenes whose deposit must come to rest, at a resolution between the CI's coarse meshes and the
+#: fine 3,200-cell mesh (stress_findings.md F24: where it does not yet).
+MEDIUM_REST = ["counter_slope", "counter_slope+isotropic", "slow_start", "drag_thin_margins"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,solver,options", _cases("test_medium_mesh_rest", *_product(
+    MEDIUM_REST, MEDIUM_REST, CONFIGS, CONFIG_IDS)))
+def test_medium_mesh_rest(solver, options, name):
+    """At 400 cells the run to rest ends at rest: a stop time, and u exactly 0 at the last output."""
+    scene = S.build(name)
+    res = _solve(solver)(scene, 400, **options)
+    assert res.stop_time is not None, f"not at rest by t = {res.t[-1]:.4g}: max |u| {np.abs(res.u[-1]).max():.2e}"
+    assert np.all(np.asarray(res.u[-1]) == 0.0)
 
 
 # ------------------------------------------------------------------------------------ where a solver cannot go on
