@@ -75,8 +75,9 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
 * NT, draining cells: a cell that loses more than half its volume in a pair keeps the momentum the
   sources gave its start volume (gravity on all of it); on what is left that can be a spurious speed
   (stress_findings.md F22: without earth pressure, an output state held a film of h 1e-8 at u = 9580).
-  Its speed is bounded by ``2 a_max + 2 dt (1 + mu)``, with mu the friction coefficient (with Eq. 20: the sum of its front and rear values, a bound), twice the pair's largest wave speed (the
-  dry-front speed u + 2c) plus what gravity and friction add; the momentum removed is
+  Its speed is bounded by ``2 a_max + 2 dt (1 + mu)``, twice the pair's largest wave speed (the
+  dry-front speed u + 2c) plus what gravity and friction add (mu the friction coefficient; with Eq. 20
+  the sum of its front and rear values, an upper bound); the momentum removed is
   ``info["momentum_capped"]`` (measured: 3e-7 and 1e-10 of a peak momentum 1.9 on cap_plane at 100 and
   400 cells, 0 on pluss87). Where the bound does not act the run is bit for bit the same.
 * K switch (Eq. 13, option ``k_slope``): by the sign of a velocity difference across the cell;
