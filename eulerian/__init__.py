@@ -132,7 +132,7 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   creep of the pair, u ~ 1e-3 .. 1e-2 with the kinetic energy ~1e-7 of its peak (counter_slope,
   drag_thin_margins and, at 32/64 cells, counter_slope with K = 1 never came to rest; the rear margin of
   a deposit near the critical gradient is the usual place). NT therefore stops a deposit that has come
-  to rest up to that creep (:func:`eulerian._kernels._nt_end_game`): when every cell of the active
+  to rest up to that creep (:func:`eulerian._kernels._end_game`): when every cell of the active
   window that is not held is a film (``h <= h_rest``) or has flowed and is slower than the speed
   friction removes in one step of the march, ``|u| <= 2 dt R`` (2 dt: the NT pair; R the basal
   resistance per unit mass, ``mu (cos zeta + lambda kappa u^2)``), and every face between two cells
@@ -149,8 +149,26 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   tai_curved_bed, thick_pile, box_on_chute rest at 16/32/64 cells (the first four and tai at 128 too),
   each run bit for bit the one without the criterion up to the step at which it stops it; pluss87 /
   pluss28 at 100-400 cells: fronts within 1e-5 L, stop times 0-0.4 earlier, at most 1.7e-4 of
-  volume stopped by it (stress_findings.md, F7 NT). KT does not use it (its held cells are rigid and
-  stay at rest by the hold in ``kt_stage``).
+  volume stopped by it (stress_findings.md, F7 NT).
+* Both schemes, the same criterion (session 5, F24): KT's rigid held faces (below) do not prevent a
+  creep either. At 400 cells KT never came to rest on counter_slope (with and without K = 1),
+  slow_start and drag_thin_margins (max |u| 1e-4 .. 4e-2 at t = 100): scattered cells creep at
+  ``|u| ~ 1e-4 .. 1e-3`` among cells at rest, and some faces between cells at rest fail the face test
+  (excess ~1e-3 per unit mass), so neither the hold nor the criterion above could end the run. The
+  criterion therefore applies to KT too, with ``tau = dt`` (one SSP-RK2 step), and its speed part
+  alone now stops the creeping cells: when the faces hold, the state is final as before; when some
+  face between cells thicker than ``h_rest`` does not, the stopped cells count as having rested
+  through the step and the deposit goes to the settle above (no step is taken; the classification
+  starts again on the settled state). Measured (minmod, 400 cells, KT): counter_slope rests at 20.6
+  (volume stopped 0.41 of the released 2/3: most of the heap was creeping at ``|u| <= dt R``, with a
+  mean velocity ~2e-5; its highest point 0.8907 against 0.8914 .. 0.8937 while it crept, t = 21 .. 60),
+  counter_slope with K = 1 at 18.4, slow_start at 38.6 (NT: 39.6), drag_thin_margins at 90.8,
+  tai_curved_bed at 14.8 (it crept to 40.2 before). Against the runs without it (100 and 400 cells,
+  KT and NT; pluss87, tai_curved_bed, variable_friction, box_on_chute, chute60_delta15): the
+  deposits' fronts and rears agree within 2e-4 L (most to 1e-6), the stop times are 0-0.25 earlier
+  (tai_curved_bed KT 400: 25), and NT's are the same (to the 1e-6 printed) but where the new branch acts
+  (tai_curved_bed at 100 / 400 cells: the same front and rear, stop 14.92 -> 14.72 and
+  14.80 -> 14.77).
 * KT, rigid held faces: a wet cell held at the step's start (with a held neighbour: an isolated held
   cell inside a moving region is no static region) is rigid for its faces in both stages: no volume
   leaves it by numerical diffusion (into a moving, a resting or a dry neighbour), and a moving

@@ -717,17 +717,20 @@ def settle_faces(code, h, q, rested, frozen, i0, i1, geos, par, rear, front):
 
 
 @_kernel
-def _nt_end_game(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n, tau):
-    """NT's stopping criterion: True when the deposit on [lo, hi] has come to rest up to the creep that
-    NT's staggered averaging sustains (see the module docstring of :mod:`eulerian`).
+def _end_game(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n, tau):
+    """The stopping criterion of both schemes: has the deposit on [lo, hi] come to rest up to the creep
+    that NT's staggered averaging and KT's stage updates sustain (see the module docstring of
+    :mod:`eulerian`)? Returns 0 (no), 1 (at rest: the state is final once those cells are stopped) or
+    2 (they may be stopped, but some face does not hold: :func:`advance` stops them and settles).
 
-    Every cell there that is not held is a film (``h <= h_rest``) or has flowed (``flowed``: it was once
-    faster than the threshold, set by :func:`advance`) and is slower than the speed friction removes in
-    one step of the march, ``|u| <= tau R`` (``tau = 2 dt`` for the NT pair, R the basal resistance per
-    unit mass); and every face between two cells thicker than ``h_rest``, the faces to the frozen cells
-    at both ends included, is in static equilibrium for some K in [K_act, K_pass]
-    (:func:`_face_holds`). Where such a balance exists, the stopping rule stops a cell that slow within
-    one step: the threshold is the rule's own, O(dx) at fixed CFL, and vanishes under refinement."""
+    Not 0: every cell there that is not held is a film (``h <= h_rest``) or has flowed (``flowed``: it
+    was once faster than the threshold, set by :func:`advance`) and is slower than the speed friction
+    removes in one step of the march, ``|u| <= tau R`` (``tau = 2 dt`` for the NT pair, ``dt`` for KT;
+    R the basal resistance per unit mass). 1: also every face between two cells thicker than
+    ``h_rest``, the faces to the frozen cells at both ends included, is in static equilibrium for some K
+    in [K_act, K_pass] (:func:`_face_holds`). Where such a balance exists, the stopping rule stops a
+    cell that slow within one step: the threshold is the rule's own, O(dx) at fixed CFL, and vanishes
+    under refinement."""
     thr = par[P_HREST]
     g0 = G
     g1 = G + n - 1
@@ -735,15 +738,15 @@ def _nt_end_game(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, 
         if held[i] or h[i] <= thr:
             continue
         if not flowed[i]:
-            return False
+            return 0
         u = _vel(h[i], q[i], par[P_HDRY])
         r = _resist(code, u, h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
         if abs(u) > tau * r:
-            return False
+            return 0
     for j in range(max(lo - 1, g0), min(hi, g1 - 1) + 1):
         if h[j] > thr and h[j + 1] > thr and not _face_holds(code, h, j, geos, par, rear, front):
-            return False
-    return True
+            return 2
+    return 1
 
 
 @_kernel
@@ -1326,9 +1329,10 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
     way), so the rejections do not depend on the output times either. The common step runs the code
     it ran before the check (the retry is out of line), bit for bit.
     The march ends at rest when every cell is frozen, when all that is not held is a film thinner than
-    ``h_rest``, or (NT) when :func:`_nt_end_game` finds the deposit at rest up to a creep; those cells
-    are stopped where they are. ``flowed`` (NT) marks the cells that have flowed, once faster than that
-    criterion's threshold (persistent, like ``rested``).
+    ``h_rest``, or when :func:`_end_game` finds the deposit at rest up to a creep; those cells are
+    stopped where they are (when a face of the stopped deposit does not hold, it settles first, as in
+    the deadlock below). ``flowed`` marks the cells that have flowed, once faster than that criterion's
+    threshold (persistent, like ``rested``).
     Persistent counters live in ``ist``/``fst`` (indices ``ST_*``).
     """
     scheme = (code // 1000000) % 10
@@ -1401,20 +1405,34 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                     q[i] = 0.0
             status = AT_REST
             break
-        # NT's stopping criterion: a statically admissible deposit whose cells that are not held only
-        # creep (slower than the friction of one step of the march removes) is stopped where it is, and
-        # the state is final (fst[ST_DT] = 0 before the first step: never a release at t = 0)
-        if scheme == 1 and fst[ST_DT] > 0.0 and _nt_end_game(code, h, q, held, flowed, lo, hi, geo, geos, par,
-                                                              rear, front, n, 2.0 * fst[ST_DT]):
+        # the stopping criterion: a deposit whose cells that are not held only creep (slower than the
+        # friction of one step of the march removes) is stopped where it is; when it is statically
+        # admissible the state is final, else (some face that friction does not hold) the stopped deposit
+        # goes on to the settle below (fst[ST_DT] = 0 before the first step: never a release at t = 0)
+        eg = 0
+        if fst[ST_DT] > 0.0:
+            eg = _end_game(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n,
+                              (2.0 if scheme == 1 else 1.0) * fst[ST_DT])
+        if eg > 0:
+            nstop = 0
             for i in range(lo, hi + 1):
-                if not held[i]:
+                if not held[i] and (eg == 1 or q[i] != 0.0):
                     if h[i] <= par[P_HREST]:
                         fst[ST_FILM] += h[i] * par[P_DX]
                     else:
                         fst[ST_CREEP] += h[i] * par[P_DX]
                     q[i] = 0.0
-            status = AT_REST
-            break
+                    nstop += 1
+            if eg == 1:
+                status = AT_REST
+                break
+            if nstop > 0 and passes < 10000:
+                # (stopped where they are, as a step of the stopping rule would: the deadlock test below
+                # then sees a deposit at rest)
+                for i in range(lo, hi + 1):
+                    rested[i] = True
+                passes += 1
+                continue
         # the rest test's deadlock: every cell thicker than h_rest stayed at rest through the last step
         # (the cells' balances hold), but not every one is held (a face balance does not): those faces
         # settle, and the classification starts again on the settled state (no step is taken)
@@ -1618,15 +1636,15 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
         ist[ST_UPDATES] += uhi - ulo + 1
         for i in range(ulo, uhi + 1):
             rested[i] = (qold[i] == 0.0) and (q[i] == 0.0)
-        if scheme == 1:
-            # NT's stopping criterion (_nt_end_game) needs to know which cells have flowed: been faster
-            # than the speed friction removes in one step of the march (2 dt, the pair)
-            for i in range(ulo, uhi + 1):
-                if q[i] != 0.0 and not flowed[i] and h[i] > par[P_HREST]:
-                    u = _vel(h[i], q[i], par[P_HDRY])
-                    r = _resist(code, u, h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
-                    if abs(u) > 2.0 * dt * r:
-                        flowed[i] = True
+        # the stopping criterion (_end_game) needs to know which cells have flowed: been faster than the
+        # speed friction removes in one step of the march (2 dt for the NT pair, dt for KT)
+        tau = (2.0 if scheme == 1 else 1.0) * dt
+        for i in range(ulo, uhi + 1):
+            if q[i] != 0.0 and not flowed[i] and h[i] > par[P_HREST]:
+                u = _vel(h[i], q[i], par[P_HDRY])
+                r = _resist(code, u, h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
+                if abs(u) > tau * r:
+                    flowed[i] = True
         ist[ST_STEPS] += 1
         fst[ST_DT] = dt
         t = t_new
@@ -1967,8 +1985,8 @@ def settle_faces_np(code, h, q, rested, frozen, i0, i1, geos, par, rear, front):
     return h, m
 
 
-def nt_end_game_np(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n, tau):
-    """Twin of :func:`_nt_end_game`."""
+def end_game_np(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n, tau):
+    """Twin of :func:`_end_game`."""
     thr = par[P_HREST]
     i = np.arange(lo, hi + 1)
     u = vel_np(h[i], q[i], par[P_HDRY])
@@ -1978,7 +1996,7 @@ def nt_end_game_np(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front
     j = np.arange(max(lo - 1, G), min(hi, G + n - 2) + 1)
     fh = face_holds_np(code, h, geos, par, rear, front)
     faces = np.all(~((h[j] > thr) & (h[j + 1] > thr)) | fh[j])
-    return bool(cells and faces)
+    return 0 if not cells else (1 if faces else 2)
 
 
 def frozen_cells_np(held, n):

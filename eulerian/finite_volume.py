@@ -247,7 +247,7 @@ class March:
         self.held = np.ones(N, dtype=np.bool_)
         self.rested = np.zeros(N, dtype=np.bool_)
         self.frozen = np.zeros(N, dtype=np.bool_)
-        self.flowed = np.zeros(N, dtype=np.bool_)   # NT: cells that have flowed (K._nt_end_game)
+        self.flowed = np.zeros(N, dtype=np.bool_)   # cells that have flowed (K._end_game)
         self.hs = np.zeros(N)
         self.qs = np.zeros(N)
         self.h1 = np.zeros(N)

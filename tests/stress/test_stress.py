@@ -59,19 +59,10 @@ CONFIG_IDS = ["lagrangian", "lagrangian-dissipative", "eulerian-nt", "eulerian-k
 #: Bugs found by this suite that were not fixed by the deadline (stress_findings.md): test name and
 #: case id -> reason. Those cases are xfail(strict=True): a fix makes them XPASS, which fails, so the
 #: entry must then be removed.
-_F24 = ("stress_findings.md F24 (session 4, open): at 400 cells KT's deposit keeps creeping on these hard scenes "
-        "(max |u| at t = 100: counter_slope 7.0e-4, counter_slope+isotropic 1.0e-4 (6.7e-4 at 100 cells), "
-        "slow_start 2.9e-4, drag_thin_margins 3.8e-2); at 100 cells it rests (but counter_slope+isotropic); "
-        "NT rests on all four; the same before this session (7ce20a1). The F12 family: K and static friction "
-        "at the stopping stage")
 _DISS_CREEP = ("stress_findings.md F24 (session 4, open): the dissipative viscosity's deposit approaches rest only "
                "asymptotically (moving_mesh docstring, Rest): counter_slope at 400 cells max |u| 9.6e-6 at t = 100, "
                "counter_slope+isotropic 1.3e-10")
 KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ("test_medium_mesh_rest", "counter_slope-eulerian-kt"): _F24,
-    ("test_medium_mesh_rest", "counter_slope+isotropic-eulerian-kt"): _F24,
-    ("test_medium_mesh_rest", "slow_start-eulerian-kt"): _F24,
-    ("test_medium_mesh_rest", "drag_thin_margins-eulerian-kt"): _F24,
     ("test_medium_mesh_rest", "counter_slope-lagrangian-dissipative"): _DISS_CREEP,
     ("test_medium_mesh_rest", "counter_slope+isotropic-lagrangian-dissipative"): _DISS_CREEP,
 }
@@ -260,18 +251,20 @@ def test_no_motion_at_all(solver, options):
     assert np.all(np.asarray(rest.u[-1]) == 0.0)
 
 
-@pytest.mark.parametrize("name", ["counter_slope", "drag_thin_margins"])
-def test_eulerian_nt_stopping_criterion_keeps_window_and_output_independence(name):
-    """NT's stopping criterion (eulerian._kernels._nt_end_game, stress_findings.md F7) ends these runs at
-    16 cells: it stops a creep (a volume it reports) of a deposit that static friction holds, and the
-    run over the active window, the full update and a run with other output times stop at the same step
-    with the same deposit (the decision is taken at the start of a step, never in the shortened copy
-    that lands on an output time)."""
+@pytest.mark.parametrize("name,scheme,cells", [("counter_slope", "nt", 16), ("drag_thin_margins", "nt", 16),
+                                               ("counter_slope+isotropic", "kt", 400)])
+def test_eulerian_stopping_criterion_keeps_window_and_output_independence(name, scheme, cells):
+    """The stopping criterion (eulerian._kernels._end_game; stress_findings.md F7 for NT, F24 for KT)
+    ends these runs: it stops a creep (a volume it reports) of a deposit that static friction holds
+    (KT at 400 cells: after the settle of the faces that did not hold; before F24's fix it crept to
+    t = 100, max |u| 1.0e-4; the other F24 scenes are in test_medium_mesh_rest, slow), and the run over the active window, the full update and a run with other output times
+    stop at the same step with the same deposit (the decision is taken at the start of a step, never
+    in the shortened copy that lands on an output time)."""
     scene = S.build(name)
     solve = _solve("eulerian")
-    a = solve(scene, 16)
-    b = solve(scene, 16, window=False)
-    c = solve(scene, 16, dt_out=0.37)
+    a = solve(scene, cells, scheme=scheme)
+    b = solve(scene, cells, scheme=scheme, window=False)
+    c = solve(scene, cells, scheme=scheme, dt_out=0.37)
     assert a.stop_time is not None and a.info["creep_stopped"] > 0.0
     assert a.stop_time == b.stop_time == c.stop_time
     assert a.info["steps"] == b.info["steps"] == c.info["steps"]

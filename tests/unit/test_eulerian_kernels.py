@@ -563,11 +563,12 @@ def _admissible_ramp(setup):
 
 
 @pytest.mark.parametrize("kind", ["cap", "chute", "variable", "drag"])
-def test_nt_end_game_twin_and_its_conditions(kind):
-    """NT's stopping criterion (kernel and twin equal): a statically admissible deposit whose cells
-    that are not held have flowed and are slower than tau R is at rest; one fast cell, one cell that
-    never flowed, or one face friction does not hold, and it is not; a film (h <= h_rest) does not
-    count, however fast."""
+def test_end_game_twin_and_its_conditions(kind):
+    """The stopping criterion (kernel and twin equal): a deposit whose cells that are not held have
+    flowed and are slower than tau R is stopped (nonzero): at rest (1) when it is statically
+    admissible, 2 when one face friction does not hold (the deadlock's settle follows); one fast cell
+    or one cell that never flowed, and it is not (0); a film (h <= h_rest) does not count, however
+    fast."""
     setup = fv.build(_scene(kind), 20, fv.Options(scheme="nt"))
     g, n, N = K.G, setup.n, setup.h0.size
     par, code = setup.par, setup.code
@@ -580,35 +581,36 @@ def test_nt_end_game_twin_and_its_conditions(kind):
     u_stop = tau * K.resist_np(code, 0.0, h, setup.geo[1], setup.geo[4], setup.geo[0], par, rear, front)
 
     def both(h, q, held, flowed):
-        a = K._nt_end_game(code, h, q, held, flowed, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
-        b = K.nt_end_game_np(code, h, q, held, flowed, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
+        a = K._end_game(code, h, q, held, flowed, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
+        b = K.end_game_np(code, h, q, held, flowed, lo, hi, setup.geo, setup.geos, par, rear, front, n, tau)
         assert a == b
         return a
 
     held = rng.random(N) < 0.3
     flowed = np.ones(N, dtype=np.bool_)
     slow = h * u_stop * rng.uniform(-0.99, 0.99, N) * ~held
-    assert both(h, slow, held, flowed)
+    assert both(h, slow, held, flowed) == 1
     k = g + n // 2
     while held[k]:
         k += 1
     fast = slow.copy()
     fast[k] = 1.01 * h[k] * u_stop[k]
-    assert not both(h, fast, held, flowed)
+    assert both(h, fast, held, flowed) == 0
     fresh = flowed.copy()
     fresh[k] = False
-    assert not both(h, slow, held, fresh)
-    assert both(h, slow, held | (i == k), fresh)     # held cells need not have flowed
+    assert both(h, slow, held, fresh) == 0
+    assert both(h, slow, held | (i == k), fresh) == 1     # held cells need not have flowed
     bent = h.copy()
     bent[k + 1:hi + 1] += 20.0 * (h[k + 1] - h[k])    # the face k+1/2 21 times as steep, the others as before
     K.fill_ghosts(bent, slow, n, True)
     assert not K.face_holds_np(code, bent, setup.geos, par, rear, front)[k]
-    assert not both(bent, slow, held, flowed)
+    assert both(bent, slow, held, flowed) == 2
+    assert both(bent, fast, held, flowed) == 0
     film = h.copy()
     film[k] = 0.5 * par[K.P_HREST]
     film_q = slow.copy()
     film_q[k] = film[k] * 10.0                        # a fast film
-    assert both(film, film_q, held, flowed)
+    assert both(film, film_q, held, flowed) == 1
     # random states: the twin agrees (mostly not at rest)
     for _ in range(20):
         hr, qr, _ = _random_state(setup, rng)
