@@ -60,7 +60,10 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         None); ``info`` with ``steps``, ``dt_min``/``dt_max``/``dt_mean``, ``mu``, ``cfl``, ``viscosity``,
         ``reason``, ``effects``, the boundary positions and velocities at every output (``edges``,
         ``u_edges``, shape (n_t, cells + 1)) and at the last one (``xi_boundaries``, ``u_boundaries``),
-        and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time).
+        and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time); where the run
+        ended at a fixed point of the scheme or by the end game for a creep, the largest velocity set to
+        0 (``rest_residual_u``, ``rest_creep_u``; 0 otherwise) and the end game's count
+        (``endgame_updates``).
         The scheme's choices (margins, the dry-front bound, variable steps, rest) are described in
         :mod:`lagrangian.moving_mesh`.
 

@@ -45,7 +45,7 @@ from savage_hutter import physics
 
 __all__ = [
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "nodal_masses_np", "viscous_accel_np",
-    "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE",
+    "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "MOVED", "FLOWED", "ENDGAME_UPDATES",
     "node_forces", "viscous_solve", "kick", "bound_margins", "stable_dt", "drift", "advance",
     "lam_kappa_np", "lam_kappa_cumulative", "lam_kappa_dual_np", "node_forces_np", "viscous_solve_np", "kick_np",
     "bound_margins_np", "stable_dt_np", "drift_np",
@@ -72,9 +72,14 @@ TANGLED = 3     # a cell length fell to 0 (boundaries crossed) or its thickness 
 NONFINITE = 4   # a velocity or the step became non-finite
 
 # indices into the float and int state arrays of :func:`advance`
-F_T, F_DT_PREV, F_DT_MIN, F_DT_MAX, F_DT_SUM, F_T_REST, F_U_RESIDUAL = range(7)
+F_T, F_DT_PREV, F_DT_MIN, F_DT_MAX, F_DT_SUM, F_T_REST, F_U_RESIDUAL, F_U_CREEP, F_ENDGAME = range(9)
 #: size of the float state of :func:`advance`
-N_FSTATE = 7
+N_FSTATE = 9
+#: ``moved`` codes: 0 never moved, MOVED moved, FLOWED once faster than friction stops in one update
+MOVED = 1
+FLOWED = 2
+#: the end game stops a creep at the ENDGAME_UPDATES-th update that finds it (see :func:`advance`)
+ENDGAME_UPDATES = 100
 I_STEPS, I_PENDING, I_WHERE = range(3)
 
 
@@ -233,7 +238,8 @@ def viscous_accel_np(xi, u, mass, mu, form):
 def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, a, r, cz):
     """Eq. (11) at every boundary: driving acceleration ``a``, resistance magnitude ``r``, and ``cz`` = cos zeta.
 
-    ``moved[j]`` is nonzero once boundary j has moved: at such a boundary, at rest among resting
+    ``moved[j]`` is nonzero once boundary j has moved (MOVED, or FLOWED once faster than friction
+    stops in one update: :func:`advance`): at such a boundary, at rest among resting
     neighbours (du/dxi = 0 in a deposit), K is set-valued in [K_act, K_pass] like static friction and the
     value nearest to holding it is taken. The released pile at t = 0 has not moved: there Eq. (13)'s
     active state applies, as in the similarity solutions.
@@ -586,8 +592,15 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
     ``dtau = (dt_prev + dt) / 2`` (the paper's scheme when dt is constant; ``dt_prev = 0`` at t = 0 makes
     the first update the half step from the initial velocities). Rest: a velocity update that leaves
     every boundary exactly at rest, followed (after a drift that moves nothing) by a second that does
-    too; the rest time is the level of the first. ``fstate``/``istate`` carry t, dt_prev, step
-    statistics, the pending-rest flag and where a failure happened.
+    too; the rest time is the level of the first. Also a fixed point of the scheme (an update that
+    reproduces every nonzero velocity and a drift that moves nothing in floating point), and the end
+    game: an update after which every moving boundary has flowed (``moved == FLOWED``) and is slower
+    than ``dtau r``, while the state with u = 0 is held (``|a| <= r`` from :func:`node_forces` at u = 0,
+    K set-valued where ``moved``); the ``ENDGAME_UPDATES``-th such update stops the run at its level with
+    u set to 0 (the largest velocity set to 0 in ``F_U_CREEP``, the count in ``F_ENDGAME``). ``moved``
+    is updated by every update: MOVED where a boundary has moved, FLOWED where an update left it faster
+    than ``dtau r``. See :mod:`lagrangian.moving_mesh` (Rest). ``fstate``/``istate`` carry t, dt_prev,
+    step statistics, the pending-rest flag and where a failure happened.
     """
     t = fstate[F_T]
     dt_prev = fstate[F_DT_PREV]
@@ -610,10 +623,12 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             landing = True
         elif 2.0 * dt > rem:
             dt = 0.5 * rem  # two equal steps rather than a tiny last one
-        kick(xi, u, mass, a, r, 0.5 * (dt_prev + dt), implicit, unew, cp, dp)
+        dtau = 0.5 * (dt_prev + dt)
+        kick(xi, u, mass, a, r, dtau, implicit, unew, cp, dp)
         bound_margins(unew, h, cz, pressure)
         moving = False
         frozen = True  # the update reproduces every velocity and the drift will move no boundary
+        creep = True  # every moving boundary has flowed and is slower than friction stops in one update
         umax = 0.0
         for j in range(n + 1):
             v = unew[j]
@@ -624,7 +639,13 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
                 return NONFINITE
             if v != 0.0:
                 moving = True
-                moved[j] = 1
+                slow = abs(v) <= dtau * r[j]
+                if not (slow and moved[j] == FLOWED):
+                    creep = False
+                if not slow:
+                    moved[j] = FLOWED
+                elif moved[j] == 0:
+                    moved[j] = MOVED
                 if frozen and (v != u[j] or xi[j] + dt * v != xi[j]):
                     frozen = False
                 umax = max(umax, abs(v))
@@ -637,6 +658,28 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
                 fstate[F_DT_PREV] = dt_prev
                 fstate[F_T_REST] = t
                 fstate[F_U_RESIDUAL] = umax
+                return AT_REST
+        if moving and creep and stop_at_rest:
+            # the end game: is the state with these velocities set to 0 held by static friction (u = 0 at
+            # every boundary: the viscosity vanishes, K is set-valued wherever a boundary has moved)?
+            for j in range(n + 1):
+                cp[j] = 0.0
+            node_forces(xi, cp, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc,
+                        a, r, cz)
+            held = True
+            for j in range(n + 1):
+                if not (abs(a[j]) <= r[j] and abs(u[j]) <= dtau * r[j]):
+                    held = False
+                    break
+            if held:
+                fstate[F_ENDGAME] += 1.0
+            if held and fstate[F_ENDGAME] >= ENDGAME_UPDATES:
+                for j in range(n + 1):
+                    u[j] = 0.0
+                fstate[F_T] = t
+                fstate[F_DT_PREV] = dt_prev
+                fstate[F_T_REST] = t
+                fstate[F_U_CREEP] = umax
                 return AT_REST
         if moving:
             istate[I_PENDING] = 0
@@ -689,7 +732,8 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             landing = True
         elif 2.0 * dt > rem:
             dt = 0.5 * rem
-        unew = bound_margins_np(kick_np(xi, u, mass, a, r, 0.5 * (dt_prev + dt), implicit), h, cz, pressure)
+        dtau = 0.5 * (dt_prev + dt)
+        unew = bound_margins_np(kick_np(xi, u, mass, a, r, dtau, implicit), h, cz, pressure)
         ok = np.isfinite(unew) & np.isfinite(a) & np.isfinite(r)
         if not np.all(ok):
             fstate[F_T] = t
@@ -697,14 +741,30 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             return NONFINITE
         nzu = unew != 0.0
         frozen = bool(np.all((unew[nzu] == u[nzu]) & (xi[nzu] + dt * unew[nzu] == xi[nzu])))
+        slow = np.abs(unew) <= dtau * r
+        creep = bool(np.all(slow[nzu] & (moved[nzu] == FLOWED)))
         u[:] = unew
-        moved[nzu] = 1
+        moved[nzu & (moved == 0)] = MOVED
+        moved[~slow] = FLOWED
         if np.any(nzu) and frozen and stop_at_rest:
             fstate[F_T] = t
             fstate[F_DT_PREV] = dt_prev
             fstate[F_T_REST] = t
             fstate[F_U_RESIDUAL] = float(np.max(np.abs(unew)))
             return AT_REST
+        if np.any(nzu) and creep and stop_at_rest:
+            a0, r0, _ = node_forces_np(xi, np.zeros_like(u), h, mass, moved, bed_s, bed_z, pressure, coulomb, variable,
+                                       curvature, drag, visc)
+            held = bool(np.all((np.abs(a0) <= r0) & (np.abs(u) <= dtau * r0)))
+            if held:
+                fstate[F_ENDGAME] += 1.0
+            if held and fstate[F_ENDGAME] >= ENDGAME_UPDATES:
+                fstate[F_T] = t
+                fstate[F_DT_PREV] = dt_prev
+                fstate[F_T_REST] = t
+                fstate[F_U_CREEP] = float(np.max(np.abs(u)))
+                u[:] = 0.0
+                return AT_REST
         if np.any(nzu):
             istate[I_PENDING] = 0
         elif istate[I_PENDING] == 1:

@@ -76,6 +76,37 @@ Choices the paper leaves open, and why:
   resistance (drag (c/eps) u^2/h at a thin margin, or the viscous coupling to resting neighbours)
   balances a drive just above friction, so the velocity decays only asymptotically (F5; measured
   residuals 6e-14 ... 2e-12).
+  And the *end game*, for a deposit that has come to rest up to a creep the update keeps alive: an
+  update after which every moving boundary has flowed (was once left faster than ``dtau R`` by an
+  update, ``dtau`` the update's span, R the resistance per unit mass) and is slower than that, while
+  the state with u = 0 at every boundary is held, ``|a| <= R`` everywhere (u = 0: the viscosity
+  vanishes, K is set-valued wherever a boundary has moved, see **K at rest**; the curvature load and
+  the drag vanish too). Where that holds the stopping rule would stop such a boundary from rest, and
+  the velocities set to 0 are below what it removes in one update (O(dx) at fixed CFL, so the
+  criterion tends to "u = 0 and held" under refinement; a boundary moves O(dx^2) per step at that
+  speed). The run stops at the ``ENDGAME_UPDATES``-th (100) update that finds it (counted over the
+  run), at that level, with u = 0 stored back; the largest velocity set to 0 is in
+  ``info["rest_creep_u"]``, the count in ``info["endgame_updates"]``, the reason says so. Why 100: a
+  run that the update brings to rest passes through the end game in its last 1-3 updates (28 on
+  tai_curved_bed at 64 cells, the most measured), so with 100 such a run rests bit for bit as before
+  (pluss87 at 100 cells, every form and viscosity; the stress scenes at 16 and 64 cells, both forms;
+  at 400 cells counter_slope and counter_slope+isotropic with the paper's form, slow_start with
+  ``"dissipative"``), while a creep that lives in it stops after ~400 steps.
+  "Has flowed" keeps a release or a pile that starts slowly from being stopped before it has moved.
+  What it stops (F24): the ``"dissipative"`` deposit on counter_slope at 400 cells, whose rear margin
+  (boundaries 0-4) does not decay but stick-slips in a cycle of 4 steps, |u| ~ 1e-5 ~ dtau R: a
+  boundary at rest next to a moving one takes K by the sign of du/dxi (the neighbour's velocity, at
+  the stopping rule's scale), K_act does not hold it and K_pass does, and the cycle repeats for ever
+  (it rests at t = 13.34 now, the paper's form at 13.26). The same on slow_start at 400 cells with the
+  paper's form, which came to rest at t = 80.4 after such a creep and now stops at 66.08 (the front
+  the same, the rear 8.4e-5 further down: the creep had moved it up the slope by that much);
+  drag_thin_margins at 64 cells with ``"dissipative"``, at rest at 118.2 (before: not by the time
+  limit, 120). It does not stop a deposit that static friction does not hold: with K = 1
+  (counter_slope+isotropic, ``"dissipative"``, 400 cells) three boundaries behind the rear margin
+  exceed friction by 0.5 % at u = 0 and are held by the viscous stress of a slowly sliding slab; the
+  geometry relaxes onto the friction threshold exponentially (half-life ~10 time units) and reaches
+  no static balance in finite time: the fixed-point rule above ends it at t = 214, beyond the time
+  limit of 160 (stress_findings.md F24).
 * **Energy: the paper's viscosity** (``viscosity_form="paper"``, the default) is ``mu d2u/dxi2`` at the
   interior boundaries (not weighted by h). It is not dissipative where h varies: its power
   ``-mu int h_xi u u_xi`` is positive at a margin where h falls while u grows outwards, and it is not the
@@ -433,6 +464,9 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
                 if fstate[K.F_U_RESIDUAL] > 0.0:
                     reason = (f"at rest (a fixed point of the scheme: velocities <= {fstate[K.F_U_RESIDUAL]:.2g} "
                               "that move no boundary in floating point)")
+                elif fstate[K.F_U_CREEP] > 0.0:
+                    reason = (f"at rest (the end game: a creep of velocities <= {fstate[K.F_U_CREEP]:.2g}, below what "
+                              "friction stops in one update, on a deposit held by static friction)")
                 break
             # REACHED
             if target in out_set:
@@ -491,6 +525,8 @@ def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate,
         "u_boundaries": us[-1].copy(),
         "u_half_step": u_half.copy(),
         "rest_residual_u": float(fstate[K.F_U_RESIDUAL]),
+        "rest_creep_u": float(fstate[K.F_U_CREEP]),
+        "endgame_updates": int(fstate[K.F_ENDGAME]),
     }
     return sh.Result(t=t, x=x_c, h=hs, u=u_c, front=xs[:, -1].copy(), rear=xs[:, 0].copy(), mass=mass,
                      seconds=seconds, solver="lagrangian", cells=cells, stop_time=stop_time, info=info)

@@ -240,6 +240,88 @@ def test_advance_twin(case):
     assert i1[K.I_STEPS] > 5
 
 
+def _creeping_pile(delta_deg):
+    """A flat cap on the 35 deg plane (K = 1, no viscosity: the drive does not depend on u) with velocities
+    chosen so that the next update gives ``v = dtau r / 2`` at every boundary: a creep slower than
+    friction stops in one update. Returns the arguments of :func:`advance` without the work arrays."""
+    scene = sh.load_scene("cap_plane").with_changes({"material": {"bed_friction_deg": delta_deg,
+                                                                  "internal_friction_deg": 40.0},
+                                                     "release": {"height": 0.3},
+                                                     "effects": {"earth_pressure": "isotropic"}})
+    terms = mm.build_terms(scene, mm.Options(mu=0.0))
+    xi, mass, h, u = mm.initial_mesh(scene, 20)
+    moved = np.full(xi.size, K.FLOWED, np.int8)
+    a, r, cz = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.kernel_args()[:6])
+    for _ in range(3):  # dt depends (weakly) on u
+        dt = K.stable_dt_np(xi, u, h, mass, cz, terms.pressure, terms.visc, 0.5)
+        u = 0.5 * dt * r + dt * (r - a)  # coulomb_update: u + dt a - dt r = dt r / 2
+    fs = np.zeros(K.N_FSTATE)
+    fs[K.F_DT_MIN] = np.inf
+    fs[K.F_DT_PREV] = dt
+    return [xi, u, mass, h, moved, fs, np.zeros(3, np.int64), 1.0, 1, True, 0.5, 1e9, *terms.bed,
+            *terms.kernel_args()]
+
+
+def _advance_both(args):
+    out = []
+    for impl in ("numba", "numpy"):
+        a = [x.copy() if isinstance(x, np.ndarray) else x for x in args]
+        if impl == "numba":
+            st = K.advance(*a, *(np.empty(a[0].size) for _ in range(6)))
+        else:
+            st = K.advance_np(*a)
+        out.append((st, a[1], a[4], a[5]))
+    (s1, u1, m1, f1), (s2, u2, m2, f2) = out
+    assert s1 == s2
+    np.testing.assert_array_equal(u1, u2)
+    np.testing.assert_array_equal(m1, m2)
+    np.testing.assert_allclose(f1, f2, rtol=1e-12)
+    return s1, u1, m1, f1
+
+
+def test_end_game_twin_and_rule():
+    """The end game (moving_mesh docstring, Rest): every moving boundary has flowed and is slower than
+    friction stops in one update, and the state with u = 0 is held by static friction. Each update that
+    finds this counts; the ENDGAME_UPDATES-th stops the run there, u = 0, the creep in F_U_CREEP."""
+    args = _creeping_pile(40.0)
+    # an update that finds the end game counts it and goes on
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.CHUNK and fs[K.F_ENDGAME] == 1.0 and np.all(u != 0.0)
+    # the ENDGAME_UPDATES-th stops: at rest at the level of the update, u = 0
+    args[5][K.F_ENDGAME] = K.ENDGAME_UPDATES - 1
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.AT_REST and np.all(u == 0.0)
+    assert fs[K.F_T_REST] == 0.0 and fs[K.F_ENDGAME] == K.ENDGAME_UPDATES
+    v = 0.5 * args[5][K.F_DT_PREV] * K.node_forces_np(*args[:5], *args[12:20])[1]  # dtau r / 2
+    assert fs[K.F_U_CREEP] == pytest.approx(v.max(), rel=1e-6)
+    # boundaries that never flowed (a release starting slowly) are no creep: not counted
+    args[4][:] = K.MOVED
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.CHUNK and fs[K.F_U_CREEP] == 0.0 and np.all(u != 0.0) and np.all(moved == K.MOVED)
+    # a pile that static friction does not hold (delta 30 < zeta) is no creep either
+    args = _creeping_pile(30.0)
+    args[5][K.F_ENDGAME] = K.ENDGAME_UPDATES - 1
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.CHUNK and fs[K.F_ENDGAME] == K.ENDGAME_UPDATES - 1
+
+
+def test_flowed_marks_boundaries_once_faster_than_friction_stops():
+    """``moved``: FLOWED where an update left a boundary faster than dtau r, MOVED where it moved slower
+    (and had not flowed), 0 where it never moved; FLOWED is kept."""
+    args = _creeping_pile(40.0)
+    args[4][:] = 0
+    args[4][3] = K.FLOWED
+    args[1][5] = 1.0  # fast
+    dt_prev = args[5][K.F_DT_PREV]
+    r = K.node_forces_np(*args[:5], *args[12:20])[1]  # mu cos zeta: no curvature, no drag
+    st, u, moved, fs = _advance_both(args)
+    dtau = 0.5 * (dt_prev + fs[K.F_DT_PREV])
+    assert np.all(u != 0.0)
+    fast = np.abs(u) > dtau * r
+    assert fast[5] and not np.all(fast)
+    np.testing.assert_array_equal(moved, np.where(fast | (np.arange(u.size) == 3), K.FLOWED, K.MOVED))
+
+
 # ---------------------------------------------------------------------------------------------------
 # identities of the scheme
 def test_interior_gradient_of_a_parabola_is_exact():
