@@ -348,7 +348,10 @@ MEDIUM_REST = ["counter_slope", "counter_slope+isotropic", "slow_start", "drag_t
 def _medium_rest_rows():
     """MEDIUM_REST x CONFIGS, without the Lagrangian runs on drag_thin_margins: at 400 cells they take
     7 min or more each and do not rest either (stress_findings.md F24: the paper form reaches the step
-    limit at t = 80.9, a SolverError; the dissipative form has max |u| 2.6e-2 at t = 100, 449 s)."""
+    limit at t = 80.9, a SolverError; the dissipative form has max |u| 2.6e-2 at t = 100, 449 s). Not a
+    numerical creep (F24's Lagrangian addendum): the release's rear film lies on a slope steeper than
+    friction and drains at the drag-limited speed of its thickness, so its margin reaches the deposit
+    only after a time that grows with the resolution (the continuum's never does)."""
     rows, ids = _product(MEDIUM_REST, MEDIUM_REST, CONFIGS, CONFIG_IDS)
     keep = [k for k, cid in enumerate(ids) if not cid.startswith("drag_thin_margins-lagrangian")]
     return [rows[k] for k in keep], [ids[k] for k in keep]
