@@ -72,14 +72,16 @@ TANGLED = 3     # a cell length fell to 0 (boundaries crossed) or its thickness 
 NONFINITE = 4   # a velocity or the step became non-finite
 
 # indices into the float and int state arrays of :func:`advance`
-F_T, F_DT_PREV, F_DT_MIN, F_DT_MAX, F_DT_SUM, F_T_REST, F_U_RESIDUAL, F_U_CREEP, F_ENDGAME = range(9)
+F_T, F_DT_PREV, F_DT_MIN, F_DT_MAX, F_DT_SUM, F_T_REST, F_U_RESIDUAL, F_U_CREEP, F_ENDGAME, F_ENDGAME_NEXT = range(10)
 #: size of the float state of :func:`advance`
-N_FSTATE = 9
+N_FSTATE = 10
 #: ``moved`` codes: 0 never moved, MOVED moved, FLOWED once faster than friction stops in one update
 MOVED = 1
 FLOWED = 2
 #: the end game stops a creep at the ENDGAME_UPDATES-th update that finds it (see :func:`advance`)
 ENDGAME_UPDATES = 100
+#: after a static test that fails, the end game tests again ENDGAME_RETRY steps later at the earliest
+ENDGAME_RETRY = 16
 I_STEPS, I_PENDING, I_WHERE = range(3)
 
 
@@ -597,7 +599,9 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
     game: an update after which every moving boundary has flowed (``moved == FLOWED``) and is slower
     than ``dtau r``, while the state with u = 0 is held (``|a| <= r`` from :func:`node_forces` at u = 0,
     K set-valued where ``moved``); the ``ENDGAME_UPDATES``-th such update stops the run at its level with
-    u set to 0 (the largest velocity set to 0 in ``F_U_CREEP``, the count in ``F_ENDGAME``). ``moved``
+    u set to 0 (the largest velocity set to 0 in ``F_U_CREEP``, the count in ``F_ENDGAME``; after a static
+    test that fails the next is made ``ENDGAME_RETRY`` steps later at the earliest, ``F_ENDGAME_NEXT``,
+    for the cost of a creep that is slow but not held). ``moved``
     is updated by every update: MOVED where a boundary has moved, FLOWED where an update left it faster
     than ``dtau r``. See :mod:`lagrangian.moving_mesh` (Rest). ``fstate``/``istate`` carry t, dt_prev,
     step statistics, the pending-rest flag and where a failure happened.
@@ -659,7 +663,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
                 fstate[F_T_REST] = t
                 fstate[F_U_RESIDUAL] = umax
                 return AT_REST
-        if moving and creep and stop_at_rest:
+        if moving and creep and stop_at_rest and istate[I_STEPS] >= fstate[F_ENDGAME_NEXT]:
             # the end game: is the state with these velocities set to 0 held by static friction (u = 0 at
             # every boundary: the viscosity vanishes, K is set-valued wherever a boundary has moved)?
             for j in range(n + 1):
@@ -673,6 +677,8 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
                     break
             if held:
                 fstate[F_ENDGAME] += 1.0
+            else:  # a state that static friction does not hold: not again for a while (the cost)
+                fstate[F_ENDGAME_NEXT] = istate[I_STEPS] + ENDGAME_RETRY
             if held and fstate[F_ENDGAME] >= ENDGAME_UPDATES:
                 for j in range(n + 1):
                     u[j] = 0.0
@@ -752,12 +758,14 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             fstate[F_T_REST] = t
             fstate[F_U_RESIDUAL] = float(np.max(np.abs(unew)))
             return AT_REST
-        if np.any(nzu) and creep and stop_at_rest:
+        if np.any(nzu) and creep and stop_at_rest and istate[I_STEPS] >= fstate[F_ENDGAME_NEXT]:
             a0, r0, _ = node_forces_np(xi, np.zeros_like(u), h, mass, moved, bed_s, bed_z, pressure, coulomb, variable,
                                        curvature, drag, visc)
             held = bool(np.all((np.abs(a0) <= r0) & (np.abs(u) <= dtau * r0)))
             if held:
                 fstate[F_ENDGAME] += 1.0
+            else:
+                fstate[F_ENDGAME_NEXT] = istate[I_STEPS] + ENDGAME_RETRY
             if held and fstate[F_ENDGAME] >= ENDGAME_UPDATES:
                 fstate[F_T] = t
                 fstate[F_DT_PREV] = dt_prev

@@ -91,7 +91,10 @@ Choices the paper leaves open, and why:
   tai_curved_bed at 64 cells, the most measured), so with 100 such a run rests bit for bit as before
   (pluss87 at 100 cells, every form and viscosity; the stress scenes at 16 and 64 cells, both forms;
   at 400 cells counter_slope and counter_slope+isotropic with the paper's form, slow_start with
-  ``"dissipative"``), while a creep that lives in it stops after ~400 steps.
+  ``"dissipative"``, pluss87 with ``"dissipative"``; tai_curved_bed at 256 cells, both forms), while
+  a creep that lives in it stops after ~400 steps. After a static test that fails the next is made
+  16 steps later at the earliest (``ENDGAME_RETRY``): a creep that is slow but not held (below) would
+  otherwise pay a second evaluation of the forces at every step.
   "Has flowed" keeps a release or a pile that starts slowly from being stopped before it has moved.
   What it stops (F24): the ``"dissipative"`` deposit on counter_slope at 400 cells, whose rear margin
   (boundaries 0-4) does not decay but stick-slips in a cycle of 4 steps, |u| ~ 1e-5 ~ dtau R: a
@@ -171,9 +174,11 @@ Choices the paper leaves open, and why:
   boundary at the friction threshold, coupled viscously to resting neighbours, creeps: stop time on
   tai_curved_bed 14.5 / 37.8 / 44.6 / 91.7 at 32 ... 256 cells, against 15.5 / 15.5 / 15.4 / 15.3 with
   ``"dissipative_h2"`` and 16 ... 20 with the paper's form; pluss87 9.0 / 22.5 / 48.9 at 100 / 200 /
-  400 cells); see **Rest**. ``"dissipative_h2"`` on pluss87 at 400 cells does not come to rest by the
-  time limit: its rear margin creeps backwards (max |u| 4.6e-4 at t = 120, decaying like t^-0.8; the same
-  with the masses m/2).
+  400 cells); see **Rest**. ``"dissipative_h2"`` on pluss87 at 400 cells did not come to rest by the
+  time limit: its rear margin crept backwards (max |u| 4.6e-4 at t = 120, decaying like t^-0.8; the same
+  with the masses m/2); a deposit static friction holds at u = 0, so the end game (**Rest**) stops it
+  at t = 57.86 (the front the same, the rear at 7.5096, 0.020 further down than the creep had taken it
+  by t = 120).
 * **Failure.** A cell whose length falls to zero, or whose thickness passes 100 times the release's
   greatest (a collapsing cell: the first sign of a shock with too little viscosity), a non-finite value
   (of a velocity, or of the drive or resistance: the core's stopping rule maps a NaN drive to 0, so the

@@ -298,11 +298,18 @@ def test_end_game_twin_and_rule():
     args[4][:] = K.MOVED
     st, u, moved, fs = _advance_both(args)
     assert st == K.CHUNK and fs[K.F_U_CREEP] == 0.0 and np.all(u != 0.0) and np.all(moved == K.MOVED)
-    # a pile that static friction does not hold (delta 30 < zeta) is no creep either
+    # a pile that static friction does not hold (delta 30 < zeta) is no creep either; the static test is
+    # not made again for ENDGAME_RETRY steps
     args = _creeping_pile(30.0)
     args[5][K.F_ENDGAME] = K.ENDGAME_UPDATES - 1
     st, u, moved, fs = _advance_both(args)
     assert st == K.CHUNK and fs[K.F_ENDGAME] == K.ENDGAME_UPDATES - 1
+    assert fs[K.F_ENDGAME_NEXT] == K.ENDGAME_RETRY
+    # ... and while it waits, a held creep is not counted
+    args = _creeping_pile(40.0)
+    args[5][K.F_ENDGAME_NEXT] = 1.0
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.CHUNK and fs[K.F_ENDGAME] == 0.0
 
 
 def test_flowed_marks_boundaries_once_faster_than_friction_stops():
