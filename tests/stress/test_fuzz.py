@@ -255,6 +255,16 @@ def _wall_threshold_cap():
                         "variable_friction": {"front_deg": 10.5, "rear_deg": 7.875}}}
 
 
+def _pressureless_valley(shape, eps, s, zeta, rear, effects):
+    """A release on a valley profile (20 deg down, then up a counter-slope), no earth pressure, no bed
+    friction (F25/F26, found by the wide campaigns of session 5)."""
+    return {"name": f"fuzz-profile-{shape}", "units": "dimensionless", "scales": {"eps": eps},
+            "bed": {"type": "profile", "s": s, "zeta_deg": zeta},
+            "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+            "release": {"shape": shape, "rear": rear, "length": 1.0, "height": 1.0},
+            "effects": {"curvature": False, "earth_pressure": "off", **effects}}
+
+
 REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "held-at-once": (_plane(5.0, 15.0, 15.0, 0.0), 8),
                "held-short-cap": (_held_short_cap(), 8),
@@ -264,11 +274,24 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "valley-outlet": (_valley_outlet(), 16),
                "pressureless-plane-cap": (_pressureless_plane_cap(), 20),
                "pressureless-arc-box": (_pressureless_arc_box(), 16),
-               "wall-threshold-cap": (_wall_threshold_cap(), 16)}
+               "wall-threshold-cap": (_wall_threshold_cap(), 16),
+               "pressureless-valley-box": (_pressureless_valley(
+                   "box", 0.05, [0.0, 3.0, 5.0, 8.0], [20.0, 20.0, -5.0, -5.0], 0.0,
+                   {"drag": 0.002, "variable_friction": {"front_deg": 3.75, "rear_deg": 0.0}}), 16),
+               "pressureless-valley-cap": (_pressureless_valley(
+                   "cap", 0.01, [0.0, 3.0, 4.0, 8.0], [20.0, 20.0, -6.0, -6.0], 1.5, {"drag": 0.0}), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
-KNOWN_BUGS: dict[tuple[str, str], str] = {}
+KNOWN_BUGS: dict[tuple[str, str], str] = {
+    ("eulerian-kt", "pressureless-valley-box"): (
+        "stress_findings.md F25 (session 5, open): KT, no earth pressure, a box sloshing in a valley: 18 sign "
+        "changes of the second difference of h at t = 10.92 (> 16) at 16 cells; the same on main ef48d00"),
+    ("eulerian", "pressureless-valley-cap"): (
+        "stress_findings.md F26 (session 5, open): NT, no earth pressure, no friction, a cap sloshing in a "
+        "valley: the energy rises by 1.31e-2 of the released at 16 cells (> 0.2/16), 9.6e-3 at 32, 5.1e-3 at "
+        "128 (~ cells^-0.45, slower than the 1/cells asserted); the same on main ef48d00"),
+}
 #: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
 #: valley-outlet (frictionless too): the paper form gains 2.6e-2 of the energy in motion at 16 ... 256 cells
