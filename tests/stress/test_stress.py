@@ -258,8 +258,9 @@ def test_eulerian_stopping_criterion_keeps_window_and_output_independence(name, 
     """The stopping criterion (eulerian._kernels._end_game; stress_findings.md F7 for NT, F24 for KT)
     ends these runs: it stops a creep (a volume it reports) of a deposit that static friction holds
     (KT at 400 cells: after the settle of the faces that did not hold; before F24's fix it crept to
-    t = 100, max |u| 1.0e-4; the other F24 scenes are in test_medium_mesh_rest, slow), and the run over the active window, the full update and a run with other output times
-    stop at the same step with the same deposit (the decision is taken at the start of a step, never
+    t = 100, max |u| 1.0e-4; the other F24 scenes are in test_medium_mesh_rest, slow), and the run
+    over the active window, the full update and a run with other output times stop at the same step
+    with the same deposit (the decision is taken at the start of a step, never
     in the shortened copy that lands on an output time)."""
     scene = S.build(name)
     solve = _solve("eulerian")
