@@ -111,6 +111,9 @@ KT_MAX_REJECT = 8
 
 # core pointwise laws, jitted (not rewritten)
 _cu = njit(cache=True)(_phys.coulomb_update)
+# KT: the stopping rule exact also across a reversal within the step (F25: the delayed reversal of
+# ``coulomb_update``, aliased by a turning point sweeping over the grid, roughens a pressureless flow)
+_cux = njit(cache=True)(_phys.coulomb_update_exact)
 _basal = njit(cache=True)(_phys.basal_resistance)
 _dragr = njit(cache=True)(_phys.drag_resistance)
 _vmu = njit(cache=True)(_phys.variable_mu)
@@ -919,8 +922,8 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     Fluxes ``H = (F(U_L) + F(U_R))/2 - a/2 (U_R - U_L)`` from limited reconstructions of h (with the
     wet/dry margin rule, :func:`_hfaces`) and of the (desingularized) cell velocities u, face
     momentum h u; the volume leaving a cell in the stage is bounded by its content; the mass flux is zero across
-    any face of a frozen cell. Momentum: ``q1 = coulomb_update(q, drive, h R, dt)`` with h, R at the
-    stage's start. ``dt < 0``: the
+    any face of a frozen cell. Momentum: ``q1 = coulomb_update_exact(q, drive, h R, dt)`` with h, R at the
+    stage's start (the stopping rule, exact also where the cell reverses within the stage: F25). ``dt < 0``: the
     step is chosen here, ``cfl dx / a_max`` over the faces of the non-frozen span [slo, shi].
     The drive and the resistance ``h R`` of each updated cell are saved in ``dsave`` and ``rsave`` (the
     SSP-RK2 combination applies the stopping rule once more to their averages).
@@ -1035,9 +1038,9 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
         elif hn <= hd:
             qn = 0.0
         elif has_drag:
-            qn = _drag(code, _cu(q[i], drive, r, dt), hn, par, dt)
+            qn = _drag(code, _cux(q[i], drive, r, dt), hn, par, dt)
         else:
-            qn = _cu(q[i], drive, r, dt)
+            qn = _cux(q[i], drive, r, dt)
         dsave[i] = drive
         if bad < 0 and not (math.isfinite(hn) and math.isfinite(qn)):
             bad = i
@@ -1273,7 +1276,7 @@ def _kt_heun(code, H, Q, hs, w, dt, ulo, uhi, frozen, par):
         if hn <= par[P_HDRY]:
             qn = 0.0
         else:
-            qn = _drag(code, _cu(Q[i], 0.5 * (d1[i] + d2[i]), 0.5 * (r1[i] + r2[i]), dt), hn, par, dt)
+            qn = _drag(code, _cux(Q[i], 0.5 * (d1[i] + d2[i]), 0.5 * (r1[i] + r2[i]), dt), hn, par, dt)
         H[i] = hn
         Q[i] = qn
 
@@ -1516,7 +1519,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                     if hn <= par[P_HDRY]:
                         qn = 0.0
                     else:
-                        qn = _drag(code, _cu(q[i], 0.5 * (d1[i] + d2[i]), 0.5 * (r1[i] + r2[i]), dt), hn, par, dt)
+                        qn = _drag(code, _cux(q[i], 0.5 * (d1[i] + d2[i]), 0.5 * (r1[i] + r2[i]), dt), hn, par, dt)
                     h[i] = hn
                     q[i] = qn
                 vout = 0.5 * (out1 + out2)  # dt * flux: a volume already
@@ -2078,7 +2081,7 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     if bg == 1:
         drive = drive + 0.5 * h[i] * h[i] * (bt[i + 1] - bt[i - 1]) / (2.0 * dx)
     r = h[i] * resist_np(code, uc[i], h[i], geo[1, i], geo[4, i], geo[0, i], par, rear, front)
-    qn = np.where(hn <= hd, 0.0, drag_np(code, _phys.coulomb_update_array(q[i], drive, r, dt), hn, par, dt))
+    qn = np.where(hn <= hd, 0.0, drag_np(code, _phys.coulomb_update_exact_array(q[i], drive, r, dt), hn, par, dt))
     hrs = par[P_HREST]
     moving_nb = ((q[i - 1] != 0.0) & (h[i - 1] > hrs)) | ((q[i + 1] != 0.0) & (h[i + 1] > hrs))
     hold = held[i] & (q[i] == 0.0) & (h[i] > hd) & ((np.abs(drive) <= r) | ~moving_nb)

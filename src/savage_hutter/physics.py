@@ -16,6 +16,7 @@ __all__ = [
     "select_k",
     "basal_resistance",
     "coulomb_update",
+    "coulomb_update_exact",
     "variable_mu",
     "drag_resistance",
 ]
@@ -108,8 +109,11 @@ def coulomb_update(u: float, a_drive: float, resistance: float, dt: float) -> fl
         u_new = u* - dt R sgn(u*)                  otherwise
 
     This is the exact update of ``du/dt = a - R sgn(u)`` (set-valued at u = 0) for constant a and R
-    over the step. ``resistance`` (R >= 0) is :func:`basal_resistance` plus any drag. The same rule
-    applies to the momentum ``hu`` with ``h a`` and ``h R``.
+    over the step, except where the drive opposes the motion and exceeds the resistance (``u a < 0``,
+    ``|a| > R``) and the point stops within the step: the exact solution then reverses, this rule
+    leaves it at rest until the next step (:func:`coulomb_update_exact` reverses it). ``resistance``
+    (R >= 0) is :func:`basal_resistance` plus any drag. The same rule applies to the momentum ``hu``
+    with ``h a`` and ``h R``.
     """
     us = u + dt * a_drive
     lim = dt * resistance
@@ -120,6 +124,48 @@ def coulomb_update(u: float, a_drive: float, resistance: float, dt: float) -> fl
     if abs(us) <= lim:
         return 0.0
     return us + lim  # a NaN in u, a_drive or resistance propagates: it is never swallowed as "at rest"
+
+
+def coulomb_update_exact(u: float, a_drive: float, resistance: float, dt: float) -> float:
+    """:func:`coulomb_update`, exact also where the motion reverses within the step.
+
+    When the drive opposes the motion and exceeds the resistance (``u a < 0``, ``|a| > R``), the point
+    stops at ``t* = |u| / (R + |a|)``; if ``t* < dt`` it then moves off in the drive's direction, with the
+    net acceleration ``a - R sgn(a)``, for the rest of the step:
+
+        u_new = (a - R sgn a) (dt - t*)
+
+    where :func:`coulomb_update` returns 0 (the reversal delayed to the next step: a velocity error of
+    up to ``(|a| - R) dt`` at each reversal). Every other case is :func:`coulomb_update`'s, computed by
+    the same operations (bit for bit). A NaN propagates.
+    """
+    us = u + dt * a_drive
+    lim = dt * resistance
+    if u * a_drive < 0.0 and abs(a_drive) > resistance:
+        tr = abs(u) / (resistance + abs(a_drive))
+        if tr < dt:
+            if a_drive > 0.0:
+                return (a_drive - resistance) * (dt - tr)
+            return (a_drive + resistance) * (dt - tr)
+    if us > lim:
+        return us - lim
+    if us < -lim:
+        return us + lim
+    if abs(us) <= lim:
+        return 0.0
+    return us + lim
+
+
+def coulomb_update_exact_array(u: np.ndarray, a_drive: np.ndarray, resistance: np.ndarray, dt) -> np.ndarray:
+    """Element-wise :func:`coulomb_update_exact` on arrays (the numpy twin)."""
+    u = np.asarray(u, float)
+    a = np.asarray(a_drive, float)
+    r = np.asarray(resistance, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tr = np.abs(u) / (r + np.abs(a))
+    rev = (u * a < 0.0) & (np.abs(a) > r) & (tr < dt)
+    net = np.where(a > 0.0, a - r, a + r)
+    return np.where(rev, net * (dt - tr), coulomb_update_array(u, a, r, dt))
 
 
 def coulomb_update_array(u: np.ndarray, a_drive: np.ndarray, resistance: np.ndarray, dt) -> np.ndarray:

@@ -284,9 +284,6 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ("eulerian-kt", "pressureless-valley-box"): (
-        "stress_findings.md F25 (session 5, open): KT, no earth pressure, a box sloshing in a valley: 18 sign "
-        "changes of the second difference of h at t = 10.92 (> 16) at 16 cells; the same on main ef48d00"),
     ("eulerian", "pressureless-valley-cap"): (
         "stress_findings.md F26 (session 5, open): NT, no earth pressure, no friction, a cap sloshing in a "
         "valley: the energy rises by 1.31e-2 of the released at 16 cells (> 0.2/16), 9.6e-3 at 32, 5.1e-3 at "

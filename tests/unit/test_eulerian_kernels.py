@@ -126,6 +126,48 @@ def test_kt_stage_twin(kind, bg, k_slope):
         assert clipped == 0.0 and np.all(h1 >= 0.0)
 
 
+def test_kt_cux_is_the_core_law():
+    rng = np.random.default_rng(2)
+    u, a, r = rng.normal(size=500), rng.normal(size=500), np.abs(rng.normal(size=500))
+    got = np.array([K._cux(x, y, z, 0.1) for x, y, z in zip(u, a, r)])
+    want = sh.physics.coulomb_update_exact_array(u, a, r, 0.1)
+    np.testing.assert_array_equal(got == 0.0, want == 0.0)
+    scale = np.abs(u) + 0.1 * np.abs(a) + 0.1 * r
+    assert np.all(np.abs(got - want) <= 4.0 * np.finfo(float).eps * scale)
+
+
+@pytest.mark.parametrize("kind", ["no_pressure", "cap"])
+def test_kt_stage_reverses_within_the_stage(kind):
+    """F25: a uniform layer moving slowly up a plane steeper than delta stops within the stage and slides
+    back: KT's stage takes the exact reversal of coulomb_update_exact, q1 = h (g - R)(dt - t*) with
+    t* = |u0| / (g + R) (g = geo[2], R = geo[5] per unit h), where coulomb_update would leave it at rest
+    or short of it; the twin the same."""
+    setup = fv.build(_scene(kind), 20, fv.Options(scheme="kt"))
+    n, N, g = setup.n, setup.h0.size, K.G
+    drive, res = setup.geo[2], setup.geo[5]
+    i = np.arange(g + 3, g + n - 3)
+    assert np.all(drive[i] > res[i] + 1e-3)   # the plane is steeper than delta
+    dt = 0.02
+    u0 = -0.4 * (drive[g + n // 2] + res[g + n // 2]) * dt
+    h = np.full(N, 0.3)
+    q = h * u0
+    K.fill_ghosts(h, q, n, True)
+    lo, hi = g, g + n - 1
+    none = np.zeros(N, dtype=np.bool_)
+    h1, q1 = h.copy(), q.copy()
+    K.kt_stage(setup.code, h, q, h1, q1, none, none, lo, hi, lo, hi, dt, setup.geo, setup.par,
+               np.zeros((18, N)), np.zeros(N), np.zeros(N), 1.0, 2.5, n)
+    ts = abs(u0) / (drive[i] + res[i])
+    assert np.all(ts < dt)
+    want = 0.3 * (drive[i] - res[i]) * (dt - ts)
+    np.testing.assert_allclose(q1[i], want, rtol=1e-10)
+    old = np.array([sh.coulomb_update(0.3 * u0, 0.3 * d, 0.3 * r, dt) for d, r in zip(drive[i], res[i])])
+    assert np.all(np.abs(old - want) > 1e-3 * np.abs(want))
+    h1n, q1n, *_ = K.kt_stage_np(setup.code, h, q, none, dt, setup.geo, setup.par, n, 1.0, 2.5)
+    np.testing.assert_allclose(q1n[i], q1[i], rtol=1e-12)
+    np.testing.assert_allclose(h1n[lo:hi + 1], h1[lo:hi + 1], rtol=1e-13)
+
+
 @pytest.mark.parametrize("k_slope", ["limited", "central"])
 def test_kt_no_passive_k_where_friction_stops_the_neighbourhood_within_a_cell(k_slope):
     """KT's K switch (Eq. 13): a compression counts (K_pass) only where the cell or a neighbour moves

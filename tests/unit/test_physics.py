@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import savage_hutter as sh
-from savage_hutter.physics import coulomb_update, coulomb_update_array
+from savage_hutter.physics import coulomb_update, coulomb_update_array, coulomb_update_exact, coulomb_update_exact_array
 
 rad = math.radians
 
@@ -173,3 +173,61 @@ def test_effects_drag_variable_isotropic():
     vf = sh.find_effect(eff, sh.VariableFriction)
     assert vf.mu_f == pytest.approx(math.tan(rad(25))) and vf.mu_r == pytest.approx(math.tan(rad(20)))
     assert sh.find_effect(eff, sh.CoulombFriction) is None
+
+
+def _reversing_trajectory(u0, a, R, t):
+    """Exact u(t) of du/dt = a - R sgn(u) from u0 > 0 with a < -R: stops at t*, then moves back."""
+    ts = u0 / (R - a)
+    return u0 - (R - a) * t if t <= ts else (a + R) * (t - ts)
+
+
+def test_exact_stopping_rule_reverses_within_the_step():
+    """F25: where the drive opposes the motion and exceeds friction, the motion reverses within the step;
+    coulomb_update leaves the point at rest (an error of up to (|a| - R) dt), coulomb_update_exact
+    reverses it exactly, from any step's start on the exact trajectory."""
+    u0, a, R = 0.05, -0.9, 0.4
+    ts = u0 / (R - a)
+    for dt in (0.3 * ts, 0.9 * ts, 1.1 * ts, 2.0 * ts, 7.0 * ts):
+        got = coulomb_update_exact(u0, a, R, dt)
+        assert got == pytest.approx(_reversing_trajectory(u0, a, R, dt), rel=1e-13, abs=1e-16)
+    # the old rule: at rest where the exact solution has reversed by (a + R)(dt - t*)
+    dt = 1.5 * ts
+    assert coulomb_update(u0, a, R, dt) == 0.0 and coulomb_update_exact(u0, a, R, dt) < 0.0
+    # marching with any step follows the exact trajectory (constant forces), the mirror image too
+    for dt in (0.013, 0.05, 0.17):
+        u = u0
+        um = -u0
+        for k in range(1, 40):
+            u = coulomb_update_exact(u, a, R, dt)
+            um = coulomb_update_exact(um, -a, R, dt)
+            want = _reversing_trajectory(u0, a, R, k * dt)
+            assert u == pytest.approx(want, rel=1e-12, abs=1e-15)
+            assert um == pytest.approx(-want, rel=1e-12, abs=1e-15)
+
+
+def test_exact_stopping_rule_is_coulomb_update_without_a_reversal():
+    """Everywhere but a reversal within the step: coulomb_update's value, bit for bit (friction holds,
+    stops, decelerates, or the drive accelerates)."""
+    rng = np.random.default_rng(3)
+    u, a, R = rng.normal(size=(3, 4000))
+    R = np.abs(R)
+    u[:200] = 0.0
+    dt = 0.37
+    old = np.array([coulomb_update(*v, dt) for v in zip(u, a, R)])
+    new = np.array([coulomb_update_exact(*v, dt) for v in zip(u, a, R)])
+    rev = (u * a < 0.0) & (np.abs(a) > R) & (np.abs(u) < dt * (R + np.abs(a)))
+    assert 100 < np.count_nonzero(rev) < 3000
+    assert np.array_equal(old[~rev], new[~rev])
+    # a reversal: the sign of the drive, never faster than the net acceleration over the step
+    assert np.all(np.sign(new[rev]) == np.sign(a[rev]))
+    assert np.all(np.abs(new[rev]) <= (np.abs(a[rev]) - R[rev]) * dt)
+    # the array twin, and NaN propagation
+    np.testing.assert_array_equal(coulomb_update_exact_array(u, a, R, dt), new)
+    nan = float("nan")
+    for args in ((nan, 0.1, 1.0), (0.0, nan, 1.0), (0.0, 0.1, nan), (0.1, -2.0, nan)):
+        assert math.isnan(coulomb_update_exact(*args, 0.1))
+    numba = pytest.importorskip("numba")
+    jit = numba.njit(sh.physics.coulomb_update_exact)
+    got = np.array([jit(*v, dt) for v in zip(u, a, R)])
+    np.testing.assert_array_equal(got == 0.0, new == 0.0)
+    assert np.all(np.abs(got - new) <= 4.0 * np.finfo(float).eps * (np.abs(u) + dt * (np.abs(a) + R)))
