@@ -107,7 +107,14 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   below the noise); with it pluss87 rests at t = 9.2 at 400-3200 cells and counter_slope at 16-64
   (stress_findings.md F12). NT (its own K and rest logic) does not use it.
 * Friction: the momentum update is ``q_new = coulomb_update(q, drive, h R, dt)`` with the core's
-  stopping rule (never reverses motion). Static regions: a cell is *held* when it is at rest
+  stopping rule (never reverses motion). KT takes ``coulomb_update_exact``: the same rule, but where
+  the drive opposes the motion and exceeds friction and the cell stops within the stage (or the step,
+  in the Heun combination) it moves off in the drive's direction for the rest of it, exactly for the
+  frozen drive, instead of staying at rest until the next step (stress_findings.md F25: that delayed
+  reversal, an error of up to ``(|drive| - h R) dt``, is made at the turning point of a sloshing flow,
+  which can sweep over several cells per step; each cell's error depends on where in a step it turned,
+  and without earth pressure nothing smooths the grid-scale pattern this leaves in u and h). NT keeps
+  ``coulomb_update``. Static regions: a cell is *held* when it is at rest
   (q = 0 exactly) and either its static drive ``-(P_{i+1/2} - P_{i-1/2})/dx + h sin zeta``
   (``P`` the pressure flux of the limited reconstruction at rest) is within ``h R``, or it stayed at
   rest through the last step by the stopping rule; a cell is *frozen* when it and every cell within
