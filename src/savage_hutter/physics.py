@@ -110,8 +110,10 @@ def coulomb_update(u: float, a_drive: float, resistance: float, dt: float) -> fl
 
     This is the exact update of ``du/dt = a - R sgn(u)`` (set-valued at u = 0) for constant a and R
     over the step, except where the drive opposes the motion and exceeds the resistance (``u a < 0``,
-    ``|a| > R``) and the point stops within the step: the exact solution then reverses, this rule
-    leaves it at rest until the next step (:func:`coulomb_update_exact` reverses it). ``resistance``
+    ``|a| > R``) and the point stops within the step: the exact solution then reverses, while this
+    rule returns 0 when ``|u + dt a| <= dt R`` (the reversal delayed to the next step) and otherwise
+    applies the resistance against the final direction over the whole step
+    (:func:`coulomb_update_exact` is exact there too). ``resistance``
     (R >= 0) is :func:`basal_resistance` plus any drag. The same rule applies to the momentum ``hu``
     with ``h a`` and ``h R``.
     """
@@ -136,7 +138,9 @@ def coulomb_update_exact(u: float, a_drive: float, resistance: float, dt: float)
         u_new = (a - R sgn a) (dt - t*)
 
     where :func:`coulomb_update` returns 0 (the reversal delayed to the next step: a velocity error of
-    up to ``(|a| - R) dt`` at each reversal). Every other case is :func:`coulomb_update`'s, computed by
+    up to ``(|a| - R) dt`` at each reversal) or, when ``|u + dt a| > dt R``, ``u + dt (a - R sgn a)``
+    (the resistance against the final direction over the whole step: an error of
+    ``2 R |u| / (R + |a|)``). Every other case is :func:`coulomb_update`'s, computed by
     the same operations (bit for bit). A NaN propagates.
     """
     us = u + dt * a_drive
