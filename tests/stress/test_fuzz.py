@@ -279,7 +279,13 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "box", 0.05, [0.0, 3.0, 5.0, 8.0], [20.0, 20.0, -5.0, -5.0], 0.0,
                    {"drag": 0.002, "variable_friction": {"front_deg": 3.75, "rear_deg": 0.0}}), 16),
                "pressureless-valley-cap": (_pressureless_valley(
-                   "cap", 0.01, [0.0, 3.0, 4.0, 8.0], [20.0, 20.0, -6.0, -6.0], 1.5, {"drag": 0.0}), 16)}
+                   "cap", 0.01, [0.0, 3.0, 4.0, 8.0], [20.0, 20.0, -6.0, -6.0], 1.5, {"drag": 0.0}), 16),
+               "pressureless-arc-box-long": ({
+                   "name": "fuzz-arc-box", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "arc", "slope_deg": 38.0, "a": 0.146484375, "length": 12.0},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "box", "rear": 1.5, "length": 2.0, "height": 0.75},
+                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}, 17)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -288,6 +294,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F26 (session 5, open): NT, no earth pressure, no friction, a cap sloshing in a "
         "valley: the energy rises by 1.31e-2 of the released at 16 cells (> 0.2/16), 9.6e-3 at 32, 5.1e-3 at "
         "128 (~ cells^-0.45, slower than the 1/cells asserted); the same on main ef48d00"),
+    ("eulerian", "pressureless-arc-box-long"): (
+        "stress_findings.md F26 (session 5, open): NT, no earth pressure, no friction, a box on an arc bed: the "
+        "energy rises by 3.8e-2 of the released at 17 cells (> 0.2/17), 1.0e-2 at 128; the same on main "
+        "ef48d00; with branch f26's fix 9.6e-3 / 1.2e-4"),
+    ("eulerian-kt", "pressureless-arc-box-long"): (
+        "stress_findings.md F26 (session 5, open): KT on the same scene: 1.178e-2 at 17 cells against 0.2/17 = "
+        "1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass): KT's rise is ~0.2/cells here"),
 }
 #: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
