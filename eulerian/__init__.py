@@ -175,7 +175,7 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   deposits' fronts and rears agree within 2e-4 L (most to 1e-6), the stop times are 0-0.25 earlier
   (tai_curved_bed KT 400: 25), and NT's are the same (to the 1e-6 printed) but where the new branch acts
   (tai_curved_bed at 100 / 400 cells: the same front and rear, stop 14.92 -> 14.72 and
-  14.80 -> 14.77). With KT's exact reversal (F25, below) the four rest at 20.93, 18.44, 38.86 and
+  14.80 -> 14.77). With KT's exact reversal (F25, above) the four rest at 20.93, 18.44, 38.86 and
   89.83 (tai_curved_bed 14.81).
 * KT, rigid held faces: a wet cell held at the step's start (with a held neighbour: an isolated held
   cell inside a moving region is no static region) is rigid for its faces in both stages: no volume
