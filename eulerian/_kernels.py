@@ -1415,7 +1415,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
         eg = 0
         if fst[ST_DT] > 0.0:
             eg = _end_game(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n,
-                              (2.0 if scheme == 1 else 1.0) * fst[ST_DT])
+                           (2.0 if scheme == 1 else 1.0) * fst[ST_DT])
         if eg > 0:
             nstop = 0
             for i in range(lo, hi + 1):
