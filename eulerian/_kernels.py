@@ -1086,7 +1086,6 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     qp = w[7]
     Fph = w[8]
     Fpq = w[9]
-    Sp = w[10]
     th = w[11]
     # the predictor runs one cell beyond the cells it feeds, for the positivity factors
     k0 = jlo + off - 1
@@ -1152,7 +1151,6 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
         qp[k] = qpk
         Fph[k] = qpk
         Fpq[k] = qpk * up + 0.5 * bt[k] * hpk * hpk
-        Sp[k] = hpk * geoA[2, k]
     # positivity: the volume leaving a staggered cell through its two ends may not exceed what the
     # reconstruction puts in it; outgoing mass fluxes are scaled by th (conservative: a flux leaves
     # exactly one cell)
@@ -1185,7 +1183,9 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
             clipped -= hn
             hn = 0.0
         qa = 0.5 * (q[a] + q[b]) + 0.125 * (sq[a] - sq[b])
-        drive = -(Fpq[b] - Fpq[a]) / dx + 0.5 * (Sp[a] + Sp[b])
+        # gravity on the B cell's own volume, averaged over the step (F26)
+        hbar = 0.5 * (0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b]) + hn)
+        drive = -(Fpq[b] - Fpq[a]) / dx + hbar * geoB[2, j]
         if bg == 1:
             # h^2/2 dbeta/dxi between the two predicted states: with the flux difference this makes
             # -(beta_a + beta_b)/2 (P_b - P_a)/dx, P = h^2/2, the form of Eq. (3); exactly no force
@@ -1194,11 +1194,12 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
         if hn <= hd or (use_frozen and frozen[a] and frozen[b]):
             qn = 0.0
         else:
-            # resistance at the half time (the predicted states), as the other sources
+            # the resistance per unit mass at the half time (the predicted states), on the B cell's
+            # own volume hbar, as gravity
             hm = 0.5 * (hp[a] + hp[b])
             um = _vel(hm, 0.5 * (qp[a] + qp[b]), hd)
             r = _resist(code, um, hm, geoB[1, j], geoB[4, j], geoB[0, j], geoB[5, j], par, rear, front)
-            qn = _drag(code, _cu(qa, drive, hm * r, dt), hn, par, dt)
+            qn = _drag(code, _cu(qa, drive, hbar * r, dt), hn, par, dt)
         if bad < 0 and not (math.isfinite(hn) and math.isfinite(qn)):
             bad = j
         hB[j] = hn
@@ -2137,11 +2138,9 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     qp = np.zeros(N)
     Fph = np.zeros(N)
     Fpq = np.zeros(N)
-    Sp = np.zeros(N)
     hp[k], qp[k] = hpk, qpk
     Fph[k] = qpk
     Fpq[k] = qpk * up + 0.5 * bt[k] * hpk * hpk
-    Sp[k] = hpk * geoA[2, k]
     th = np.zeros(N)
     j = np.arange(jlo - 1, jhi + 2)
     a, b = j + off, j + off + 1
@@ -2163,12 +2162,13 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     a, b = j + off, j + off + 1
     hn = np.maximum(0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b]) - lam * (flim[b] - flim[a]), 0.0)
     qa = 0.5 * (q[a] + q[b]) + 0.125 * (sq[a] - sq[b])
-    drive = -(Fpq[b] - Fpq[a]) / dx + 0.5 * (Sp[a] + Sp[b])
+    hbar = 0.5 * (0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b]) + hn)
+    drive = -(Fpq[b] - Fpq[a]) / dx + hbar * geoB[2, j]
     if bg == 1:
         drive = drive + (bt[b] - bt[a]) / dx * 0.25 * (hp[a] * hp[a] + hp[b] * hp[b])
     hm = 0.5 * (hp[a] + hp[b])
     um = vel_np(hm, 0.5 * (qp[a] + qp[b]), hd)
-    r = hm * resist_np(code, um, hm, geoB[1, j], geoB[4, j], geoB[0, j], par, rear, front)
+    r = hbar * resist_np(code, um, hm, geoB[1, j], geoB[4, j], geoB[0, j], par, rear, front)
     qn = drag_np(code, _phys.coulomb_update_array(qa, drive, r, dt), hn, par, dt)
     stop = hn <= hd
     if use_frozen:

@@ -290,14 +290,6 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ("eulerian", "pressureless-valley-cap"): (
-        "stress_findings.md F26 (session 5, open): NT, no earth pressure, no friction, a cap sloshing in a "
-        "valley: the energy rises by 1.31e-2 of the released at 16 cells (> 0.2/16), 9.6e-3 at 32, 5.1e-3 at "
-        "128 (~ cells^-0.45, slower than the 1/cells asserted); the same on main ef48d00"),
-    ("eulerian", "pressureless-arc-box-long"): (
-        "stress_findings.md F26 (session 5, open): NT, no earth pressure, no friction, a box on an arc bed: the "
-        "energy rises by 3.8e-2 of the released at 17 cells (> 0.2/17), 1.0e-2 at 128; the same on main "
-        "ef48d00; with branch f26's fix 9.6e-3 / 1.2e-4"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open): KT on the same scene: 1.178e-2 at 17 cells against 0.2/17 = "
         "1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass): KT's rise is ~0.2/cells here"),
