@@ -80,6 +80,25 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   the sum of its front and rear values, an upper bound); the momentum removed is
   ``info["momentum_capped"]`` (measured: 3e-7 and 1e-10 of a peak momentum 1.9 on cap_plane at 100 and
   400 cells, 0 on pluss87). Where the bound does not act the run is bit for bit the same.
+* NT, body forces (stress_findings.md F26): gravity and the basal resistance (per unit mass, at the
+  predicted half-time states) act on a volume that moves with the mass. The corrector puts them on the
+  staggered cell's own volume averaged over the step, ``hbar = (h_B^n + h_B^{n+1})/2``, so that a
+  pair's gravity is exactly ``g sin zeta`` times the mass on a plane; the predictor puts them on the
+  predicted volume ``h^{n+1/2}``, so that the predicted velocity gains ``dt/2`` of gravity. What they
+  replace (the trapezoid of the two predicted centre values; the start volume ``h^n`` in the
+  predictor) is second order where h is smooth, but not where h has a kink or a spike: at a sub-cell
+  margin wedge (whose centre value is 0 when the wedge ends before the centre) and where a
+  pressureless flow converges into a few cells (a delta-shock-like spike) the corrector put ~2 % too
+  little gravity on the pile, so a pile climbing a counter-slope decelerated too slowly and the
+  energy rose by 1.3e-2 of that released at 16 cells, 5.1e-3 at 128 (~cells^-0.45: the spike
+  sharpens with the mesh); now 1.1e-3, 1.8e-4, 3.9e-5, 1.0e-5 at 16, 32, 64, 128. And at a draining
+  margin (``h^{n+1/2}`` well below ``h^n``) the predicted velocity ``u + dt/2 g h^n/h^{n+1/2}``
+  carried the mass out of a staggered cell faster than gravity had accelerated it, which left the
+  nearly emptied cell a spurious momentum (films behind the rear at |u| ~ 2-5). Friction acts on
+  the same volume as gravity, so that a layer where they balance stays balanced (the shock test).
+  Every NT run changes (KT is untouched): pluss87 front +7.0e-3 / +9e-5 L at 100 / 400 cells
+  (Lagrangian 11.45 L); the parabolic cap's total L1 error falls by 1.8-2.6x at 25-400 cells
+  (minmod; the margins' by ~2.8x, the core's is about the same, now exactly second order).
 * K switch (Eq. 13, option ``k_slope``): by the sign of a velocity difference across the cell;
   where ``|du/dxi| <= strain_min`` (default 1e-3) the flow counts as not deforming and K = K_act (as
   at du/dxi = 0). Without this dead band round-off or near-rest noise flips K between neighbouring

@@ -1061,10 +1061,19 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
 
     Predictor ``U_k^{n+1/2} = U_k - dt/(2 dx) F'_k (+ sources, stopping rule over dt/2)``, corrector
     ``U_B = (U_a + U_b)/2 + (U'_a - U'_b)/8 - dt/dx (F(U_b^{n+1/2}) - F(U_a^{n+1/2}))`` with the momentum
-    sources (trapezoidal) and the resistance (at the predicted half-time states) applied by
-    ``coulomb_update``. ``h'`` and ``u'`` are TVD-limited differences (h' with the wet/dry margin rule
-    and the sub-cell wedge of :func:`_nt_margin`); ``q' = u h' + h u'`` and
-    ``F' = A(U) U'``. With ``use_frozen``, frozen A cells keep their state in the predictor and B cells
+    sources applied by ``coulomb_update``: gravity and the basal resistance (per unit mass at the
+    predicted half-time states) act on the B cell's own volume averaged over the step,
+    ``hbar = (h_B^n + h_B^{n+1})/2`` (``h_B^n`` its staggered average), so that on a plane the gravity
+    of a pair is exactly ``g sin zeta`` times the mass (F26: the trapezoid ``(h_a^{n+1/2} +
+    h_b^{n+1/2})/2`` of the predicted centre values, the sub-cell wedge's centre value among them, put
+    2 % too little gravity on a pressureless pile concentrated in a few cells). Likewise the predictor
+    puts them on the predicted volume ``h^{n+1/2}`` (not on ``h^n``), so that the predicted velocity
+    gains ``dt/2`` of gravity, not ``dt/2 h^n / h^{n+1/2}`` of it: at a draining margin (``h^{n+1/2}``
+    well below ``h^n``) the mass flux left a staggered cell faster than gravity had accelerated it and
+    the nearly emptied cell kept a spurious upslope momentum (with the corrector's rule alone: u = -16
+    in the staggered cell behind a rear margin, a film thrown upslope at -1.9).
+    ``h'`` and ``u'`` are TVD-limited differences (h' with the wet/dry margin rule and the sub-cell
+    wedge of :func:`_nt_margin`); ``q' = u h' + h u'`` and ``F' = A(U) U'``. With ``use_frozen``, frozen A cells keep their state in the predictor and B cells
     between two frozen A cells get q = 0. Positivity: outgoing mass fluxes of a B cell are scaled so
     that it cannot empty below zero. For the exact bookkeeping of the transfers through the faces the
     halves of the A cells (``half_r = h/2 + h'/8``, ``half_l = h/2 - h'/8``) and the limited mass fluxes
@@ -1127,13 +1136,14 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
             hpk = h[k] - 0.5 * lam * sfh
             if hpk < 0.0:
                 hpk = 0.0
-            drive = -sfq / dx + h[k] * geoA[2, k] + src
+            # gravity and friction on the predicted volume (F26, see the docstring)
+            drive = -sfq / dx + hpk * geoA[2, k] + src
             if hpk <= hd:
                 qpk = 0.0
             else:
                 r = _resist(code, uc[k], h[k], geoA[1, k], geoA[4, k], geoA[0, k], geoA[5, k], par, rear,
                                  front)
-                qpk = _drag(code, _cu(q[k], drive, h[k] * r, 0.5 * dt), hpk, par, 0.5 * dt)
+                qpk = _drag(code, _cu(q[k], drive, hpk * r, 0.5 * dt), hpk, par, 0.5 * dt)
             if wedge:
                 # the predicted state at the centre of a wedge: its value there, with the velocity
                 # the predictor gives the cell
@@ -2122,8 +2132,8 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     sfq = uc[k] * uc[k] * shk + 2.0 * h[k] * uc[k] * suk + bt[k] * h[k] * shk
     src = -0.5 * h[k] * h[k] * (bt[k + 1] - bt[k - 1]) / (2.0 * dx) if bg == 0 else 0.0
     hpk = np.maximum(h[k] - 0.5 * lam * sfh, 0.0)
-    drive = -sfq / dx + h[k] * geoA[2, k] + src
-    r = h[k] * resist_np(code, uc[k], h[k], geoA[1, k], geoA[4, k], geoA[0, k], par, rear, front)
+    drive = -sfq / dx + hpk * geoA[2, k] + src
+    r = hpk * resist_np(code, uc[k], h[k], geoA[1, k], geoA[4, k], geoA[0, k], par, rear, front)
     qpk = np.where(hpk <= hd, 0.0, drag_np(code, _phys.coulomb_update_array(q[k], drive, r, 0.5 * dt), hpk,
                                            par, 0.5 * dt))
     qpk = np.where(wedge, np.where(hpk > hd, hck * vel_np(hpk, qpk, hd), 0.0), qpk)
