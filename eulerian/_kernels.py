@@ -1327,8 +1327,10 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
     """March the state (h, q) from t with its own CFL steps up to t_target, or until all mass is at rest.
 
     The march never shortens a step for an output: when the next step would pass t_target, the state
-    at t_target is computed by a shortened copy of that step into (hout, qout) and the march itself
-    stays at t (so the trajectory does not depend on the output times). Returns (t, status, ready):
+    at t_target is computed into (hout, qout) and the march itself stays at t (so the trajectory does
+    not depend on the output times). KT: a shortened copy of that step. NT: the full pair, taken into
+    (hout, qout), and the output interpolated linearly in time between the states at t and t + 2 dt
+    (a shortened pair diffuses as a full one: its projection does not scale with dt). Returns (t, status, ready):
     ``ready = 1`` when (hout, qout) hold the state at t_target, 0 when (h, q) themselves are at
     t_target (or at rest).
 
@@ -1469,6 +1471,8 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             qold[i] = q[i]
         bad = -1
         partial = False
+        clip0 = fst[ST_CLIPPED]
+        cap0 = fst[ST_CAPPED]
         H = h
         Q = q
         if scheme == 0:
@@ -1555,14 +1559,17 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                 status = DT_COLLAPSE
                 break
             if t + 2.0 * dt > t_target:
-                # the output lies inside this pair: a shortened copy of it, the march stays at t
+                # the output lies inside this pair: the pair is taken in full into (hout, qout), and the
+                # output is interpolated linearly in time between the march's state at t and that one
+                # (below); the march stays at t. Not a shortened pair: the NT pair's projection onto the
+                # staggered grid and back moves volume whatever its length (its numerical diffusion goes
+                # as dx^2/dt), so a short pair took out through the outlet more than the full pair did
                 partial = True
                 for i in range(h.size):
                     hout[i] = h[i]
                     qout[i] = q[i]
                 H = hout
                 Q = qout
-                dt = 0.5 * (t_target - t)
             # base -> staggered: stag j between base j and j+1; j in [ulo-4, uhi+3] within [g0-1, g1]
             jlo = max(g0 - 1, ulo - 4)
             jhi = min(g1, uhi + 3)
@@ -1642,6 +1649,17 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             break
         if partial:
             ist[ST_PARTIAL] += 1
+            if scheme == 1:
+                # NT: the state at t_target between the march's states at t and t + 2 dt (a convex
+                # combination: h >= 0, the volume with what left conserved, the outflow monotone); the
+                # counters of the pair are the march's to book when it takes the pair
+                th = (t_target - t) / (2.0 * dt)
+                for i in range(ulo, uhi + 1):
+                    hout[i] = h[i] + th * (hout[i] - h[i])
+                    qout[i] = q[i] + th * (qout[i] - q[i])
+                vout = th * vout
+                fst[ST_CLIPPED] = clip0
+                fst[ST_CAPPED] = cap0
             fst[ST_OUTPART] = vout
             fill_ghosts(hout, qout, n, par[P_OUTLET] != 0.0)
             ready = 1

@@ -58,6 +58,13 @@ def test_cap_plane_convergence(scheme):
     margins (|eta| in [0.8, 1.2]) 1.85 / 1.75, about half of the error. Before the margin treatment
     (minmod also against the dry side): kt 1.35, nt 1.10, margins 1.22 / 1.00, and the wet edge
     (h > 1e-8) ran 12-19 cells ahead of the exact front.
+
+    Session 6 (F26: NT's gravity and friction on the cell's own volume; NT outputs interpolated in time
+    inside a pair): nt 3.24e-3, 9.84e-4, 2.64e-4, 7.13e-5 (1.84; 2.3x smaller at 25 cells, 2.4x at 200),
+    core 1.41e-3, 3.63e-4, 9.15e-5, 2.25e-5 (pairwise 1.96 / 1.99 / 2.03, fitted 1.990; it was 2.18,
+    where the 2 % gravity deficit at the pile cancelled part of the flux error), margins 1.77. The core's
+    order is asserted >= 1.95, not >= 2.0: a fitted order at the theoretical value is a coin toss for a
+    second-order scheme (50/100/200/400 cells: nt 1.998, kt 1.9997, pairwise within 2 +- 0.03).
     """
     ns = np.array([25, 50, 100, 200])
     total, core, margins = _cap_errors(scheme, ns)
@@ -65,7 +72,7 @@ def test_cap_plane_convergence(scheme):
     assert total[-1] < 2.5e-4
     assert _order(ns, total) >= 1.75
     assert _order(ns, margins) >= 1.65
-    assert _order(ns, core) >= 2.0
+    assert _order(ns, core) >= 1.95
 
 
 @pytest.mark.parametrize("scheme", SCHEMES)
@@ -348,16 +355,13 @@ def test_outflow_is_one_way(scheme):
         r = eulerian.solve(scene, cells, t_end=12.0, scheme=scheme)
         assert r.info["outlet"] == "outflow"
         assert 0.3 * r.mass[0] < r.mass_out[-1] < 0.95 * r.mass[0]
-        if scheme == "kt":
-            assert np.all(np.diff(r.mass_out) >= 0.0)
-        else:
-            # NT: the march is one-way (its outflow per pair is clamped at >= 0), but an output time
-            # inside a pair is a shortened copy of it, whose outflow may exceed the full pair's
-            # (measured: -1.4e-3 of 0.57 at 16 cells, 0 at 64; the copied ghosts gave -0.50)
-            assert np.min(np.diff(r.mass_out)) >= -3e-3 * r.mass[0]
+        # NT: an output inside a pair is interpolated in time between the march's states, so its outflow
+        # lies between theirs (with a shortened copy of the pair it could exceed the full pair's: -2.7e-3
+        # of the mass at 16 cells, -3.5e-3 with F26's source; the copied ghosts gave -0.50)
+        assert np.all(np.diff(r.mass_out) >= 0.0)
         np.testing.assert_allclose(r.mass + r.mass_out, r.mass[0], rtol=0, atol=1e-13)
         rise, scale, _ = energy_rise(r, scene, "eq3")
-        assert rise <= 0.2 / cells * scale, rise / scale   # measured 2.7e-3 / 2.6e-4 (nt), 2.4e-3 / 2.3e-4 (kt)
+        assert rise <= 0.2 / cells * scale, rise / scale   # measured 1.7e-3 / 1.8e-4 (nt), 2.4e-3 / 2.2e-4 (kt)
     t = eulerian.solve(scene, 16, t_end=12.0, scheme=scheme, outlet="transmissive")
     assert np.min(np.diff(t.mass_out)) < -1e-2
 
