@@ -12,7 +12,14 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
 -----------------------------------------------------------------
 * ``scheme="nt"``: Nessyahu-Tadmor staggered central scheme, predictor-corrector, as Tai et al.
   (2002) use it; taken in pairs of staggered steps with one dt so that every output lies on the base
-  grid. ``scheme="kt"``: Kurganov-Tadmor semi-discrete central scheme with SSP-RK2 (Heun).
+  grid. An output time inside a pair is not reached by a shortened pair: the march takes the full pair
+  (it does anyway, next) and the output is interpolated linearly in time between the states before and
+  after it. A pair's projection onto the staggered grid and back moves volume whatever its length (the
+  scheme's numerical diffusion goes as dx^2/dt), so a short pair diffused, and at the outlet sent out
+  more than the full pair did (mass_out fell by 3.5e-3 of the volume from one output to the next, F26
+  session 6); interpolated, the output is a convex combination of two states of the march: h >= 0,
+  volume with outflow conserved, mass_out monotone, the energy no higher than the two states'
+  (``info["output_steps"]`` counts these pairs). ``scheme="kt"``: Kurganov-Tadmor semi-discrete central scheme with SSP-RK2 (Heun).
 * Limiters ``minmod``, ``vanleer``, ``superbee``, ``mc`` on h and on the velocity (KT) or on the
   conserved variables and fluxes (NT). K = K_act / K_pass per cell by the sign of the limited
   velocity slope (Eq. 13 of HSN89); no earth pressure at all when the scene switches it off.
@@ -170,7 +177,7 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   tends to "u = 0 and in equilibrium" under refinement, and a cell it stops moved O(dx^2) per step.
   "Has flowed" (once faster than that threshold) keeps a release, or a pile that starts slowly, from
   being declared at rest before it moves. The decision is taken at the start of a step (never in the
-  shortened copy that lands on an output time), so the run does not depend on its output times.
+  output state computed inside a step), so the run does not depend on its output times.
   Measured (minmod): slow_start, counter_slope (with and without K = 1), drag_thin_margins,
   tai_curved_bed, thick_pile, box_on_chute rest at 16/32/64 cells (the first four and tai at 128 too),
   each run bit for bit the one without the criterion up to the step at which it stops it; pluss87 /

@@ -261,7 +261,7 @@ def test_eulerian_stopping_criterion_keeps_window_and_output_independence(name, 
     t = 100, max |u| 1.0e-4; the other F24 scenes are in test_medium_mesh_rest, slow), and the run
     over the active window, the full update and a run with other output times stop at the same step
     with the same deposit (the decision is taken at the start of a step, never
-    in the shortened copy that lands on an output time)."""
+    in the output state computed inside a step)."""
     scene = S.build(name)
     solve = _solve("eulerian")
     a = solve(scene, cells, scheme=scheme)

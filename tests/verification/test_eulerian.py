@@ -366,6 +366,36 @@ def test_outflow_is_one_way(scheme):
     assert np.min(np.diff(t.mass_out)) < -1e-2
 
 
+def test_nt_output_inside_a_pair_is_continuous_in_time():
+    """An NT output time inside a pair is interpolated in time between the march's states (F26, session
+    6): just after a state of the march the output is that state, to O(the time elapsed), and outputs
+    inside one pair lie on a straight line. A shortened pair (the rule before) projected onto the
+    staggered grid and back whatever its length: 1e-10 after a state of the march it differed from it by
+    the projection's diffusion (measured 1.4e-3 in h here, of h_max 0.91)."""
+    setup = fv.build(sh.load_scene("cap_plane"), 40, fv.Options(scheme="nt"))
+    a = fv.March(setup)
+    a.advance_to(0.7)
+    tn = a.t_march
+    assert 0.0 < tn < 0.7 and a.ready == 1      # 0.7 lies inside a pair: the march stayed at tn
+    b = fv.March(setup)
+    b.advance_to(tn)                            # the march's own state at tn (a full pair ends there)
+    assert b.ready == 0 and b.t_march == tn
+    h_n, q_n = b.physical()
+    out = []
+    for k in (1, 2, 3):
+        b.advance_to(tn + k * 1e-10)
+        assert b.ready == 1 and b.t_march == tn
+        out.append(b.physical())
+    scale = h_n.max()
+    assert np.max(np.abs(out[0][0] - h_n)) < 1e-7 * scale
+    assert np.max(np.abs(out[0][1] - q_n)) < 1e-7 * scale
+    np.testing.assert_allclose(out[2][0] - out[1][0], out[1][0] - out[0][0], rtol=0, atol=1e-14 * scale)
+    # the state interpolated at 0.7 lies between the march's states too: the same march, bit for bit
+    c = fv.March(setup)
+    c.advance_to(0.7)
+    assert np.array_equal(c.physical()[0], a.physical()[0])
+
+
 def test_draining_cells_keep_no_spurious_speed():
     """F22: without earth pressure the rear cells of a cap on a frictionless plane drain while gravity
     drives them; a cell that lost most of its volume in a pair kept the momentum of its start volume (an
