@@ -285,11 +285,24 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "bed": {"type": "arc", "slope_deg": 38.0, "a": 0.146484375, "length": 12.0},
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "box", "rear": 1.5, "length": 2.0, "height": 0.75},
-                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}, 17)}
+                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}, 17),
+               "pressureless-drag-chute": ({
+                   "name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "chute", "slope_deg": 41.0, "inclined_length": 6.0, "radius": 3.0,
+                           "runout_length": 4.0},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "cap", "rear": 1.5, "length": 0.5, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.002}}, 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
+    ("eulerian", "pressureless-drag-chute"): (
+        "stress_findings.md F28 (session 6, open): NT, no earth pressure, no friction, drag: the film on the "
+        "run-out breaks into humps (19 sign changes of the second difference of h at t = 12, 16 cells, > 16; "
+        "17 at 24 cells). Their spacing is ~0.19 in xi at 16 and 32 cells (6 and 12 cells), and h_max grows "
+        "with the resolution: the clustering of a pressureless flow with drag, not a grid-scale mode. Before "
+        "F26's source fix NT smoothed it at these resolutions (11-14), not at 128 cells (20); KT has 20 at 64"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open): KT on the same scene: 1.178e-2 at 17 cells against 0.2/17 = "
         "1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass): KT's rise is ~0.2/cells here"),
