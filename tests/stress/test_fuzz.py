@@ -292,7 +292,14 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                            "runout_length": 4.0},
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "cap", "rear": 1.5, "length": 0.5, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.002}}, 16)}
+                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.002}}, 16),
+               "wall-frictionless-rear-cap": ({
+                   "name": "fuzz-plane-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
+                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -303,6 +310,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "17 at 24 cells). Their spacing is ~0.19 in xi at 16 and 32 cells (6 and 12 cells), and h_max grows "
         "with the resolution: the clustering of a pressureless flow with drag, not a grid-scale mode. Before "
         "F26's source fix NT smoothed it at these resolutions (11-14), not at 128 cells (20); KT has 20 at 64"),
+    ("eulerian", "wall-frictionless-rear-cap"): (
+        "stress_findings.md F29 (session 6, open; the F23 family): a cap whose rear margin is at the wall, "
+        "variable friction 0 deg at the rear: the energy rises by 0.50 of the 2.4e-4 released at 16 cells "
+        "(> 0.2/16); 5.7 / 0.78 / 0.050 at 8 / 12 / 24 cells; the same before F26 (0.52 at 16)"),
+    ("eulerian-kt", "wall-frictionless-rear-cap"): (
+        "stress_findings.md F29 (session 6, open; the F23 family): KT on the same scene: 3.5e-2 of the released "
+        "at 16 cells (> 0.2/16), 9.2e-2 / 3.2e-2 at 8 / 12; 24 cells pass"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open): KT on the same scene: 1.178e-2 at 17 cells against 0.2/17 = "
         "1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass): KT's rise is ~0.2/cells here"),
