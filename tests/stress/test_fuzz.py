@@ -318,8 +318,11 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F29 (session 6, open; the F23 family): KT on the same scene: 3.5e-2 of the released "
         "at 16 cells (> 0.2/16), 9.2e-2 / 3.2e-2 at 8 / 12; 24 cells pass"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
-        "stress_findings.md F26 (session 5, open): KT on the same scene: 1.178e-2 at 17 cells against 0.2/17 = "
-        "1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass): KT's rise is ~0.2/cells here"),
+        "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
+        "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "
+        "KT's first-order error at a pressureless delta shock: after the turn on the counter-slope the local-"
+        "speed diffusion of the mass flux moves the spike's mass uphill against the converging stream (a "
+        "centroid drift the momentum does not carry); no principled fix within KT"),
 }
 #: Regression cases where the paper's (non-dissipative) viscosity gains energy by design (F14):
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
