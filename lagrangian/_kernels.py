@@ -45,7 +45,8 @@ from savage_hutter import physics
 
 __all__ = [
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "nodal_masses_np", "viscous_accel_np",
-    "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "MOVED", "FLOWED", "ENDGAME_UPDATES",
+    "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "INVISCID", "MOVED", "FLOWED", "ENDGAME_UPDATES",
+    "ENDGAME_DROP",
     "node_forces", "viscous_solve", "kick", "bound_margins", "stable_dt", "drift", "advance",
     "lam_kappa_np", "lam_kappa_cumulative", "lam_kappa_dual_np", "node_forces_np", "viscous_solve_np", "kick_np",
     "bound_margins_np", "stable_dt_np", "drift_np",
@@ -70,11 +71,13 @@ AT_REST = 1     # every boundary at rest, confirmed by the next step
 CHUNK = 2       # max_steps taken (return to the caller for progress and the step limit)
 TANGLED = 3     # a cell length fell to 0 (boundaries crossed) or its thickness passed h_cap
 NONFINITE = 4   # a velocity or the step became non-finite
+INVISCID = 5    # the end game dropped the artificial viscosity: the caller goes on without it (visc, implicit None)
 
 # indices into the float and int state arrays of :func:`advance`
-F_T, F_DT_PREV, F_DT_MIN, F_DT_MAX, F_DT_SUM, F_T_REST, F_U_RESIDUAL, F_U_CREEP, F_ENDGAME, F_ENDGAME_NEXT = range(10)
+(F_T, F_DT_PREV, F_DT_MIN, F_DT_MAX, F_DT_SUM, F_T_REST, F_U_RESIDUAL, F_U_CREEP, F_ENDGAME, F_ENDGAME_NEXT,
+ F_ENDGAME_SLIP, F_INVISCID) = range(12)
 #: size of the float state of :func:`advance`
-N_FSTATE = 10
+N_FSTATE = 12
 #: ``moved`` codes: 0 never moved, MOVED moved, FLOWED once faster than friction stops in one update
 MOVED = 1
 FLOWED = 2
@@ -82,6 +85,8 @@ FLOWED = 2
 ENDGAME_UPDATES = 100
 #: after a static test that fails, the end game tests again ENDGAME_RETRY steps later at the earliest
 ENDGAME_RETRY = 16
+#: the ENDGAME_DROP-th static test that fails in a creep drops the artificial viscosity (status INVISCID)
+ENDGAME_DROP = 100
 I_STEPS, I_PENDING, I_WHERE = range(3)
 
 
@@ -634,6 +639,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
         frozen = True  # the update reproduces every velocity and the drift will move no boundary
         creep = True  # every moving boundary has flowed and is slower than friction stops in one update
         umax = 0.0
+        drop = False
         for j in range(n + 1):
             v = unew[j]
             # the stopping rule maps a NaN drive to 0 (comparisons with NaN are false): test its inputs too
@@ -677,8 +683,14 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
                     break
             if held:
                 fstate[F_ENDGAME] += 1.0
+                fstate[F_ENDGAME_SLIP] = 0.0
             else:  # a state that static friction does not hold: not again for a while (the cost)
                 fstate[F_ENDGAME_NEXT] = istate[I_STEPS] + ENDGAME_RETRY
+                if visc is not None or implicit is not None:
+                    # a creep held back only by the artificial viscosity: the ENDGAME_DROP-th such test drops it
+                    fstate[F_ENDGAME_SLIP] += 1.0
+                    if fstate[F_ENDGAME_SLIP] >= ENDGAME_DROP and fstate[F_INVISCID] == 0.0:
+                        drop = True
             if held and fstate[F_ENDGAME] >= ENDGAME_UPDATES:
                 for j in range(n + 1):
                     u[j] = 0.0
@@ -687,6 +699,8 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
                 fstate[F_T_REST] = t
                 fstate[F_U_CREEP] = umax
                 return AT_REST
+        if not (moving and creep):
+            fstate[F_ENDGAME_SLIP] = 0.0  # the failed static tests are counted over an uninterrupted creep
         if moving:
             istate[I_PENDING] = 0
         elif istate[I_PENDING] == 1:
@@ -710,6 +724,11 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             fstate[F_DT_MIN] = dt
         if dt > fstate[F_DT_MAX]:
             fstate[F_DT_MAX] = dt
+        if drop:  # at the end of the step: the caller goes on from the next one without the viscosity
+            fstate[F_INVISCID] = 1.0
+            fstate[F_T] = t
+            fstate[F_DT_PREV] = dt_prev
+            return INVISCID
     fstate[F_T] = t
     fstate[F_DT_PREV] = dt_prev
     return CHUNK
@@ -746,6 +765,7 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             istate[I_WHERE] = int(np.argmin(ok))
             return NONFINITE
         nzu = unew != 0.0
+        drop = False
         frozen = bool(np.all((unew[nzu] == u[nzu]) & (xi[nzu] + dt * unew[nzu] == xi[nzu])))
         slow = np.abs(unew) <= dtau * r
         creep = bool(np.all(slow[nzu] & (moved[nzu] == FLOWED)))
@@ -764,8 +784,12 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             held = bool(np.all((np.abs(a0) <= r0) & (np.abs(u) <= dtau * r0)))
             if held:
                 fstate[F_ENDGAME] += 1.0
+                fstate[F_ENDGAME_SLIP] = 0.0
             else:
                 fstate[F_ENDGAME_NEXT] = istate[I_STEPS] + ENDGAME_RETRY
+                if visc is not None or implicit is not None:
+                    fstate[F_ENDGAME_SLIP] += 1.0
+                    drop = bool(fstate[F_ENDGAME_SLIP] >= ENDGAME_DROP and fstate[F_INVISCID] == 0.0)
             if held and fstate[F_ENDGAME] >= ENDGAME_UPDATES:
                 fstate[F_T] = t
                 fstate[F_DT_PREV] = dt_prev
@@ -773,6 +797,8 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
                 fstate[F_U_CREEP] = float(np.max(np.abs(u)))
                 u[:] = 0.0
                 return AT_REST
+        if not (np.any(nzu) and creep):
+            fstate[F_ENDGAME_SLIP] = 0.0
         if np.any(nzu):
             istate[I_PENDING] = 0
         elif istate[I_PENDING] == 1:
@@ -796,6 +822,11 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
         fstate[F_DT_SUM] += dt
         fstate[F_DT_MIN] = min(fstate[F_DT_MIN], dt)
         fstate[F_DT_MAX] = max(fstate[F_DT_MAX], dt)
+        if drop:
+            fstate[F_INVISCID] = 1.0
+            fstate[F_T] = t
+            fstate[F_DT_PREV] = dt_prev
+            return INVISCID
     fstate[F_T] = t
     fstate[F_DT_PREV] = dt_prev
     return CHUNK

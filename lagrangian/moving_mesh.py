@@ -190,7 +190,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -410,6 +410,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     rec: list[tuple] = []
     stop_time = None
     reason = "t_end reached"
+    t_inviscid = None  # when the end game dropped the viscosity (Rest)
 
     def record(t, u_out):
         rec_t.append(t)
@@ -452,6 +453,11 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
                                              f"length {dl[i]:.3g}, at the place given)", t=float(fstate[K.F_T]),
                                              xi=float(0.5 * (xi[i] + xi[i + 1])))
                     continue
+                if status == K.INVISCID:
+                    # the end game: a creep held back only by the artificial viscosity; go on without it
+                    t_inviscid = float(fstate[K.F_T])
+                    terms = replace(terms, visc=None, implicit=None)
+                    continue
                 break
             if status == K.TANGLED:
                 i = int(istate[K.I_WHERE])
@@ -472,6 +478,9 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
                 elif fstate[K.F_U_CREEP] > 0.0:
                     reason = (f"at rest (the end game: a creep of velocities <= {fstate[K.F_U_CREEP]:.2g}, below what "
                               "friction stops in one update, on a deposit held by static friction)")
+                if t_inviscid is not None:
+                    reason += (f"; the end game dropped the artificial viscosity at t = {t_inviscid:.6g} (a creep "
+                               "that static friction did not hold, held back only by the viscosity)")
                 break
             # REACHED
             if target in out_set:
@@ -498,11 +507,11 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         reason = "time limit reached before rest"
 
     return _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate, u,
-                   time.perf_counter() - wall0, t_goal, mass)
+                   time.perf_counter() - wall0, t_goal, mass, t_inviscid)
 
 
 def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate, u_half, seconds,
-            t_goal, cell_mass) -> sh.Result:
+            t_goal, cell_mass, t_inviscid=None) -> sh.Result:
     t = np.array(rec_t, dtype=float)
     xs = np.array([r[0] for r in rec])
     hs = np.array([r[1] for r in rec])
@@ -532,6 +541,7 @@ def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate,
         "rest_residual_u": float(fstate[K.F_U_RESIDUAL]),
         "rest_creep_u": float(fstate[K.F_U_CREEP]),
         "endgame_updates": int(fstate[K.F_ENDGAME]),
+        "inviscid_from": t_inviscid,
     }
     return sh.Result(t=t, x=x_c, h=hs, u=u_c, front=xs[:, -1].copy(), rear=xs[:, 0].copy(), mass=mass,
                      seconds=seconds, solver="lagrangian", cells=cells, stop_time=stop_time, info=info)

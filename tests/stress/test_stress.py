@@ -59,14 +59,7 @@ CONFIG_IDS = ["lagrangian", "lagrangian-dissipative", "eulerian-nt", "eulerian-k
 #: Bugs found by this suite that were not fixed by the deadline (stress_findings.md): test name and
 #: case id -> reason. Those cases are xfail(strict=True): a fix makes them XPASS, which fails, so the
 #: entry must then be removed.
-_DISS_CREEP = ("stress_findings.md F24 (open; Lagrangian addendum, session 5): with K = 1 the dissipative viscosity's "
-               "deposit is not held by static friction at u = 0 (three boundaries behind the rear margin exceed it by "
-               "0.5 %); held by the viscous stress of a sliding slab it relaxes onto the threshold exponentially "
-               "(half-life ~10), at a fixed point of the scheme only at t = 214 > the time limit 160 (the end game "
-               "of the moving_mesh docstring, Rest, needs a static balance)")
-KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ("test_medium_mesh_rest", "counter_slope+isotropic-lagrangian-dissipative"): _DISS_CREEP,
-}
+KNOWN_BUGS: dict[tuple[str, str], str] = {}
 
 
 def _cases(test: str, rows, ids):

@@ -312,6 +312,63 @@ def test_end_game_twin_and_rule():
     assert st == K.CHUNK and fs[K.F_ENDGAME] == 0.0
 
 
+def test_end_game_drops_the_viscosity_of_a_creep_static_friction_does_not_hold():
+    """A creep (every moving boundary has flowed and is slower than dtau r) whose state with u = 0 static
+    friction does not hold: the ENDGAME_DROP-th consecutive failed static test ends its step with the
+    status INVISCID and F_INVISCID set, the caller goes on without the artificial viscosity (moving_mesh
+    docstring, Rest). Not without a viscosity to drop, not a second time, and an update that is no creep
+    starts the count again."""
+    args = _creeping_pile(30.0)  # delta 30 < zeta 35: not held
+    args[19] = (1e-9, K.DISSIPATIVE)  # a viscosity too weak to change the creep
+    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.INVISCID and fs[K.F_INVISCID] == 1.0 and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP
+    assert fs[K.F_ENDGAME] == 0.0 and np.all(u != 0.0)
+    assert fs[K.F_T] > 0.0 and fs[K.F_DT_PREV] > 0.0  # the step was completed (drift, time)
+    # once dropped, never again
+    args = _creeping_pile(30.0)
+    args[19] = (1e-9, K.DISSIPATIVE)
+    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
+    args[5][K.F_INVISCID] = 1.0
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP
+    # no viscosity (mu = 0): nothing to drop, nothing counted
+    args = _creeping_pile(30.0)
+    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP - 1
+    # an update that is no creep (boundaries that never flowed) starts the count again
+    args = _creeping_pile(30.0)
+    args[19] = (1e-9, K.DISSIPATIVE)
+    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
+    args[4][:] = K.MOVED
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == 0.0
+    # a static test that holds starts it again too (and counts for the end game)
+    args = _creeping_pile(40.0)
+    args[19] = (1e-9, K.DISSIPATIVE)
+    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == 0.0 and fs[K.F_ENDGAME] == 1.0
+
+
+def test_a_fixed_point_of_the_scheme_is_rest():
+    """Velocities the update reproduces bit for bit and that move no boundary in floating point (a flat
+    frictionless bed, no pressure: no drive, no resistance; |u dt| far below half an ulp of xi): the
+    run is at rest at that level, the residual velocity in F_U_RESIDUAL (moving_mesh docstring, Rest)."""
+    n = 10
+    xi = np.linspace(1.0, 2.0, n + 1)
+    mass = np.full(n, 0.1)
+    fs = np.zeros(K.N_FSTATE)
+    fs[K.F_DT_MIN] = np.inf
+    args = [xi, np.full(n + 1, 1e-20), mass, mass / np.diff(xi), np.full(n + 1, K.FLOWED, np.int8), fs,
+            np.zeros(3, np.int64), 1.0, 10, True, 0.5, 1e9, np.array([0.0, 10.0]), np.zeros(2),
+            None, (0.0,), None, None, None, (0.02, K.DISSIPATIVE), None]
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.AT_REST and fs[K.F_U_RESIDUAL] == 1e-20 and fs[K.F_T_REST] == 0.0
+    assert fs[K.F_ENDGAME] == 0.0 and fs[K.F_INVISCID] == 0.0
+
+
 def test_flowed_marks_boundaries_once_faster_than_friction_stops():
     """``moved``: FLOWED where an update left a boundary faster than dtau r, MOVED where it moved slower
     (and had not flowed), 0 where it never moved; FLOWED is kept."""

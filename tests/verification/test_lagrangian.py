@@ -19,6 +19,7 @@ import pytest
 import lagrangian
 import savage_hutter as sh
 from lagrangian import moving_mesh as mm
+from lagrangian import _kernels as K
 
 
 def _order(n, err):
@@ -369,21 +370,33 @@ def test_dissipative_viscosity_pluss87_runs_to_rest(viscosity, form):
     assert res.info["viscosity_form"] == form
 
 
-def test_rest_at_a_fixed_point_of_the_scheme():
-    """F5: drag with thin margins (pluss87, c = 0.01, a profile release with thin ends, K = 1). The rear
-    margin creeps with a velocity that drag and viscosity bring down only asymptotically; once the step
-    reproduces every velocity and moves no boundary in floating point, the state is a fixed point and
-    the run ends at rest (measured at 32 cells: t = 94.8, residual |u| = 2.2e-13). Continued with a
-    t_end, the outputs after the stop time hold the rest state."""
+def test_rest_after_the_end_game_drops_the_viscosity():
+    """F5, F24: drag with thin margins (pluss87, c = 0.01, a profile release with thin ends, K = 1). The
+    rear margin creeps with a velocity that drag and viscosity bring down only asymptotically, on a state
+    that static friction does not hold at u = 0. It used to end at a fixed point of the scheme (measured
+    at 32 cells: t = 94.8, residual |u| = 2.2e-13), in a state still not held (equilibrium excess
+    +3.8e-5). The end game now drops the artificial viscosity after ENDGAME_DROP failed static tests of
+    the creep; the margin slides on to a static balance and the run rests by the update (measured:
+    viscosity dropped at t = 74.24, rest at 74.64, the rear 2.3e-4 further down, the front the same).
+    The final state is held at every boundary; continued with a t_end, the outputs after the stop time
+    hold the rest state."""
     L = 0.30
     scene = sh.load_scene("pluss87").with_changes(
         {"effects": {"drag": 0.01, "earth_pressure": "isotropic"},
          "release": {"shape": "profile", "rear": None, "s": [0.0, 0.2 * L, 0.5 * L, 0.8 * L, L],
                      "h": [0.0, 0.0075, 0.15, 0.0075, 0.0]}})
     res = lagrangian.solve(scene, 32)
-    assert res.at_rest and "fixed point" in res.info["reason"], res.info["reason"]
-    assert 0.0 < res.info["rest_residual_u"] < 1e-10
+    assert res.at_rest and "dropped the artificial viscosity" in res.info["reason"], res.info["reason"]
+    assert 0.0 < res.info["inviscid_from"] < res.stop_time
+    assert res.info["rest_residual_u"] == 0.0 and res.info["rest_creep_u"] == 0.0  # a rest by the update
     assert np.all(res.u[-1] == 0.0) and res.t[-1] == res.stop_time < mm.time_limit(scene)
+    # a static balance: |a| <= R at every boundary with u = 0 (viscosity and drag vanish there)
+    terms = mm.build_terms(scene, mm.Options())
+    mass = mm.initial_mesh(scene, 32)[1]
+    xi = res.info["edges"][-1]
+    a, r, _ = K.node_forces_np(xi, np.zeros_like(xi), res.h[-1], mass, np.full(xi.size, K.FLOWED, np.int8),
+                               *terms.bed, *terms.kernel_args()[:6])
+    assert np.all(np.abs(a) <= r)
     more = lagrangian.solve(scene, 32, t_end=2.0 * res.stop_time,
                             output_times=[res.stop_time * 0.5, res.stop_time * 1.5, 2.0 * res.stop_time])
     # other output times shorten other steps: the same rest, reached at a slightly different time
