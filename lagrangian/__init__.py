@@ -63,7 +63,8 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time); where the run
         ended at a fixed point of the scheme or by the end game for a creep, the largest velocity set to
         0 (``rest_residual_u``, ``rest_creep_u``; 0 otherwise) and the end game's count
-        (``endgame_updates``).
+        (``endgame_updates``); ``inviscid_from``, the time from which the end game ran the deposit
+        without the artificial viscosity (None if it did not).
         The scheme's choices (margins, the dry-front bound, variable steps, rest) are described in
         :mod:`lagrangian.moving_mesh`.
 

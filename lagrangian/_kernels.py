@@ -606,7 +606,11 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
     K set-valued where ``moved``); the ``ENDGAME_UPDATES``-th such update stops the run at its level with
     u set to 0 (the largest velocity set to 0 in ``F_U_CREEP``, the count in ``F_ENDGAME``; after a static
     test that fails the next is made ``ENDGAME_RETRY`` steps later at the earliest, ``F_ENDGAME_NEXT``,
-    for the cost of a creep that is slow but not held). ``moved``
+    for the cost of a creep that is slow but not held). The ``ENDGAME_DROP``-th consecutive static test
+    that fails in a creep (counted in ``F_ENDGAME_SLIP``; an update that is no creep or a test that holds
+    resets it; only with a viscosity to drop) ends its step with the status ``INVISCID`` and
+    ``F_INVISCID`` set: the caller goes on without the artificial viscosity (``visc``, ``implicit`` None),
+    so that the slide the viscosity kept to an exponential approach ends in a static balance. ``moved``
     is updated by every update: MOVED where a boundary has moved, FLOWED where an update left it faster
     than ``dtau r``. See :mod:`lagrangian.moving_mesh` (Rest). ``fstate``/``istate`` carry t, dt_prev,
     step statistics, the pending-rest flag and where a failure happened.
