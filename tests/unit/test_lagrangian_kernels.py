@@ -265,7 +265,9 @@ def _creeping_pile(delta_deg):
 def _advance_both(args):
     out = []
     for impl in ("numba", "numpy"):
-        a = [x.copy() if isinstance(x, np.ndarray) else x for x in args]
+        # copies of the state; the bed arrays as the terms hold them (read-only: the compiled signature
+        # of the advance_twin cases, no compilation of its own)
+        a = [x.copy() if isinstance(x, np.ndarray) and k < 12 else x for k, x in enumerate(args)]
         if impl == "numba":
             st = K.advance(*a, *(np.empty(a[0].size) for _ in range(6)))
         else:
@@ -361,8 +363,10 @@ def test_a_fixed_point_of_the_scheme_is_rest():
     mass = np.full(n, 0.1)
     fs = np.zeros(K.N_FSTATE)
     fs[K.F_DT_MIN] = np.inf
+    bed_s, bed_z = np.array([0.0, 10.0]), np.zeros(2)
+    bed_s.flags.writeable = bed_z.flags.writeable = False  # as the terms hold them
     args = [xi, np.full(n + 1, 1e-20), mass, mass / np.diff(xi), np.full(n + 1, K.FLOWED, np.int8), fs,
-            np.zeros(3, np.int64), 1.0, 10, True, 0.5, 1e9, np.array([0.0, 10.0]), np.zeros(2),
+            np.zeros(3, np.int64), 1.0, 10, True, 0.5, 1e9, bed_s, bed_z,
             None, (0.0,), None, None, None, (0.02, K.DISSIPATIVE), None]
     st, u, moved, fs = _advance_both(args)
     assert st == K.AT_REST and fs[K.F_U_RESIDUAL] == 1e-20 and fs[K.F_T_REST] == 0.0
