@@ -75,9 +75,9 @@ INVISCID = 5    # the end game dropped the artificial viscosity: the caller goes
 
 # indices into the float and int state arrays of :func:`advance`
 (F_T, F_DT_PREV, F_DT_MIN, F_DT_MAX, F_DT_SUM, F_T_REST, F_U_RESIDUAL, F_U_CREEP, F_ENDGAME, F_ENDGAME_NEXT,
- F_ENDGAME_SLIP, F_INVISCID) = range(12)
+ F_ENDGAME_SLIP, F_INVISCID, F_SLIP_T0) = range(13)
 #: size of the float state of :func:`advance`
-N_FSTATE = 12
+N_FSTATE = 13
 #: ``moved`` codes: 0 never moved, MOVED moved, FLOWED once faster than friction stops in one update
 MOVED = 1
 FLOWED = 2
@@ -85,8 +85,10 @@ FLOWED = 2
 ENDGAME_UPDATES = 100
 #: after a static test that fails, the end game tests again ENDGAME_RETRY steps later at the earliest
 ENDGAME_RETRY = 16
-#: the ENDGAME_DROP-th static test that fails in a creep drops the artificial viscosity (status INVISCID)
+#: with K constant, the ENDGAME_DROP-th consecutive static test that fails in a creep drops the artificial
+#: viscosity (status INVISCID), once that creep has lasted ENDGAME_DROP_TIME (dimensionless time) as well
 ENDGAME_DROP = 100
+ENDGAME_DROP_TIME = 10.0
 I_STEPS, I_PENDING, I_WHERE = range(3)
 
 
@@ -606,10 +608,11 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
     K set-valued where ``moved``); the ``ENDGAME_UPDATES``-th such update stops the run at its level with
     u set to 0 (the largest velocity set to 0 in ``F_U_CREEP``, the count in ``F_ENDGAME``; after a static
     test that fails the next is made ``ENDGAME_RETRY`` steps later at the earliest, ``F_ENDGAME_NEXT``,
-    for the cost of a creep that is slow but not held). The ``ENDGAME_DROP``-th consecutive static test
-    that fails in a creep (counted in ``F_ENDGAME_SLIP``; an update that is no creep or a test that holds
-    resets it; only with a viscosity to drop) ends its step with the status ``INVISCID`` and
-    ``F_INVISCID`` set: the caller goes on without the artificial viscosity (``visc``, ``implicit`` None),
+    for the cost of a creep that is slow but not held). With K constant (no pressure, or K_act = K_pass),
+    the ``ENDGAME_DROP``-th consecutive static test that fails in a creep (counted in ``F_ENDGAME_SLIP``;
+    an update that is no creep or a test that holds resets it; only with a viscosity to drop), made
+    ``ENDGAME_DROP_TIME`` or more after the first of them (``F_SLIP_T0``), ends its step with the status
+    ``INVISCID`` and ``F_INVISCID`` set: the caller goes on without the artificial viscosity (``visc``, ``implicit`` None),
     so that the slide the viscosity kept to an exponential approach ends in a static balance. ``moved``
     is updated by every update: MOVED where a boundary has moved, FLOWED where an update left it faster
     than ``dtau r``. See :mod:`lagrangian.moving_mesh` (Rest). ``fstate``/``istate`` carry t, dt_prev,
@@ -690,10 +693,14 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
                 fstate[F_ENDGAME_SLIP] = 0.0
             else:  # a state that static friction does not hold: not again for a while (the cost)
                 fstate[F_ENDGAME_NEXT] = istate[I_STEPS] + ENDGAME_RETRY
-                if visc is not None or implicit is not None:
-                    # a creep held back only by the artificial viscosity: the ENDGAME_DROP-th such test drops it
+                if (visc is not None or implicit is not None) and (pressure is None or pressure[1] == pressure[2]):
+                    # a creep held back only by the artificial viscosity, K constant: the ENDGAME_DROP-th such
+                    # test, ENDGAME_DROP_TIME after the first, drops it
                     fstate[F_ENDGAME_SLIP] += 1.0
-                    if fstate[F_ENDGAME_SLIP] >= ENDGAME_DROP and fstate[F_INVISCID] == 0.0:
+                    if fstate[F_ENDGAME_SLIP] == 1.0:
+                        fstate[F_SLIP_T0] = t
+                    if (fstate[F_ENDGAME_SLIP] >= ENDGAME_DROP and t - fstate[F_SLIP_T0] >= ENDGAME_DROP_TIME
+                            and fstate[F_INVISCID] == 0.0):
                         drop = True
             if held and fstate[F_ENDGAME] >= ENDGAME_UPDATES:
                 for j in range(n + 1):
@@ -791,9 +798,12 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
                 fstate[F_ENDGAME_SLIP] = 0.0
             else:
                 fstate[F_ENDGAME_NEXT] = istate[I_STEPS] + ENDGAME_RETRY
-                if visc is not None or implicit is not None:
+                if (visc is not None or implicit is not None) and (pressure is None or pressure[1] == pressure[2]):
                     fstate[F_ENDGAME_SLIP] += 1.0
-                    drop = bool(fstate[F_ENDGAME_SLIP] >= ENDGAME_DROP and fstate[F_INVISCID] == 0.0)
+                    if fstate[F_ENDGAME_SLIP] == 1.0:
+                        fstate[F_SLIP_T0] = t
+                    drop = bool(fstate[F_ENDGAME_SLIP] >= ENDGAME_DROP and t - fstate[F_SLIP_T0] >= ENDGAME_DROP_TIME
+                                and fstate[F_INVISCID] == 0.0)
             if held and fstate[F_ENDGAME] >= ENDGAME_UPDATES:
                 fstate[F_T] = t
                 fstate[F_DT_PREV] = dt_prev

@@ -316,41 +316,49 @@ def test_end_game_twin_and_rule():
 
 def test_end_game_drops_the_viscosity_of_a_creep_static_friction_does_not_hold():
     """A creep (every moving boundary has flowed and is slower than dtau r) whose state with u = 0 static
-    friction does not hold: the ENDGAME_DROP-th consecutive failed static test ends its step with the
-    status INVISCID and F_INVISCID set, the caller goes on without the artificial viscosity (moving_mesh
-    docstring, Rest). Not without a viscosity to drop, not a second time, and an update that is no creep
-    starts the count again."""
-    args = _creeping_pile(30.0)  # delta 30 < zeta 35: not held
-    args[19] = (1e-9, K.DISSIPATIVE)  # a viscosity too weak to change the creep
-    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
-    st, u, moved, fs = _advance_both(args)
+    friction does not hold, K constant: the ENDGAME_DROP-th consecutive failed static test, made
+    ENDGAME_DROP_TIME or more after the first, ends its step with the status INVISCID and F_INVISCID
+    set, the caller goes on without the artificial viscosity (moving_mesh docstring, Rest). Not earlier,
+    not with K_act != K_pass, not without a viscosity to drop, not a second time, and an update that is
+    no creep or a static test that holds starts the count again."""
+    def pile(delta, count, t0=-K.ENDGAME_DROP_TIME, visc=(1e-9, K.DISSIPATIVE)):
+        args = _creeping_pile(delta)  # K = 1; delta 30 < zeta 35: not held, 40: held
+        args[19] = visc  # a viscosity too weak to change the creep
+        args[5][K.F_ENDGAME_SLIP] = count
+        args[5][K.F_SLIP_T0] = t0
+        return args
+
+    st, u, moved, fs = _advance_both(pile(30.0, K.ENDGAME_DROP - 1))
     assert st == K.INVISCID and fs[K.F_INVISCID] == 1.0 and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP
     assert fs[K.F_ENDGAME] == 0.0 and np.all(u != 0.0)
     assert fs[K.F_T] > 0.0 and fs[K.F_DT_PREV] > 0.0  # the step was completed (drift, time)
+    # the creep began less than ENDGAME_DROP_TIME ago: counted, not dropped
+    st, u, moved, fs = _advance_both(pile(30.0, K.ENDGAME_DROP - 1, t0=-0.5 * K.ENDGAME_DROP_TIME))
+    assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP and fs[K.F_INVISCID] == 0.0
+    # the first failed test of a creep starts its clock
+    st, u, moved, fs = _advance_both(pile(30.0, 0, t0=-1.0))
+    assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == 1.0 and fs[K.F_SLIP_T0] == 0.0
     # once dropped, never again
-    args = _creeping_pile(30.0)
-    args[19] = (1e-9, K.DISSIPATIVE)
-    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
+    args = pile(30.0, K.ENDGAME_DROP - 1)
     args[5][K.F_INVISCID] = 1.0
     st, u, moved, fs = _advance_both(args)
     assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP
     # no viscosity (mu = 0): nothing to drop, nothing counted
-    args = _creeping_pile(30.0)
-    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
-    st, u, moved, fs = _advance_both(args)
+    st, u, moved, fs = _advance_both(pile(30.0, K.ENDGAME_DROP - 1, visc=None))
     assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP - 1
+    # K_act != K_pass (the inviscid scheme's K switching is not stable at a deposit's margin): not counted
+    args = pile(30.0, K.ENDGAME_DROP - 1)
+    eps, k, _ = args[14]
+    args[14] = (eps, k, 1.5 * k)
+    st, u, moved, fs = _advance_both(args)
+    assert st == K.CHUNK and fs[K.F_INVISCID] == 0.0 and fs[K.F_ENDGAME_SLIP] <= K.ENDGAME_DROP - 1
     # an update that is no creep (boundaries that never flowed) starts the count again
-    args = _creeping_pile(30.0)
-    args[19] = (1e-9, K.DISSIPATIVE)
-    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
+    args = pile(30.0, K.ENDGAME_DROP - 1)
     args[4][:] = K.MOVED
     st, u, moved, fs = _advance_both(args)
     assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == 0.0
     # a static test that holds starts it again too (and counts for the end game)
-    args = _creeping_pile(40.0)
-    args[19] = (1e-9, K.DISSIPATIVE)
-    args[5][K.F_ENDGAME_SLIP] = K.ENDGAME_DROP - 1
-    st, u, moved, fs = _advance_both(args)
+    st, u, moved, fs = _advance_both(pile(40.0, K.ENDGAME_DROP - 1))
     assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == 0.0 and fs[K.F_ENDGAME] == 1.0
 
 

@@ -374,12 +374,12 @@ def test_rest_after_the_end_game_drops_the_viscosity():
     """F5, F24: drag with thin margins (pluss87, c = 0.01, a profile release with thin ends, K = 1). The
     rear margin creeps with a velocity that drag and viscosity bring down only asymptotically, on a state
     that static friction does not hold at u = 0. It used to end at a fixed point of the scheme (measured
-    at 32 cells: t = 94.8, residual |u| = 2.2e-13), in a state still not held (equilibrium excess
-    +3.8e-5). The end game now drops the artificial viscosity after ENDGAME_DROP failed static tests of
-    the creep; the margin slides on to a static balance and the run rests by the update (measured:
-    viscosity dropped at t = 74.24, rest at 74.64, the rear 2.3e-4 further down, the front the same).
-    The final state is held at every boundary; continued with a t_end, the outputs after the stop time
-    hold the rest state."""
+    at 32 cells: t = 94.8, residual |u| = 2.2e-13). With K = 1 the end game now drops the artificial
+    viscosity after ENDGAME_DROP failed static tests of the creep over ENDGAME_DROP_TIME; the margin
+    slides on to a static balance and the run rests by the update (measured: viscosity dropped at
+    t = 83.33, rest at 83.70, the rear within 6e-8 of the fixed point's, the front the same). The final
+    state is held at every boundary; continued with a t_end, the outputs after the stop time hold the
+    rest state."""
     L = 0.30
     scene = sh.load_scene("pluss87").with_changes(
         {"effects": {"drag": 0.01, "earth_pressure": "isotropic"},
