@@ -89,8 +89,10 @@ Choices the paper leaves open, and why:
   ``info["rest_creep_u"]``, the count in ``info["endgame_updates"]``, the reason says so. Why 100: a
   run that the update brings to rest passes through the end game in its last 1-3 updates (28 on
   tai_curved_bed at 64 cells, the most measured), so with 100 such a run rests bit for bit as before
-  (the runs listed under the inviscid finish below), while a creep that lives in it stops after ~400
-  steps. After a static test that fails the next is made
+  (pluss87 at 100 cells, every form and viscosity; the stress scenes at 16 and 64 cells, both forms;
+  at 400 cells counter_slope with the paper's form, slow_start with ``"dissipative"``, pluss87 with
+  ``"dissipative"``; tai_curved_bed at 256 cells with the paper's form), while a creep that lives in it
+  stops after ~400 steps. After a static test that fails the next is made
   16 steps later at the earliest (``ENDGAME_RETRY``): a creep that is slow but not held (below) would
   otherwise pay a second evaluation of the forces at every step.
   "Has flowed" keeps a release or a pile that starts slowly from being stopped before it has moved.
@@ -99,9 +101,8 @@ Choices the paper leaves open, and why:
   boundary at rest next to a moving one takes K by the sign of du/dxi (the neighbour's velocity, at
   the stopping rule's scale), K_act does not hold it and K_pass does, and the cycle repeats for ever
   (it rests at t = 13.34 now, the paper's form at 13.26). The same on slow_start at 400 cells with the
-  paper's form, which came to rest at t = 80.4 after such a creep and stopped at 66.08 with the end
-  game (the front the same, the rear 8.4e-5 further down: the creep had moved it up the slope by that
-  much; with the inviscid finish below at 54.97);
+  paper's form, which came to rest at t = 80.4 after such a creep and now stops at 66.08 (the front
+  the same, the rear 8.4e-5 further down: the creep had moved it up the slope by that much);
   drag_thin_margins at 64 cells with ``"dissipative"``, at rest at 118.2 (before: not by the time
   limit, 120).
   *The inviscid finish.* A creep can also be held back by the artificial viscosity alone: the state
@@ -110,32 +111,33 @@ Choices the paper leaves open, and why:
   it approaches the friction threshold overdamped, ``dx/dt ~ excess / c`` with the conductance
   ``c = mu h / dl`` of the cell across which the slab meets the resting mass: exponentially, with a
   half-life proportional to mu N (counter_slope+isotropic, ``"dissipative"``, mu = 0.02: 2.6 / 5.3 /
-  ~10 at 100 / 200 / 400 cells; at 200 cells with mu = 0.01 / 0.04: 2.7 / 14). It reaches no static
-  balance in finite time, and the time to rest grows without bound under refinement at fixed mu: a
-  property of the artificial viscosity, not of the model (Savage-Hutter has none). Without it the
-  excess boundaries slide on under Coulomb friction and stop in finite time in a state static
-  friction holds (from the 400-cell creep at t = 40: 2.3e-5 further, at rest 1.1 time units later).
-  So the ``ENDGAME_DROP``-th (100) consecutive static test that fails in a creep (an update that is
-  no creep, or a test that holds, starts the count again; the tests are ``ENDGAME_RETRY`` steps apart,
-  so it takes at least 1,600 steps of creep) ends its step, and the run goes on without the artificial
-  viscosity (``visc`` and ``implicit`` None: status ``INVISCID`` of :func:`lagrangian._kernels.advance`;
-  ``info["inviscid_from"]``, the reason says so); a rest by the update (or by the end game) follows.
-  Where it acts the viscosity has nothing left to do: every moving boundary is slower than friction
-  removes in one update (no shock, no front). A run that the update brings to rest does not fail 100
-  tests in a row (at most 2 in its last 28 updates), so it rests bit for bit as before: pluss87 at 100
-  cells, every form and viscosity; the stress scenes at 16 and 64 cells, both forms, but
-  tai_curved_bed at 64 with ``"dissipative"``; at 400 cells counter_slope (both forms, explicit and
-  implicit viscosity), slow_start ``"dissipative"``, pluss87 ``"dissipative_h2"``; tai_curved_bed at
-  256 cells with the paper's form. What changes are the runs that ended at a fixed point or after a
-  long viscous creep (stop times, before -> after): counter_slope+isotropic ``"dissipative"`` at 100 /
-  200 / 400 cells 87.1 / 145.0 / 213.8 -> 20.2 / 18.5 / 24.7, with the paper's form at 400 cells
-  32.62 -> 21.79; tai_curved_bed ``"dissipative"`` at 64 / 128 / 256 cells 37.8 / 44.6 / 91.66 ->
-  28.67 / 18.2 / 15.11; pluss87 ``"dissipative"`` at 200 / 400 cells 22.5 / 48.88 -> 11.2 / 10.17;
-  slow_start at 400 cells with the paper's form 66.08 -> 54.97; F5's drag scene at 32 cells 94.8 ->
-  74.6. The fronts are the same (to 4e-7); the deposits move by at most 6e-4 (boundaries next to the
-  rear margin: 0.2 ... 7 % of a mean cell, the most on slow_start), and they are static balances now,
-  where the fixed points were not quite (equilibrium excess +3.8e-5 on F5's scene, +2.8e-5 on
-  tai_curved_bed at 256 cells; now -5e-5 ... -2e-2) (stress_findings.md F24).
+  ~10 at 100 / 200 / 400 cells; at 200 cells with mu = 0.01: 2.7). It reaches no static balance in
+  finite time (the fixed-point rule above ends it, at t = 87 / 145 / 214), and the time to rest grows
+  without bound under refinement at fixed mu: a property of the artificial viscosity, not of the model
+  (Savage-Hutter has none). Without it the excess boundaries slide on under Coulomb friction and stop
+  in finite time in a state static friction holds (from the 400-cell creep at t = 40: 2.3e-5 further,
+  at rest 1.1 time units later). So, where K is constant (no pressure, or K_act = K_pass), the
+  ``ENDGAME_DROP``-th (100) consecutive static test that fails in a creep, ``ENDGAME_DROP_TIME`` (10)
+  or more after the first of them (an update that is no creep, or a test that holds, starts the count
+  again), ends its step, and the run goes on without the artificial viscosity (``visc`` and
+  ``implicit`` None: status ``INVISCID`` of :func:`lagrangian._kernels.advance`;
+  ``info["inviscid_from"]``, the reason says so); a rest by the update follows. Where it acts the
+  viscosity has nothing left to do: every moving boundary is slower than friction removes in one update
+  (no shock, no front). Not with K_act != K_pass: there the viscosity also damps the K switching, and
+  without it a deposit's margin is not stable (pluss87 at 800 cells, implicit, ``"dissipative"``: a
+  settling creep that the end game stops at t = 15.67 had its viscosity dropped at 14.29 by an earlier
+  form of this rule; the rear margin's excess grew from 6 % to 1e4 and the mesh tangled at 17.16). Not
+  after a few steps: the count alone (at least 1,600 steps, the tests being ``ENDGAME_RETRY`` apart)
+  shrinks in time with the step, hence the time. Runs with K_act != K_pass are unchanged by
+  construction; of the K = 1 runs measured, those that the update or the end game brings to rest are
+  bit for bit the same (stop time, front, rear, steps; e.g. the stress scenes at 16 and 64 cells, both
+  forms, but tai_curved_bed at 64 with ``"dissipative"``; tai_curved_bed at 256 cells with the paper's
+  form), and those that ended at a fixed point rest earlier where the viscous approach was heading:
+  counter_slope+isotropic ``"dissipative"`` at 100 / 200 / 400 cells 87.1 / 145.0 / 213.8 -> 27.7 /
+  29.0 / 34.6, the paper's form at 400 cells 32.62 -> 31.64; tai_curved_bed ``"dissipative"`` at 64 /
+  128 / 256 cells 37.8 / 44.6 / 91.7 -> 28.7 / 24.4 / 24.2; F5's drag scene at 32 cells 94.8 -> 83.7.
+  Fronts and rears the same (to 4e-7), every boundary within 4.7e-5 of the fixed point's (0.5 % of a
+  mean cell or less) (stress_findings.md F24).
 * **Energy: the paper's viscosity** (``viscosity_form="paper"``, the default) is ``mu d2u/dxi2`` at the
   interior boundaries (not weighted by h). It is not dissipative where h varies: its power
   ``-mu int h_xi u u_xi`` is positive at a margin where h falls while u grows outwards, and it is not the
@@ -200,8 +202,8 @@ Choices the paper leaves open, and why:
   boundary at the friction threshold, coupled viscously to resting neighbours, creeps: stop time on
   tai_curved_bed 14.5 / 37.8 / 44.6 / 91.7 at 32 ... 256 cells, against 15.5 / 15.5 / 15.4 / 15.3 with
   ``"dissipative_h2"`` and 16 ... 20 with the paper's form; pluss87 9.0 / 22.5 / 48.9 at 100 / 200 /
-  400 cells); the end game's inviscid finish (**Rest**) ends that creep: 14.5 / 28.7 / 18.2 / 15.1 and
-  9.0 / 11.2 / 10.2. ``"dissipative_h2"`` on pluss87 at 400 cells did not come to rest by the
+  400 cells); on tai_curved_bed (K = 1) the end game's inviscid finish (**Rest**) ends that creep:
+  14.5 / 28.7 / 24.4 / 24.2. ``"dissipative_h2"`` on pluss87 at 400 cells did not come to rest by the
   time limit: its rear margin crept backwards (max |u| 4.6e-4 at t = 120, decaying like t^-0.8; the same
   with the masses m/2); a deposit static friction holds at u = 0, so the end game (**Rest**) stops it
   at t = 57.86 (the front the same, the rear at 7.5096, 0.020 further down than the creep had taken it
