@@ -79,14 +79,19 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   base state's speeds) for both halves; it is not checked this way (its predicted velocities are
   bounded by twice the step's a_max; this case: 2.2e-3 at 16 cells, no u < 0); its draining cells
   have the speed bound of the next item (F22).
-* NT, draining cells: a cell that loses more than half its volume in a pair keeps the momentum the
-  sources gave its start volume (gravity on all of it); on what is left that can be a spurious speed
-  (stress_findings.md F22: without earth pressure, an output state held a film of h 1e-8 at u = 9580).
-  Its speed is bounded by ``2 a_max + 2 dt (1 + mu)``, twice the pair's largest wave speed (the
+* NT, the speed bound of a pair: a cell that loses more than half its volume in a pair keeps the
+  momentum the sources gave its start volume (gravity on all of it); on what is left that can be a
+  spurious speed (stress_findings.md F22: without earth pressure, an output state held a film of h 1e-8
+  at u = 9580). A film next to a thick moving cell can also take from the pair's projection a momentum
+  out of all proportion to its volume without draining (F30: h 5.8e-8 at u = 1.2e4 after a pair that
+  took it from 9.8e-8; the next pairs then ran at dt ~ 1e-6). Every cell's speed is bounded by ``2 a_max + 2 dt (1 + mu)``, twice the pair's largest wave speed (the
   dry-front speed u + 2c) plus what gravity and friction add (mu the friction coefficient; with Eq. 20
   the sum of its front and rear values, an upper bound); the momentum removed is
   ``info["momentum_capped"]`` (measured: 3e-7 and 1e-10 of a peak momentum 1.9 on cap_plane at 100 and
-  400 cells, 0 on pluss87). Where the bound does not act the run is bit for bit the same.
+  400 cells, 0 on pluss87). Where the bound does not act the run is bit for bit the same (session 6,
+  the bound on every cell, not only the draining ones: the stress scenes at 16 and 64 cells and pluss87
+  at 100 cells are unchanged except counter_slope, whose front moves by 5e-4 / 3e-4 at 16 / 64 cells,
+  momentum capped 2.6e-7 / 1.1e-7 against 7.4e-8 / 4.0e-8).
 * NT, body forces (stress_findings.md F26): gravity and the basal resistance (per unit mass, at the
   predicted half-time states) act on a volume that moves with the mass. The corrector puts them on the
   staggered cell's own volume averaged over the step, ``hbar = (h_B^n + h_B^{n+1})/2``, so that a

@@ -1623,11 +1623,13 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                         hn = 0.0
                     H[i] = hn
                     qn = q1[i] if hn > par[P_HDRY] else 0.0
-                    if hn < 0.5 * hold[i] and abs(qn) > ucap * hn:
-                        # a cell that lost most of its volume in the pair keeps the momentum its
-                        # start volume took from the sources (gravity on all of it); on what is left
-                        # that is a spurious speed (F22: a film of h 1e-8 at |u| ~ 1e4). Its speed is
-                        # bounded by ucap; the momentum removed is booked in ST_CAPPED
+                    if abs(qn) > ucap * hn:
+                        # no cell is faster than the pair's speed bound ucap: a cell that lost most of
+                        # its volume keeps the momentum its start volume took from the sources (gravity
+                        # on all of it), and a film beside a thick moving cell can take from the
+                        # projection a momentum out of proportion to its volume (F22: a film of h 1e-8
+                        # at |u| ~ 1e4; F30: h 5.8e-8 at 1.2e4, not draining). The momentum removed is
+                        # booked in ST_CAPPED
                         qc = math.copysign(ucap * hn, qn)
                         fst[ST_CAPPED] += abs(qn - qc) * par[P_DX]
                         qn = qc

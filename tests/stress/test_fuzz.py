@@ -299,7 +299,14 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 1.0},
                    "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
-                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16)}
+                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16),
+               "film-speed-chute": ({
+                   "name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "chute", "slope_deg": 23.5, "inclined_length": 4.0, "radius": 1.5,
+                           "runout_length": 4.0},
+                   "material": {"bed_friction_deg": 18.713, "internal_friction_deg": 32.812},
+                   "release": {"shape": "cap", "rear": 1.125, "length": 0.5445145311765328, "height": 0.625},
+                   "effects": {"curvature": True, "earth_pressure": "off", "drag": 0.0}}, 20)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
