@@ -5,8 +5,9 @@
 1. Cell-steps per second of the bare kernel (``March.advance_to``, no py-pde) at 400, 1600 and 6400
    grid cells, single-threaded (the kernels have no parallel loops), window off: every grid cell is
    updated every step, wet or dry. Counted: ``March.cell_updates`` = updated cells x full steps (the
-   kernel adds the window's width at the end of each step; a step shortened for an output is not
-   counted, and the timed runs end by the step limit so there is none). KT: one step = one SSP-RK2 step
+   kernel adds the window's width at the end of each step; the step an output inside it takes (KT's
+   shortened copy, or the full NT pair an output is interpolated in) is not counted, and the timed runs
+   end by the step limit so there is none). KT: one step = one SSP-RK2 step
    (two stages); NT: one step = one pair of staggered steps (per staggered step: twice the figure).
    The scene: the dam break on the 35 deg plane with the release over 90 % of the 30-long grid, each run
    from the release to t = 2, when the grid is still ~95 % wet and moving (the column ``wet``). The
@@ -107,7 +108,7 @@ def _timed(setup: fv.Setup, steps: int, min_seconds: float, specialize: bool) ->
             try:
                 m.advance_to(1e9)
             except sh.SolverError:
-                pass                           # the step limit ends the run (no shortened output step)
+                pass                           # the step limit ends the run (no output step)
         wall += time.perf_counter() - w0
         cpu += time.process_time() - c0
         updates += sum(m.cell_updates for m in marches)
