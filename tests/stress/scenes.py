@@ -147,13 +147,18 @@ def constant_k(scene: sh.Scene) -> sh.Scene:
 def static_margin(scene: sh.Scene, n: int = 20001) -> float:
     """Smallest margin of static friction over the released pile, for both K_act and K_pass:
     ``min(tan delta cos zeta - |sin zeta - eps K cos zeta h0_xi|)``; positive means every point is held
-    at rest (NOTES.md, "Where u = 0 the Coulomb term is set-valued")."""
+    at rest (NOTES.md, "Where u = 0 the Coulomb term is set-valued"). K is the scene's: K_act and K_pass
+    of the material, 1 with isotropic pressure, 0 with earth pressure off (session 6: the material's K
+    were taken whatever the effects said, so a pressureless cap whose rear lies on a slope steeper than
+    delta counted as held, and the fuzz asserted that it did not move)."""
     rel, bed, mat = scene.release, scene.bed, scene.material
     xi = np.linspace(rel.rear, rel.front, n)[1:-1]
     hx = np.gradient(rel.thickness(xi), xi)
     z = bed.zeta(xi)
+    ep = sh.find_effect(sh.build_effects(scene), sh.EarthPressure)
+    ks = (ep.k_act, ep.k_pass) if ep is not None else (0.0,)
     worst = math.inf
-    for K in (mat.k_act, mat.k_pass):
+    for K in ks:
         drive = np.abs(np.sin(z) - scene.eps * K * np.cos(z) * hx)
         worst = min(worst, float(np.min(math.tan(mat.delta) * np.cos(z) - drive)))
     return worst

@@ -306,7 +306,26 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                            "runout_length": 4.0},
                    "material": {"bed_friction_deg": 18.713, "internal_friction_deg": 32.812},
                    "release": {"shape": "cap", "rear": 1.125, "length": 0.5445145311765328, "height": 0.625},
-                   "effects": {"curvature": True, "earth_pressure": "off", "drag": 0.0}}, 20)}
+                   "effects": {"curvature": True, "earth_pressure": "off", "drag": 0.0}}, 20),
+               "arc-pressureless-rear-unheld": ({
+                   "name": "fuzz-arc-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "arc", "slope_deg": 35.0, "a": 0.125, "length": 8.0},
+                   "material": {"bed_friction_deg": 27.0, "internal_friction_deg": 27.0},
+                   "release": {"shape": "cap", "rear": 1.5, "length": 1.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}, 24),
+               "arc-threshold-cap": ({
+                   "name": "fuzz-arc-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "arc", "slope_deg": 27.0, "a": 0.125, "length": 8.0},
+                   "material": {"bed_friction_deg": 21.0, "internal_friction_deg": 21.0},
+                   "release": {"shape": "cap", "rear": 1.5, "length": 1.0, "height": 0.3125},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16),
+               "chute-threshold-box": ({
+                   "name": "fuzz-chute-box", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
+                           "runout_length": 4.0},
+                   "material": {"bed_friction_deg": 26.0, "internal_friction_deg": 32.0},
+                   "release": {"shape": "box", "rear": 0.375, "length": 0.5, "height": 0.75},
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 18)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -324,6 +343,22 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "wall-frictionless-rear-cap"): (
         "stress_findings.md F29 (session 6, open; the F23 family): KT on the same scene: 3.5e-2 of the released "
         "at 16 cells (> 0.2/16), 9.2e-2 / 3.2e-2 at 8 / 12; 24 cells pass"),
+    ("eulerian", "arc-pressureless-rear-unheld"): (
+        "stress_findings.md F31 (session 6, open): NT, no earth pressure, a cap whose rear lies on the arc "
+        "steeper than delta (28.4 > 27 deg): the rear slides into the held front part; the energy rises by "
+        "1.75e-2 of the released at 24 cells (> 0.2/24); 0.11 at 8, 2.2e-2 at 32; 12 and 16 pass; the same "
+        "before F26; KT passes"),
+    ("eulerian", "arc-threshold-cap"): (
+        "stress_findings.md F31 (session 6, open; the F23 family): NT, a cap on the arc at its static "
+        "threshold: the energy rises by 9.6e-5 against 2.2e-7 released (443x) at 16 cells; 2.6e2x at 32; the "
+        "same before F26"),
+    ("eulerian-kt", "arc-threshold-cap"): (
+        "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 0.21 of the released "
+        "at 16 cells, 0.40 at 24, 8.1e-2 at 32; the same before F26"),
+    ("eulerian-kt", "chute-threshold-box"): (
+        "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
+        "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
+        "pass"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
         "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "
