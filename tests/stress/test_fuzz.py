@@ -325,7 +325,13 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                            "runout_length": 4.0},
                    "material": {"bed_friction_deg": 26.0, "internal_friction_deg": 32.0},
                    "release": {"shape": "box", "rear": 0.375, "length": 0.5, "height": 0.75},
-                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 18)}
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 18),
+               "valley-box-isotropic": ({
+                   "name": "fuzz-profile-box", "units": "dimensionless", "scales": {"eps": 0.05},
+                   "bed": {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [20.0, 20.0, -1.0, -1.0]},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "box", "rear": 0.9, "length": 2.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -359,6 +365,11 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
         "pass"),
+    ("lagrangian-dissipative", "valley-box-isotropic"): (
+        "stress_findings.md F32 (session 6, open): the dissipative Lagrangian form, a frictionless box through "
+        "a valley, K = 1: the energy rises by 1.33e-2 of the released at 16 cells (> 0.2/16): 2.68e-2, 1.87e-2, "
+        "1.16e-2, 9.9e-3, 6.9e-3 at 8, 12, 20, 24, 32 cells, about 0.21/cells; 64 cells pass; the same before "
+        "this session's Lagrangian change; the paper form and both Eulerian schemes pass"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
         "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "
