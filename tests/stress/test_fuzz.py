@@ -369,7 +369,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F32 (session 6, open): the dissipative Lagrangian form, a frictionless box through "
         "a valley, K = 1: the energy rises by 1.33e-2 of the released at 16 cells (> 0.2/16): 2.68e-2, 1.87e-2, "
         "1.16e-2, 9.9e-3, 6.9e-3 at 8, 12, 20, 24, 32 cells, about 0.21/cells; 64 cells pass; the same before "
-        "this session's Lagrangian change; the paper form and both Eulerian schemes pass"),
+        "this session's Lagrangian change; both Eulerian schemes pass (the paper form: PAPER_VISCOSITY_GAINS)"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
         "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "
@@ -381,7 +381,8 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
 #: their energy is reported for it and the gain pinned by test_paper_viscosity_gains_energy_on_a_frictionless_chute.
 #: valley-outlet (frictionless too): the paper form gains 2.6e-2 of the energy in motion at 16 ... 256 cells
 #: (1.30e-2 / 1.31e-2 absolute at 16 / 256), the dissipative form 1.8e-5 at 16 cells and 0 from 32 on.
-PAPER_VISCOSITY_GAINS = {"frictionless-chute", "valley-outlet"}
+#: valley-box-isotropic (frictionless, F32): the paper form gains 5.4e-2 of the released at 16 cells.
+PAPER_VISCOSITY_GAINS = {"frictionless-chute", "valley-outlet", "valley-box-isotropic"}
 
 
 #: Fuzzed configurations: (id, solver, options, energy asserted). The Lagrangian default (the paper's
