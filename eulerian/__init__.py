@@ -377,8 +377,10 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         End time (dimensionless). Default: ``scene.run.t_end``; if that is None too, the run goes on
         until all mass is at rest or ``t_max``.
     output_times : array_like, optional
-        Times at which the state is stored (the march lands on each exactly). Default: 101 times
-        over [0, t_end], or every ``dt_out`` when running to rest.
+        Times at which the state is stored, each exactly: KT takes a shortened copy of the step
+        that passes it, NT interpolates linearly in time within the pair that passes it (module
+        docstring); the march itself never depends on them. Default: 101 times over [0, t_end], or
+        every ``dt_out`` when running to rest.
     scheme : {"nt", "kt"}
     limiter : {"minmod", "vanleer", "superbee", "mc"}
     cfl : float
