@@ -331,7 +331,13 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "bed": {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [20.0, 20.0, -1.0, -1.0]},
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "box", "rear": 0.9, "length": 2.0, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 16)}
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 16),
+               "arc-threshold-cap-rear": ({
+                   "name": "fuzz-arc-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "arc", "slope_deg": 23.0, "a": 0.125, "length": 8.0},
+                   "material": {"bed_friction_deg": 20.0, "internal_friction_deg": 20.0},
+                   "release": {"shape": "cap", "rear": 0.5625, "length": 1.0, "height": 0.5},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -361,6 +367,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "arc-threshold-cap"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 0.21 of the released "
         "at 16 cells, 0.40 at 24, 8.1e-2 at 32; the same before F26"),
+    ("eulerian", "arc-threshold-cap-rear"): (
+        "stress_findings.md F31 (session 6, open; the F23 family): NT, a cap on the arc whose rear lies just "
+        "steeper than delta: the energy rises by 0.18 of the 5.8e-4 released at 16 cells; 0.38 / 0.30 / 9.7e-2 "
+        "/ 4.0e-2 at 8 / 12 / 24 / 32 cells (before F26: 0.50 / 0.52 / 0.25 / 7.9e-2 / 4.8e-2)"),
+    ("eulerian-kt", "arc-threshold-cap-rear"): (
+        "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 6.9e-2 of the released "
+        "at 16 cells; 0.11 / 0.22 / 1.3e-2 at 8 / 12 / 24; 32 cells pass; the same before this session"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
