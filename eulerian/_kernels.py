@@ -1188,13 +1188,14 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
         b = a + 1
         fa = flim[a]
         fb = flim[b]
-        hn = 0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b]) - lam * (fb - fa)
+        h0 = 0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b])   # the B cell's average at the start
+        hn = h0 - lam * (fb - fa)
         if hn < 0.0:
             clipped -= hn
             hn = 0.0
         qa = 0.5 * (q[a] + q[b]) + 0.125 * (sq[a] - sq[b])
         # gravity on the B cell's own volume, averaged over the step (F26)
-        hbar = 0.5 * (0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b]) + hn)
+        hbar = 0.5 * (h0 + hn)
         drive = -(Fpq[b] - Fpq[a]) / dx + hbar * geoB[2, j]
         if bg == 1:
             # h^2/2 dbeta/dxi between the two predicted states: with the flux difference this makes
@@ -2190,9 +2191,10 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     half_l[kk] = 0.5 * h[kk] - 0.125 * sh[kk]
     j = np.arange(jlo, jhi + 1)
     a, b = j + off, j + off + 1
-    hn = np.maximum(0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b]) - lam * (flim[b] - flim[a]), 0.0)
+    h0 = 0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b])
+    hn = np.maximum(h0 - lam * (flim[b] - flim[a]), 0.0)
     qa = 0.5 * (q[a] + q[b]) + 0.125 * (sq[a] - sq[b])
-    hbar = 0.5 * (0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b]) + hn)
+    hbar = 0.5 * (h0 + hn)
     drive = -(Fpq[b] - Fpq[a]) / dx + hbar * geoB[2, j]
     if bg == 1:
         drive = drive + (bt[b] - bt[a]) / dx * 0.25 * (hp[a] * hp[a] + hp[b] * hp[b])
