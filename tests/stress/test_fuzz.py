@@ -337,7 +337,14 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "bed": {"type": "arc", "slope_deg": 23.0, "a": 0.125, "length": 8.0},
                    "material": {"bed_friction_deg": 20.0, "internal_friction_deg": 20.0},
                    "release": {"shape": "cap", "rear": 0.5625, "length": 1.0, "height": 0.5},
-                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)}
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16),
+               "held-deposit-staircase": ({
+                   "name": "fuzz-chute-box", "units": "dimensionless", "scales": {"eps": 0.5},
+                   "bed": {"type": "chute", "slope_deg": 21.0, "inclined_length": 2.5, "radius": 1.0,
+                           "runout_length": 4.0},
+                   "material": {"bed_friction_deg": 19.25, "internal_friction_deg": 22.0},
+                   "release": {"shape": "box", "rear": 0.0, "length": 0.5, "height": 0.75},
+                   "effects": {"curvature": True, "earth_pressure": "isotropic", "drag": 0.01}}, 17)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -374,6 +381,12 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "arc-threshold-cap-rear"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 6.9e-2 of the released "
         "at 16 cells; 0.11 / 0.22 / 1.3e-2 at 8 / 12 / 24; 32 cells pass; the same before this session"),
+    ("eulerian-kt", "held-deposit-staircase"): (
+        "stress_findings.md F33 (session 6, open): KT, a thick box (eps 0.5) at the wall with drag: a drag-limited "
+        "film runs into the held deposit, whose rear part (u = 0) takes an odd-even staircase (increments "
+        "alternating 0.011 / 0.002 / 0.008 / 0.003 ..., alternation over 11 cells at 20 cells): 17 sign changes "
+        "at t = 11.5, 17 cells (> 16), 25 at 20 cells; 8-16, 24, 32, 40 cells pass; NT and the Lagrangian pass; "
+        "the same before this session"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
