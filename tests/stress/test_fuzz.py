@@ -265,6 +265,25 @@ def _pressureless_valley(shape, eps, s, zeta, rear, effects):
             "effects": {"curvature": False, "earth_pressure": "off", **effects}}
 
 
+def _chute(slope, inclined, radius):
+    return {"type": "chute", "slope_deg": slope, "inclined_length": inclined, "radius": radius,
+            "runout_length": 4.0}
+
+
+def _arc(slope):
+    return {"type": "arc", "slope_deg": slope, "a": 0.125, "length": 8.0}
+
+
+def _case(bed, delta, phi, release, pressure, eps=0.01, curvature=False, drag=0.0, **effects):
+    """A regression scene in the fuzzer's own form (its name from the bed and the release shape):
+    release = (shape, rear, length, height); the effects beyond pressure, curvature and drag by keyword."""
+    shape, rear, length, height = release
+    return {"name": f"fuzz-{bed['type']}-{shape}", "units": "dimensionless", "scales": {"eps": eps},
+            "bed": bed, "material": {"bed_friction_deg": delta, "internal_friction_deg": phi},
+            "release": {"shape": shape, "rear": rear, "length": length, "height": height},
+            "effects": {"curvature": curvature, "earth_pressure": pressure, "drag": drag, **effects}}
+
+
 REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "held-at-once": (_plane(5.0, 15.0, 15.0, 0.0), 8),
                "held-short-cap": (_held_short_cap(), 8),
@@ -280,71 +299,31 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    {"drag": 0.002, "variable_friction": {"front_deg": 3.75, "rear_deg": 0.0}}), 16),
                "pressureless-valley-cap": (_pressureless_valley(
                    "cap", 0.01, [0.0, 3.0, 4.0, 8.0], [20.0, 20.0, -6.0, -6.0], 1.5, {"drag": 0.0}), 16),
-               "pressureless-arc-box-long": ({
-                   "name": "fuzz-arc-box", "units": "dimensionless", "scales": {"eps": 0.01},
-                   "bed": {"type": "arc", "slope_deg": 38.0, "a": 0.146484375, "length": 12.0},
-                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
-                   "release": {"shape": "box", "rear": 1.5, "length": 2.0, "height": 0.75},
-                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}, 17),
-               "pressureless-drag-chute": ({
-                   "name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
-                   "bed": {"type": "chute", "slope_deg": 41.0, "inclined_length": 6.0, "radius": 3.0,
-                           "runout_length": 4.0},
-                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
-                   "release": {"shape": "cap", "rear": 1.5, "length": 0.5, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.002}}, 16),
-               "wall-frictionless-rear-cap": ({
-                   "name": "fuzz-plane-cap", "units": "dimensionless", "scales": {"eps": 0.01},
-                   "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
-                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
-                   "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
-                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16),
-               "film-speed-chute": ({
-                   "name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.01},
-                   "bed": {"type": "chute", "slope_deg": 23.5, "inclined_length": 4.0, "radius": 1.5,
-                           "runout_length": 4.0},
-                   "material": {"bed_friction_deg": 18.713, "internal_friction_deg": 32.812},
-                   "release": {"shape": "cap", "rear": 1.125, "length": 0.5445145311765328, "height": 0.625},
-                   "effects": {"curvature": True, "earth_pressure": "off", "drag": 0.0}}, 20),
-               "arc-pressureless-rear-unheld": ({
-                   "name": "fuzz-arc-cap", "units": "dimensionless", "scales": {"eps": 0.01},
-                   "bed": {"type": "arc", "slope_deg": 35.0, "a": 0.125, "length": 8.0},
-                   "material": {"bed_friction_deg": 27.0, "internal_friction_deg": 27.0},
-                   "release": {"shape": "cap", "rear": 1.5, "length": 1.0, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.0}}, 24),
-               "arc-threshold-cap": ({
-                   "name": "fuzz-arc-cap", "units": "dimensionless", "scales": {"eps": 0.01},
-                   "bed": {"type": "arc", "slope_deg": 27.0, "a": 0.125, "length": 8.0},
-                   "material": {"bed_friction_deg": 21.0, "internal_friction_deg": 21.0},
-                   "release": {"shape": "cap", "rear": 1.5, "length": 1.0, "height": 0.3125},
-                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16),
-               "chute-threshold-box": ({
-                   "name": "fuzz-chute-box", "units": "dimensionless", "scales": {"eps": 0.01},
-                   "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
-                           "runout_length": 4.0},
-                   "material": {"bed_friction_deg": 26.0, "internal_friction_deg": 32.0},
-                   "release": {"shape": "box", "rear": 0.375, "length": 0.5, "height": 0.75},
-                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 18),
-               "valley-box-isotropic": ({
-                   "name": "fuzz-profile-box", "units": "dimensionless", "scales": {"eps": 0.05},
-                   "bed": {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [20.0, 20.0, -1.0, -1.0]},
-                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
-                   "release": {"shape": "box", "rear": 0.9, "length": 2.0, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 16),
-               "arc-threshold-cap-rear": ({
-                   "name": "fuzz-arc-cap", "units": "dimensionless", "scales": {"eps": 0.01},
-                   "bed": {"type": "arc", "slope_deg": 23.0, "a": 0.125, "length": 8.0},
-                   "material": {"bed_friction_deg": 20.0, "internal_friction_deg": 20.0},
-                   "release": {"shape": "cap", "rear": 0.5625, "length": 1.0, "height": 0.5},
-                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16),
-               "held-deposit-staircase": ({
-                   "name": "fuzz-chute-box", "units": "dimensionless", "scales": {"eps": 0.5},
-                   "bed": {"type": "chute", "slope_deg": 21.0, "inclined_length": 2.5, "radius": 1.0,
-                           "runout_length": 4.0},
-                   "material": {"bed_friction_deg": 19.25, "internal_friction_deg": 22.0},
-                   "release": {"shape": "box", "rear": 0.0, "length": 0.5, "height": 0.75},
-                   "effects": {"curvature": True, "earth_pressure": "isotropic", "drag": 0.01}}, 17)}
+               "pressureless-arc-box-long": (_case(
+                   {"type": "arc", "slope_deg": 38.0, "a": 0.146484375, "length": 12.0}, 0.0, 15.0,
+                   ("box", 1.5, 2.0, 0.75), "off"), 17),
+               "pressureless-drag-chute": (_case(
+                   _chute(41.0, 6.0, 3.0), 0.0, 15.0, ("cap", 1.5, 0.5, 1.0), "off", drag=0.002), 16),
+               "wall-frictionless-rear-cap": (_case(
+                   {"type": "plane", "slope_deg": 5.0, "length": 6.0}, 0.0, 15.0, ("cap", 0.0, 1.0, 1.0),
+                   "isotropic", variable_friction={"front_deg": 15.0, "rear_deg": 0.0}), 16),
+               "film-speed-chute": (_case(
+                   _chute(23.5, 4.0, 1.5), 18.713, 32.812, ("cap", 1.125, 0.5445145311765328, 0.625), "off",
+                   curvature=True), 20),
+               "arc-pressureless-rear-unheld": (_case(
+                   _arc(35.0), 27.0, 27.0, ("cap", 1.5, 1.0, 1.0), "off"), 24),
+               "arc-threshold-cap": (_case(
+                   _arc(27.0), 21.0, 21.0, ("cap", 1.5, 1.0, 0.3125), "active-passive"), 16),
+               "chute-threshold-box": (_case(
+                   _chute(20.0, 3.0, 1.0), 26.0, 32.0, ("box", 0.375, 0.5, 0.75), "isotropic"), 18),
+               "valley-box-isotropic": (_case(
+                   {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [20.0, 20.0, -1.0, -1.0]},
+                   0.0, 15.0, ("box", 0.9, 2.0, 1.0), "isotropic", eps=0.05), 16),
+               "arc-threshold-cap-rear": (_case(
+                   _arc(23.0), 20.0, 20.0, ("cap", 0.5625, 1.0, 0.5), "active-passive"), 16),
+               "held-deposit-staircase": (_case(
+                   _chute(21.0, 2.5, 1.0), 19.25, 22.0, ("box", 0.0, 0.5, 0.75), "isotropic", eps=0.5,
+                   curvature=True, drag=0.01), 17)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
