@@ -390,10 +390,24 @@ def test_nt_output_inside_a_pair_is_continuous_in_time():
     assert np.max(np.abs(out[0][0] - h_n)) < 1e-7 * scale
     assert np.max(np.abs(out[0][1] - q_n)) < 1e-7 * scale
     np.testing.assert_allclose(out[2][0] - out[1][0], out[1][0] - out[0][0], rtol=0, atol=1e-14 * scale)
-    # the state interpolated at 0.7 lies between the march's states too: the same march, bit for bit
+    # the output at 0.7 is the linear interpolation between the march's states at tn and at the end of
+    # the pair, t1 (found by moving the target on until the march takes the pair; a march sent to t1
+    # exactly lands on it)
     c = fv.March(setup)
-    c.advance_to(0.7)
-    assert np.array_equal(c.physical()[0], a.physical()[0])
+    c.advance_to(tn)
+    target = 0.7
+    while c.t_march == tn:
+        target += 1e-3
+        c.advance_to(target)
+    t1 = c.t_march
+    d = fv.March(setup)
+    d.advance_to(t1)
+    assert d.ready == 0 and d.t_march == t1
+    h1, q1 = d.physical()
+    th = (0.7 - tn) / (t1 - tn)
+    h7, q7 = a.physical()
+    np.testing.assert_allclose(h7, h_n + th * (h1 - h_n), rtol=0, atol=1e-14 * scale)
+    np.testing.assert_allclose(q7, q_n + th * (q1 - q_n), rtol=0, atol=1e-14 * scale)
 
 
 def test_draining_cells_keep_no_spurious_speed():
