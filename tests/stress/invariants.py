@@ -39,7 +39,7 @@ from savage_hutter.energy import cell_widths, energy_budget
 
 __all__ = ["InvariantError", "Figures", "check", "check_finite", "check_nonnegative", "check_mass",
            "energy_rise", "check_energy", "check_rest", "check_stays_at_rest", "continuation_times", "oscillation",
-           "check_oscillation", "mean_velocity", "equilibrium_excess", "check_equilibrium", "constant_k", "MASS_RTOL", "OSC_REL", "MAX_ALTERNATION"]
+           "check_oscillation", "wet_cells", "mean_velocity", "equilibrium_excess", "check_equilibrium", "constant_k", "MASS_RTOL", "OSC_REL", "MAX_ALTERNATION"]
 
 #: Relative mass error allowed: round-off of the sums over many steps (measured figures in test_stress).
 MASS_RTOL = 1e-11
@@ -329,19 +329,36 @@ def oscillation(x, h, rel: float = OSC_REL) -> tuple[int, int]:
     return changes, longest
 
 
+def wet_cells(h, rel: float = OSC_REL) -> int:
+    """Number of cells with h above ``rel`` of the peak (the cells :func:`oscillation` looks at)."""
+    h = np.asarray(h, float)
+    hmax = float(np.max(h)) if h.size else 0.0
+    return int(np.count_nonzero(h > rel * hmax)) if hmax > 0.0 else 0
+
+
 def check_oscillation(res, bound: int, label: str = "", max_alternation: int = MAX_ALTERNATION,
-                      rel: float = OSC_REL) -> tuple[int, int]:
-    """No grid-scale oscillation at any output time: sign changes <= bound, alternation <= max."""
+                      rel: float = OSC_REL, per_wet: float = 0.0) -> tuple[int, int]:
+    """No grid-scale oscillation at any output time: sign changes <= bound, alternation <= max.
+
+    With ``per_wet > 0`` the bound on the sign changes at an output time is
+    ``max(bound, per_wet * wet cells)``: a profile resolved with at least ``2 / per_wet`` cells per
+    wavelength (two sign changes per wavelength) may have that many inflections however long it is;
+    a grid-scale mode (wavelength 2 cells) is caught by ``max_alternation`` in any case."""
     label = label or _label(res)
-    worst_c, worst_a, kc, ka = 0, 0, 0, 0
+    worst_c, worst_a, kc, ka, worst_excess = 0, 0, 0, 0, 0.0
+    over = None
     for k in range(len(res.t)):
         c, a = oscillation(res.x[k], res.h[k], rel)
+        allowed = max(bound, per_wet * wet_cells(res.h[k], rel)) if per_wet > 0.0 else bound
         if c > worst_c:
             worst_c, kc = c, k
+        if c - allowed > worst_excess:
+            worst_excess, over = c - allowed, (c, allowed, k)
         if a > worst_a:
             worst_a, ka = a, k
-    if worst_c > bound:
-        _fail(label, f"{worst_c} sign changes of the second difference of h at t = {res.t[kc]:.4g} (> {bound})")
+    if over is not None:
+        c, allowed, k = over
+        _fail(label, f"{c} sign changes of the second difference of h at t = {res.t[k]:.4g} (> {allowed:.4g})")
     if worst_a > max_alternation:
         _fail(label, f"second difference of h alternates over {worst_a} consecutive cells at t = {res.t[ka]:.4g} "
                      f"(> {max_alternation}): a grid-scale oscillation")

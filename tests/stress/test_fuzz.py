@@ -4,7 +4,7 @@ Hypothesis draws a bed (plane, chute, arc or profile, with its angles and length
 delta <= phi, eps, a release (cap, box or profile; size and place), the effects (curvature, earth
 pressure mode, drag, variable friction) and a coarse mesh. Every run must end either with the
 invariants of invariants.py (finite, h >= 0, mass conserved counting what left the bed, the energy
-tolerance where K is constant, bounded oscillation, u exactly 0 from the stop time on) or with a
+tolerance where K is constant, no grid-scale oscillation (OSC_*), u exactly 0 from the stop time on) or with a
 ``SolverError`` that says when; never NaN, never more than a bounded number of steps, never a hang.
 
 The examples are derandomized (the same in every CI run) and bounded (``MAX_EXAMPLES`` per solver,
@@ -41,6 +41,20 @@ MIN_CELLS = 16
 T_FUZZ = 12.0
 #: Energy tolerance constant, as in test_stress: a rise of at most ENERGY_C / cells of what is released.
 ENERGY_C = 0.2
+#: The oscillation invariant (invariants.check_oscillation) at each output time, over the cells wetter
+#: than OSC_REL of the peak: the second difference of h alternates in sign (+ - + ...) over at most
+#: OSC_ALTERNATION consecutive cells (a grid-scale mode has a wavelength of 2 cells), and changes sign at
+#: most max(OSC_CHANGES, OSC_PER_WET * wet cells) times (structure resolved with 16 or more cells per
+#: wavelength on average may have as many inflections as its length allows). Measured on 800 random
+#: examples per scheme (stress_findings.md F28 addendum): NT never alternated over more than 5 cells,
+#: while the grid-scale staircase of F33 (KT) alternates over 9-11; the humps of F28 (NT, a pressureless
+#: film with drag: the model's clustering, with a physical spacing) alternate over 3-4 cells and have
+#: 19 sign changes among 184 wet cells at 16 cells. Until session 7 the fuzz bounded the sign changes
+#: by 16 alone, which F28's resolved humps exceed and grid-scale modes of up to 16 cells pass.
+OSC_ALTERNATION = 5
+OSC_CHANGES = 16
+OSC_PER_WET = 1.0 / 8.0
+OSC_REL = 1e-2
 #: Steps no run may exceed: the step limit a solver enforces must be below this.
 MAX_STEPS = 5_000_000
 #: Wall seconds one coarse run may take (a hang would exceed it by far).
@@ -137,7 +151,8 @@ def fuzz_one(solver: str, data: dict, cells: int, options: dict | None = None, e
     elif inv.constant_k(scene):
         rise, scale, _ = inv.energy_rise(res, scene, form)
         print(f"\n[fuzz] {label}: energy rise {rise / scale if scale else rise:.2e} (reported, not asserted)")
-    inv.check_oscillation(res, 16, label, max_alternation=10 ** 9, rel=1e-2)
+    inv.check_oscillation(res, OSC_CHANGES, label, max_alternation=OSC_ALTERNATION, rel=OSC_REL,
+                          per_wet=OSC_PER_WET)
     if (scene.release.shape != "box" and "variable_friction" not in data["effects"]
             and S.static_margin(scene) > 1e-3):
         # static friction holds every point of a continuous release (for K_act and K_pass; a box's edges
@@ -328,12 +343,6 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
-    ("eulerian", "pressureless-drag-chute"): (
-        "stress_findings.md F28 (session 6, open): NT, no earth pressure, no friction, drag: the film on the "
-        "run-out breaks into humps (19 sign changes of the second difference of h at t = 12, 16 cells, > 16; "
-        "17 at 24 cells). Their spacing is ~0.19 in xi at 16 and 32 cells (6 and 12 cells), and h_max grows "
-        "with the resolution: the clustering of a pressureless flow with drag, not a grid-scale mode. Before "
-        "F26's source fix NT smoothed it at these resolutions (11-14), not at 128 cells (20); KT has 20 at 64"),
     ("eulerian", "wall-frictionless-rear-cap"): (
         "stress_findings.md F29 (session 6, open; the F23 family): a cap whose rear margin is at the wall, "
         "variable friction 0 deg at the rear: the energy rises by 0.50 of the 2.4e-4 released at 16 cells "
@@ -363,9 +372,9 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "held-deposit-staircase"): (
         "stress_findings.md F33 (session 6, open): KT, a thick box (eps 0.5) at the wall with drag: a drag-limited "
         "film runs into the held deposit, whose rear part (u = 0) takes an odd-even staircase (increments "
-        "alternating 0.011 / 0.002 / 0.008 / 0.003 ..., alternation over 11 cells at 20 cells): 17 sign changes "
-        "at t = 11.5, 17 cells (> 16), 25 at 20 cells; 8-16, 24, 32, 40 cells pass; NT and the Lagrangian pass; "
-        "the same before this session"),
+        "alternating 0.011 / 0.002 / 0.008 / 0.003 ...): the second difference alternates over 9 consecutive "
+        "cells at 17 cells (> 5), 6 / 10 / 9 / 11 / 5 at 8 / 12 / 16 / 20 / 24 cells, 4 at 32 (17 and 25 sign "
+        "changes at 17 and 20 cells); NT and the Lagrangian pass; the same before session 6"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
@@ -466,3 +475,35 @@ def test_paper_viscosity_gains_energy_on_a_frictionless_chute():
     print(f"\n[fuzz] frictionless chute, 32 cells, energy rise: {rises}")
     assert rises["paper"] > 1e-2
     assert rises["dissipative"] <= ENERGY_C / 32
+
+
+def _profiles(h):
+    """A Result-like object with one output per row of h, on a uniform grid of unit spacing."""
+    h = np.atleast_2d(np.asarray(h, float))
+    x = np.broadcast_to(np.arange(h.shape[1], dtype=float), h.shape)
+    return type("Profiles", (), {"t": np.arange(h.shape[0], dtype=float), "x": x, "h": h})()
+
+
+def _fuzz_oscillation(res):
+    return inv.check_oscillation(res, OSC_CHANGES, "synthetic", max_alternation=OSC_ALTERNATION, rel=OSC_REL,
+                                 per_wet=OSC_PER_WET)
+
+
+def test_fuzz_oscillation_invariant_tells_resolved_humps_from_grid_scale_modes():
+    """The fuzz's oscillation invariant (OSC_*): humps resolved with 20 cells per wavelength over 200 wet
+    cells (20 sign changes: more than OSC_CHANGES, what the fuzz bounded before session 7) pass; the same
+    film with a wavelength of 10 cells (40 changes > 200 / 8) fails on the count; an odd-even mode of
+    amplitude 2 % over 8 cells of a smooth cap fails on the alternation, as does a 4-cell-wavelength mode over
+    the whole film."""
+    i = np.arange(200)
+    changes, alternation = _fuzz_oscillation(_profiles(1.0 + 0.3 * np.sin(2 * np.pi * (i + 0.25) / 20.0)))
+    assert changes > OSC_CHANGES and alternation <= 2
+    with pytest.raises(inv.InvariantError, match="sign changes"):
+        _fuzz_oscillation(_profiles(1.0 + 0.3 * np.sin(2 * np.pi * (i + 0.25) / 10.0)))
+    cap = np.clip(1.0 - ((i - 100) / 60.0) ** 2, 0.0, None)
+    assert _fuzz_oscillation(_profiles(cap))[1] == 0
+    mode = cap + np.where((i >= 90) & (i < 98), 0.02 * (-1.0) ** i, 0.0)
+    with pytest.raises(inv.InvariantError, match="alternates over"):
+        _fuzz_oscillation(_profiles(mode))
+    with pytest.raises(inv.InvariantError, match="sign changes"):
+        _fuzz_oscillation(_profiles(1.0 + 0.3 * np.sin(2 * np.pi * (i + 0.5) / 4.0)))
