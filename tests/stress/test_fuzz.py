@@ -338,7 +338,9 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    _arc(23.0), 20.0, 20.0, ("cap", 0.5625, 1.0, 0.5), "active-passive"), 16),
                "held-deposit-staircase": (_case(
                    _chute(21.0, 2.5, 1.0), 19.25, 22.0, ("box", 0.0, 0.5, 0.75), "isotropic", eps=0.5,
-                   curvature=True, drag=0.01), 17)}
+                   curvature=True, drag=0.01), 17),
+               "arc-box-rear-staircase": (_case(
+                   _arc(38.0), 17.5, 35.0, ("box", 1.5, 0.5, 0.5), "active-passive", eps=1.0), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -375,6 +377,11 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "alternating 0.011 / 0.002 / 0.008 / 0.003 ...): the second difference alternates over 9 consecutive "
         "cells at 17 cells (> 5), 6 / 10 / 9 / 11 / 5 at 8 / 12 / 16 / 20 / 24 cells, 4 at 32 (17 and 25 sign "
         "changes at 17 and 20 cells); NT and the Lagrangian pass; the same before session 6"),
+    ("eulerian-kt", "arc-box-rear-staircase"): (
+        "stress_findings.md F33 (session 7 addendum, open): KT, a thick box (eps 1) on the arc, active-passive "
+        "pressure: cells at the rear are held (u = 0) while the pile behind and ahead moves, and h there takes "
+        "an odd-even staircase (second differences 1.6e-2, -3.5e-2, 2.1e-2, -2.0e-2 of the peak 0.18 at t = "
+        "1.68): alternation over 6 consecutive cells at 12 and 16 cells (> 5), 4 at 20-48; NT 2"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
