@@ -285,6 +285,10 @@ def _chute(slope, inclined, radius):
             "runout_length": 4.0}
 
 
+def _plane_bed(slope):
+    return {"type": "plane", "slope_deg": slope, "length": 6.0}
+
+
 def _arc(slope):
     return {"type": "arc", "slope_deg": slope, "a": 0.125, "length": 8.0}
 
@@ -340,7 +344,9 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    _chute(21.0, 2.5, 1.0), 19.25, 22.0, ("box", 0.0, 0.5, 0.75), "isotropic", eps=0.5,
                    curvature=True, drag=0.01), 17),
                "arc-box-rear-staircase": (_case(
-                   _arc(38.0), 17.5, 35.0, ("box", 1.5, 0.5, 0.5), "active-passive", eps=1.0), 16)}
+                   _arc(38.0), 17.5, 35.0, ("box", 1.5, 0.5, 0.5), "active-passive", eps=1.0), 16),
+               "plane-box-rear-staircase": (_case(
+                   _plane_bed(6.0), 4.0, 16.0, ("box", 1.5, 0.75, 0.5), "active-passive", eps=0.3), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -382,6 +388,11 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "pressure: cells at the rear are held (u = 0) while the pile behind and ahead moves, and h there takes "
         "an odd-even staircase (second differences 1.6e-2, -3.5e-2, 2.1e-2, -2.0e-2 of the peak 0.18 at t = "
         "1.68): alternation over 6 consecutive cells at 12 and 16 cells (> 5), 4 at 20-48; NT 2"),
+    ("eulerian-kt", "plane-box-rear-staircase"): (
+        "stress_findings.md F33 (session 7 addendum, open): KT, a box spreading on a 6 deg plane (delta 4, "
+        "phi 16 deg, eps 0.3, active-passive): the slow rear stops and restarts cell by cell (u = 0.008, 0.009, "
+        "0.006, 0, 0.004, 0.007, 0, 0, 0.002 at t = 6) and h there alternates over 7 consecutive cells at 16 "
+        "cells (> 5), 6 at 20, 4 at 12 and 24-48 (also with k_slope='limited'); NT 2-3"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
