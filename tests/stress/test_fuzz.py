@@ -346,7 +346,13 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "arc-box-rear-staircase": (_case(
                    _arc(38.0), 17.5, 35.0, ("box", 1.5, 0.5, 0.5), "active-passive", eps=1.0), 16),
                "plane-box-rear-staircase": (_case(
-                   _plane_bed(6.0), 4.0, 16.0, ("box", 1.5, 0.75, 0.5), "active-passive", eps=0.3), 16)}
+                   _plane_bed(6.0), 4.0, 16.0, ("box", 1.5, 0.75, 0.5), "active-passive", eps=0.3), 16),
+               "chute-box-rear-wiggle": (_case(
+                   _chute(51.0, 3.0, 2.0), 0.0, 17.0, ("box", 0.0, 1.0, 0.3125), "active-passive", eps=0.3,
+                   curvature=True, drag=0.01, variable_friction={"front_deg": 17.0, "rear_deg": 0.0}), 16),
+               "chute-box-front-wiggle": (_case(
+                   _chute(20.0, 5.0, 3.0), 0.0, 15.0, ("box", 0.0, 1.5, 1.0), "active-passive", drag=0.01,
+                   variable_friction={"front_deg": 0.0, "rear_deg": 15.0}), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -393,6 +399,18 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "phi 16 deg, eps 0.3, active-passive): the slow rear stops and restarts cell by cell (u = 0.008, 0.009, "
         "0.006, 0, 0.004, 0.007, 0, 0, 0.002 at t = 6) and h there alternates over 7 consecutive cells at 16 "
         "cells (> 5), 6 at 20, 4 at 12 and 24-48 (also with k_slope='limited'); NT 2-3"),
+    ("lagrangian", "chute-box-rear-wiggle"): (
+        "stress_findings.md F34 (session 7, open): the Lagrangian paper form, a box released at the top of the "
+        "51 deg chute (variable friction 0 deg at the rear, 17 at the front; drag; curvature): the stretched "
+        "rear cells (spacing 0.51, 0.41, 0.28, 0.17, 0.11, 0.09) carry a wiggle of h(x) (slopes 0.40, 0.37, "
+        "0.62, 0.23, 0.30, 0.22 at t = 4.32): the second difference alternates over 6 cells (> 5), 9-13 % of the "
+        "peak; 16 cells only (4 at 12, 2-3 at 20-64); the dissipative form 3-4, NT 2-3"),
+    ("lagrangian-dissipative", "chute-box-front-wiggle"): (
+        "stress_findings.md F34 (session 7, open): the dissipative Lagrangian form, a box on the 20 deg chute "
+        "(variable friction 0 deg at the front, 15 at the rear; drag): at t = 11.76 on the run-out the front "
+        "cells compress (u 0.33 -> 0.23) and h wiggles there (0.417, 0.422, 0.606, 0.565, 0.594, 0.482; second "
+        "differences 30-37 % of the peak): alternation over 6 cells (> 5) at 16 cells; 5 at 12, 3-4 at 20-48; "
+        "the paper form 3-5, NT and KT 2-3"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
