@@ -345,13 +345,12 @@ def check_oscillation(res, bound: int, label: str = "", max_alternation: int = M
     wavelength (two sign changes per wavelength) may have that many inflections however long it is;
     a grid-scale mode (wavelength 2 cells) is caught by ``max_alternation`` in any case."""
     label = label or _label(res)
-    worst_c, worst_a, kc, ka, worst_excess = 0, 0, 0, 0, 0.0
+    worst_c, worst_a, ka, worst_excess = 0, 0, 0, 0.0
     over = None
     for k in range(len(res.t)):
         c, a = oscillation(res.x[k], res.h[k], rel)
         allowed = max(bound, per_wet * wet_cells(res.h[k], rel)) if per_wet > 0.0 else bound
-        if c > worst_c:
-            worst_c, kc = c, k
+        worst_c = max(worst_c, c)
         if c - allowed > worst_excess:
             worst_excess, over = c - allowed, (c, allowed, k)
         if a > worst_a:
