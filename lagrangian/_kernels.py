@@ -11,7 +11,9 @@ not evaluated at all; each combination compiles once and is cached on disk (``ca
 
 Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`):
 
-``pressure``  None | ``(eps, k_act, k_pass)``            Eq. (3) pressure gradient, K from Eq. (13)
+``pressure``  None | ``(eps, k_act, k_pass, form)``      Eq. (3) pressure gradient, K from Eq. (13);
+                                                          ``form`` :data:`PRESSURE_PAPER` or
+                                                          :data:`PRESSURE_ENERGY` (below)
 ``coulomb``   None | ``(mu,)``                           constant tan delta
 ``variable``  None | ``(mu_f, mu_r)``                    Eq. (20) over the current pile
 ``curvature`` None | ``(s, lam_kappa_segments, cum)``    curvature load lambda kappa u^2, lambda kappa
@@ -26,6 +28,13 @@ Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`):
 over the lumped nodal masses of :func:`nodal_masses_np`, none in the two margin cells) or :data:`DISSIPATIVE_H2` (2.0: the same
 with sigma_i = mu h_i^2 (u_{i+1} - u_i) / dl_i in every cell); see :mod:`lagrangian.moving_mesh` for the
 derivation.
+
+The pressure ``form`` (fourth entry of ``pressure``; the margins are the same in both) is
+:data:`PRESSURE_PAPER` (0.0: Eq. (11)'s difference ``(h_j - h_{j-1}) / ((xi_{j+1} - xi_{j-1}) / 2)`` at the
+interior boundaries) or :data:`PRESSURE_ENERGY` (1.0: the dual-cell integral of ``-beta h h_xi`` over the
+lumped mass, ``-K beta(xi_j) (h_j^2 - h_{j-1}^2) / (2 M_j)``, which is ``-dP/dxi_j / M_j`` of the pressure
+energy ``P = sum beta m_i h_i / 2`` where beta is constant; used with the dissipative viscosity forms,
+stress_findings.md F32).
 
 Exactly one of ``coulomb`` / ``variable`` is given; at most one of ``visc`` / ``implicit``.
 
@@ -44,7 +53,7 @@ from scipy.linalg import solve_banded
 from savage_hutter import physics
 
 __all__ = [
-    "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "nodal_masses_np", "viscous_accel_np",
+    "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "nodal_masses_np", "viscous_accel_np",
     "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "INVISCID", "MOVED", "FLOWED", "ENDGAME_UPDATES",
     "ENDGAME_DROP",
     "node_forces", "viscous_solve", "kick", "bound_margins", "stable_dt", "drift", "advance",
@@ -64,6 +73,10 @@ _variable_mu = njit(cache=True, inline="always")(physics.variable_mu)
 PAPER = 0.0
 DISSIPATIVE = 1.0
 DISSIPATIVE_H2 = 2.0
+
+# pressure forms (fourth entry of the ``pressure`` tuple)
+PRESSURE_PAPER = 0.0
+PRESSURE_ENERGY = 1.0
 
 # status codes returned by :func:`advance`
 REACHED = 0     # t reached t_target exactly
@@ -256,7 +269,9 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
     ``a`` = gravity + pressure gradient (+ explicit viscosity at interior boundaries); ``r`` = Coulomb
     friction with the curvature load (+ drag). Velocities ``u`` at the old half step, positions at the
     new level. h = 0 at the margins: the gradient at an end boundary is one-sided, from h = 0 at the
-    margin to the thickness of the margin cell at its centre, ``+/- 2 h_cell / dxi_cell``.
+    margin to the thickness of the margin cell at its centre, ``+/- 2 h_cell / dxi_cell``. At the
+    interior boundaries Eq. (11)'s difference (``pressure[3] == PRESSURE_PAPER``) or
+    ``(h_j^2 - h_{j-1}^2) / (2 M_j)`` (``PRESSURE_ENERGY``; at the margins the two are the same).
     """
     n = xi.size - 1
     rear = xi[0]
@@ -300,6 +315,9 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
             elif j == n:  # front margin: one-sided, h = 0 at xi[n]
                 grad = -h[n - 1] / (0.5 * (xi[n] - xi[n - 1]))
                 dudxi = u[n] - u[n - 1]
+            elif pressure[3] == PRESSURE_ENERGY:  # (h_j^2 - h_{j-1}^2) / 2 over the lumped mass: -dP/dxi_j / M_j
+                grad = 0.5 * (h[j] + h[j - 1]) * (h[j] - h[j - 1]) / _nodal_mass(mass, j, n)
+                dudxi = u[j + 1] - u[j - 1]
             else:  # Eq. (11): (h_i - h_{i-1}) / (xi_i - xi_{i-1}), centres by Eq. (12)
                 grad = (h[j] - h[j - 1]) / (0.5 * (xi[j + 1] - xi[j - 1]))
                 dudxi = u[j + 1] - u[j - 1]
@@ -358,7 +376,10 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         grad = np.empty(n + 1)
         grad[0] = h[0] / (0.5 * dl[0])
         grad[n] = -h[n - 1] / (0.5 * dl[n - 1])
-        grad[1:n] = (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2]))
+        if pressure[3] == PRESSURE_ENERGY:
+            grad[1:n] = 0.5 * (h[1:] + h[:-1]) * (h[1:] - h[:-1]) / nodal_masses_np(mass)[1:n]
+        else:
+            grad[1:n] = (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2]))
         dudxi = np.empty(n + 1)
         dudxi[0] = u[1] - u[0]
         dudxi[n] = u[n] - u[n - 1]

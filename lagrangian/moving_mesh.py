@@ -312,7 +312,10 @@ def build_terms(scene, options: Options, effects: tuple | None = None) -> Terms:
     bed = scene.bed
     bed_arr = (np.ascontiguousarray(bed.s, dtype=float), np.ascontiguousarray(bed.zeta_nodes, dtype=float))
     ep = sh.find_effect(effects, EarthPressure)
-    pressure = (float(ep.eps), float(ep.k_act), float(ep.k_pass)) if ep is not None else None
+    # the dissipative viscosity forms take the pressure force that does no spurious work in their energy norm
+    # (Pressure force); the paper's form keeps Eq. (11)
+    pform = K.PRESSURE_PAPER if options.viscosity_form == "paper" else K.PRESSURE_ENERGY
+    pressure = (float(ep.eps), float(ep.k_act), float(ep.k_pass), pform) if ep is not None else None
     cf = sh.find_effect(effects, CoulombFriction)
     vf = sh.find_effect(effects, VariableFriction)
     if (cf is None) == (vf is None):

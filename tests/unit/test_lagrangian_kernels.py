@@ -409,7 +409,7 @@ def test_interior_gradient_of_a_parabola_is_exact():
     zeta = scene.bed.zeta_nodes[0]
     rel = scene.release
     slope = -2.0 * rel.height * (xi - rel.centre) / (0.5 * rel.length) ** 2
-    eps, k_act, _ = terms.pressure
+    eps, k_act, _, _ = terms.pressure
     expected = np.sin(zeta) - eps * k_act * np.cos(zeta) * slope
     np.testing.assert_allclose(a[1:-1], expected[1:-1], rtol=1e-12, atol=1e-13)
     # margins: one-sided, from h = 0 at the margin to the margin cell's centre
@@ -426,7 +426,7 @@ def test_static_k_of_a_deposit():
     scene = sh.load_scene("cap_plane")
     terms = mm.build_terms(scene, mm.Options(mu=0.0))
     xi, mass, h, u = mm.initial_mesh(scene, 20)
-    eps, k_act, k_pass = terms.pressure
+    eps, k_act, k_pass, _ = terms.pressure
     zeta = scene.bed.zeta_nodes[0]
     a0, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(21, np.int8), *terms.bed, *terms.kernel_args()[:6])
     a1, _, _ = K.node_forces_np(xi, u, h, mass, np.ones(21, np.int8), *terms.bed, *terms.kernel_args()[:6])
@@ -450,7 +450,7 @@ def test_bound_margins_twin_and_rule():
     """The margins cannot outrun u + 2c of the cell behind them; slower margins are left alone."""
     scene, terms, xi, mass, h, u = _state("dambreak_plane", cells=12)
     cz = np.cos(scene.bed.zeta(xi))
-    eps, k_act, _ = terms.pressure
+    eps, k_act, _, _ = terms.pressure
     c_front = np.sqrt(eps * k_act * cz[-1] * h[-1])
     c_rear = np.sqrt(eps * k_act * cz[0] * h[0])
     v = u.copy()
