@@ -415,11 +415,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
         "pass"),
-    ("lagrangian-dissipative", "valley-box-isotropic"): (
-        "stress_findings.md F32 (session 6, open): the dissipative Lagrangian form, a frictionless box through "
-        "a valley, K = 1: the energy rises by 1.33e-2 of the released at 16 cells (> 0.2/16): 2.68e-2, 1.87e-2, "
-        "1.16e-2, 9.9e-3, 6.9e-3 at 8, 12, 20, 24, 32 cells, about 0.21/cells; 64 cells pass; the same before "
-        "this session's Lagrangian change; both Eulerian schemes pass (the paper form: PAPER_VISCOSITY_GAINS)"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
         "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "

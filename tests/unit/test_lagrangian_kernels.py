@@ -348,8 +348,8 @@ def test_end_game_drops_the_viscosity_of_a_creep_static_friction_does_not_hold()
     assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP - 1
     # K_act != K_pass (the inviscid scheme's K switching is not stable at a deposit's margin): not counted
     args = pile(30.0, K.ENDGAME_DROP - 1)
-    eps, k, _ = args[14]
-    args[14] = (eps, k, 1.5 * k)
+    eps, k, _, form = args[14]
+    args[14] = (eps, k, 1.5 * k, form)
     st, u, moved, fs = _advance_both(args)
     assert st == K.CHUNK and fs[K.F_INVISCID] == 0.0 and fs[K.F_ENDGAME_SLIP] <= K.ENDGAME_DROP - 1
     # an update that is no creep (boundaries that never flowed) starts the count again
@@ -602,10 +602,11 @@ def test_nodal_masses_twin_and_margin_weights(cells):
         assert mj[1] == 0.75 * mass[0] + 0.75 * mass[1]
 
 
-def _pressure_forces(scene, xi, mass):
+def _pressure_forces(scene, xi, mass, form="paper"):
     """(the scheme's pressure force M_j a_j on each boundary, -dP/dxi_j of the energy functional's
-    pressure energy P = sum beta m_i^2 / (2 dl_i), beta) for the pile at rest (K = K_act), on a plane."""
-    terms = mm.build_terms(scene, mm.Options(mu=0.0))
+    pressure energy P = sum beta m_i^2 / (2 dl_i), beta) for the pile at rest (K = K_act), on a plane;
+    ``form`` the viscosity form (its pressure form with it)."""
+    terms = mm.build_terms(scene, mm.Options(mu=0.0, viscosity_form=form))
     h = mass / np.diff(xi)
     u = np.zeros(xi.size)
     a, r, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
@@ -632,6 +633,58 @@ def test_margin_closure_conserves_energy_with_the_lumped_masses(shape):
         assert force[j] == pytest.approx(exact[j], rel=1e-12), j
         m = mass[min(j, mass.size - 1)]
         assert force[j] / (0.25 * m) * (0.5 * m) == pytest.approx(2.0 * exact[j], rel=1e-12)
+
+
+@pytest.mark.parametrize("form", ["dissipative", "dissipative_h2"])
+@pytest.mark.parametrize("shape", ["box", "cap"])
+def test_dissipative_forms_pressure_forces_are_minus_dP_dxi_everywhere(shape, form):
+    """With the dissipative viscosity forms the pressure force on every boundary is -dP/dxi_j of the
+    pressure energy P = sum beta m_i h_i / 2, on a perturbed mesh, including the boundaries next to the
+    margins (where Eq. (11)'s difference leaves beta (h_0 - h_1) h_0 / 4, first order at a margin
+    that is not smooth: stress_findings.md F32). So the forces sum to zero (momentum) and do no work in
+    sum M_j u_j^2 / 2 + P. The kernel equals its twin."""
+    scene = sh.load_scene("cap_plane").with_changes({"release": {"shape": shape},
+                                                     "effects": {"earth_pressure": "isotropic"}})
+    xi, mass, _, _ = mm.initial_mesh(scene, 40)
+    rng = np.random.default_rng(11)
+    xi = xi + 0.3 * (xi[1] - xi[0]) * rng.uniform(-1.0, 1.0, xi.size)
+    force, exact, _ = _pressure_forces(scene, xi, mass, form)
+    scale = np.max(np.abs(exact))
+    np.testing.assert_allclose(force, exact, rtol=1e-12, atol=1e-14 * scale)
+    assert abs(np.sum(force)) <= 1e-13 * scale
+    # the paper's form (Eq. 11) differs next to the margins, by beta (h_0 - h_1) h_0 / 4 on a uniform mesh:
+    # O(1) where the margin is a step (the box on the perturbed mesh), O(dl^2) at the cap's smooth margin
+    paper, _, _ = _pressure_forces(scene, xi, mass)
+    gap = 1e-2 if shape == "box" else 1e-4
+    assert abs(paper[1] - exact[1]) > gap * scale and abs(paper[-2] - exact[-2]) > gap * scale
+    terms = mm.build_terms(scene, mm.Options(mu=0.0, viscosity_form=form))
+    h = mass / np.diff(xi)
+    u = np.zeros(xi.size)
+    out = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
+    K.node_forces(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6], *out)
+    a, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    np.testing.assert_allclose(out[0], a, rtol=1e-13, atol=1e-15)
+
+
+def test_dissipative_pressure_force_on_a_curved_bed_is_the_dual_cell_integral():
+    """On a curved bed (fig7's arc, K_act != K_pass) the dissipative forms' pressure force is
+    -K_j beta(xi_j) (h_j^2 - h_{j-1}^2) / 2: the dual-cell integral of Eq. (3)'s -beta h h_xi with beta at
+    the boundary (the model has no pressure energy there; the curved-bed work W of the energy budget is the
+    remainder), K by Eq. (13)."""
+    scene = sh.load_scene("fig7")
+    terms = mm.build_terms(scene, mm.Options(mu=0.0, viscosity_form="dissipative"))
+    xi, mass, h, _ = mm.initial_mesh(scene, 30)
+    rng = np.random.default_rng(3)
+    u = 0.5 + 0.2 * rng.standard_normal(xi.size)
+    a, _, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    eps, k_act, k_pass, _ = terms.pressure
+    du = np.concatenate(([u[1] - u[0]], u[2:] - u[:-2], [u[-1] - u[-2]]))
+    k = np.where(du >= 0.0, k_act, k_pass)
+    hh = np.concatenate(([0.0], h, [0.0]))
+    zeta = scene.bed.zeta(xi)
+    expected = -k * eps * np.cos(zeta) * 0.5 * (hh[1:] ** 2 - hh[:-1] ** 2)
+    np.testing.assert_allclose(K.nodal_masses_np(mass) * (a - np.sin(zeta)), expected, rtol=1e-12,
+                               atol=1e-14 * np.max(np.abs(expected)))
 
 
 def test_interior_pressure_forces_conserve_on_a_uniform_mesh():
