@@ -15,7 +15,7 @@ __all__ = ["solve"]
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str = "paper") -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 
     Parameters
@@ -51,6 +51,13 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         (h in units of H), regular at the margins; equal to the paper's term where h = 1, weaker where the
         flow is thinner (coarse meshes ripple; kept for studies). Derivation and measured figures in
         :mod:`lagrangian.moving_mesh`.
+    pressure_form : {"paper", "energy"}
+        The pressure force at the interior boundaries. ``"paper"``: Eq. (11)'s difference
+        ``-eps K cos zeta (h_j - h_{j-1}) / ((xi_{j+1} - xi_{j-1}) / 2)``. ``"energy"``: the dual-cell
+        integral of ``-eps K cos zeta h h_xi`` over the boundary's lumped mass,
+        ``-eps K cos zeta(xi_j) (h_j^2 - h_{j-1}^2) / (2 M_j)``: on a plane these forces are ``-dP/dxi`` of
+        the pressure energy, so they sum to zero (momentum) and do no work in ``sum M_j u_j^2/2 + P``; the
+        two differ next to the margins at first order (stress_findings.md F32). The margins are the same.
 
     Returns
     -------
@@ -58,6 +65,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``x`` cell centres, ``h`` cell thicknesses, ``u`` the mean of each cell's two boundary velocities;
         ``front``/``rear`` the end boundaries; ``mass`` the total volume; ``stop_time`` the rest time (or
         None); ``info`` with ``steps``, ``dt_min``/``dt_max``/``dt_mean``, ``mu``, ``cfl``, ``viscosity``,
+        ``viscosity_form``, ``pressure_form``,
         ``reason``, ``effects``, the boundary positions and velocities at every output (``edges``,
         ``u_edges``, shape (n_t, cells + 1)) and at the last one (``xi_boundaries``, ``u_boundaries``),
         and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time); where the run
@@ -77,4 +85,5 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         For invalid options.
     """
     return moving_mesh.solve(scene, cells, t_end=t_end, output_times=output_times, mu=mu, cfl=cfl,
-                             viscosity=viscosity, progress=progress, viscosity_form=viscosity_form)
+                             viscosity=viscosity, progress=progress, viscosity_form=viscosity_form,
+                             pressure_form=pressure_form)

@@ -240,6 +240,8 @@ DRAG_H_MIN = 1e-6
 COLLAPSE_THICKNESS = 100.0
 #: the forms of the artificial viscosity and their kernel codes
 VISCOSITY_FORMS = {"paper": K.PAPER, "dissipative": K.DISSIPATIVE, "dissipative_h2": K.DISSIPATIVE_H2}
+#: the forms of the pressure force at the interior boundaries and their kernel codes (Pressure force)
+PRESSURE_FORMS = {"paper": K.PRESSURE_PAPER, "energy": K.PRESSURE_ENERGY}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 
@@ -264,12 +266,16 @@ class Options:
     viscosity_form : str
         ``"paper"`` (mu d2u/dxi2 at interior boundaries) or ``"dissipative"`` (the divergence of the cell
         stresses mu h du/dxi over the lumped nodal masses; its power is <= 0).
+    pressure_form : str
+        ``"paper"`` (Eq. (11)'s difference at the interior boundaries) or ``"energy"`` (the dual-cell
+        integral of -beta h h_xi over the lumped mass, -dP/dxi_j / M_j where beta is constant).
     """
 
     mu: float = 0.02
     cfl: float = 0.5
     viscosity: str = "explicit"
     viscosity_form: str = "paper"
+    pressure_form: str = "paper"
 
     def __post_init__(self) -> None:
         if isinstance(self.mu, bool) or not (isinstance(self.mu, (int, float)) and math.isfinite(self.mu)
@@ -282,6 +288,8 @@ class Options:
         if self.viscosity_form not in VISCOSITY_FORMS:
             raise _option_error("viscosity_form", "must be 'paper', 'dissipative' or 'dissipative_h2', "
                                                   f"got {self.viscosity_form!r}")
+        if self.pressure_form not in PRESSURE_FORMS:
+            raise _option_error("pressure_form", f"must be 'paper' or 'energy', got {self.pressure_form!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -312,10 +320,8 @@ def build_terms(scene, options: Options, effects: tuple | None = None) -> Terms:
     bed = scene.bed
     bed_arr = (np.ascontiguousarray(bed.s, dtype=float), np.ascontiguousarray(bed.zeta_nodes, dtype=float))
     ep = sh.find_effect(effects, EarthPressure)
-    # the dissipative viscosity forms take the pressure force that does no spurious work in their energy norm
-    # (Pressure force); the paper's form keeps Eq. (11)
-    pform = K.PRESSURE_PAPER if options.viscosity_form == "paper" else K.PRESSURE_ENERGY
-    pressure = (float(ep.eps), float(ep.k_act), float(ep.k_pass), pform) if ep is not None else None
+    pressure = ((float(ep.eps), float(ep.k_act), float(ep.k_pass), PRESSURE_FORMS[options.pressure_form])
+                if ep is not None else None)
     cf = sh.find_effect(effects, CoulombFriction)
     vf = sh.find_effect(effects, VariableFriction)
     if (cf is None) == (vf is None):
@@ -402,7 +408,7 @@ def step_limit(cells: int) -> int:
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str = "paper") -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.
@@ -411,7 +417,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or cells < 2:
         raise _option_error("cells", f"must be an integer >= 2, got {cells!r}")
     cells = int(cells)
-    opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form)
+    opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form)
     if t_end is None and scene.run.t_end is not None:
         t_end = scene.run.t_end
     t_end, output_times = _check_times(t_end, output_times)
@@ -561,6 +567,7 @@ def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate,
         "cfl": opts.cfl,
         "viscosity": opts.viscosity,
         "viscosity_form": opts.viscosity_form,
+        "pressure_form": opts.pressure_form,
         "reason": reason,
         "t_limit": t_goal,
         "effects": [e.describe() for e in effects],

@@ -415,6 +415,14 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
         "pass"),
+    ("lagrangian-dissipative", "valley-box-isotropic"): (
+        "stress_findings.md F32 (session 6, open; diagnosed session 7): the dissipative Lagrangian form, a "
+        "frictionless box through a valley, K = 1: the energy rises by 1.33e-2 of the released at 16 cells "
+        "(> 0.2/16): 2.68e-2, 1.87e-2, 1.16e-2, 9.9e-3, 6.9e-3 at 8, 12, 20, 24, 32 cells, about 0.21/cells; 64 "
+        "cells pass. Eq. (11)'s pressure difference next to the margins is not -dP/dxi (the pressure forces "
+        "do not sum to zero). pressure_form='energy' passes (test_energy_pressure_closes_f32) but moves "
+        "pluss87's deposit at 32 cells out of the equilibrium invariant's centred-difference balance at its "
+        "rear margin: not the default, a decision"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
         "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "
@@ -488,6 +496,29 @@ def test_box_slump_energy_does_not_rise_at_any_resolution(cells):
     rise, scale, summary = inv.energy_rise(res, scene, "eq3")
     assert scale > 1e-3, summary
     assert rise <= ENERGY_C / cells * scale, (rise / scale, summary)
+
+
+def test_energy_pressure_closes_f32():
+    """F32 (stress_findings.md): a frictionless box through a valley, K = 1, the dissipative viscosity.
+    Eq. (11)'s pressure difference at the two boundaries next to the margins is not -dP/dxi of the
+    pressure energy (it leaves beta (h_0 - h_1) h_0 / 4 on a uniform mesh), so the pressure forces do not
+    sum to zero and do work on the moving pile: its energy rises by ~0.21/cells of the energy in motion.
+    With ``pressure_form="energy"`` (-dP/dxi over the lumped masses) it stays within ENERGY_C / cells.
+    Measured (session 7), rise / energy in motion at 8 / 16 / 32 cells: paper pressure 2.68e-2 / 1.33e-2 /
+    6.9e-3, energy pressure 2.03e-2 / 7.5e-3 / 2.0e-3."""
+    data, _ = REGRESSIONS["valley-box-isotropic"]
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    solve = _solve("lagrangian")
+    rises = {}
+    for cells, pform in ((8, "energy"), (16, "energy"), (32, "energy"), (16, "paper")):
+        res = solve(scene, cells, t_end=T_FUZZ, viscosity_form="dissipative", pressure_form=pform)
+        rise, scale, _ = inv.energy_rise(res, scene, "eq3")
+        rises[cells, pform] = rise / scale
+    print(f"\n[fuzz] valley-box-isotropic, dissipative, energy rise: {rises}")
+    assert rises[16, "paper"] > ENERGY_C / 16
+    for (cells, pform), r in rises.items():
+        if pform == "energy":
+            assert r <= ENERGY_C / cells, (cells, r)
 
 
 def test_paper_viscosity_gains_energy_on_a_frictionless_chute():

@@ -16,12 +16,14 @@ from lagrangian import moving_mesh as mm
 RTOL = 1e-12
 
 
-def _state(scene_name, cells=24, seed=0, changes=None, viscosity="explicit", mu=0.02, moving=True, form="paper"):
+def _state(scene_name, cells=24, seed=0, changes=None, viscosity="explicit", mu=0.02, moving=True, form="paper",
+           pressure="paper"):
     """A perturbed mesh on a scene: non-uniform spacing, velocities of both signs."""
     scene = sh.load_scene(scene_name)
     if changes:
         scene = scene.with_changes(changes)
-    terms = mm.build_terms(scene, mm.Options(mu=mu, viscosity=viscosity, viscosity_form=form))
+    terms = mm.build_terms(scene, mm.Options(mu=mu, viscosity=viscosity, viscosity_form=form,
+                                             pressure_form=pressure))
     xi, mass, h, u = mm.initial_mesh(scene, cells)
     rng = np.random.default_rng(seed)
     dx = xi[1] - xi[0]
@@ -45,12 +47,15 @@ CASES = [
     ("fig7", {"effects": {"drag": 0.02}}, "explicit", "dissipative"),
     ("pluss87", None, "explicit", "dissipative_h2"),
     ("fig8", None, "implicit", "dissipative_h2"),
+    ("pluss87", None, "explicit", "dissipative", "energy"),  # the energy-consistent pressure force
+    ("fig7", {"effects": {"drag": 0.02}}, "implicit", "paper", "energy"),
 ]
-CASES = [c if len(c) == 4 else c + ("paper",) for c in CASES]
+CASES = [c + ("paper", "paper")[len(c) - 3:] for c in CASES]  # (name, changes, viscosity, form, pressure)
 
 
 def _ids(c):
-    return (f"{c[0]}-{c[2]}-{c[3]}" + ("-" + "-".join(f"{k}" for k in c[1]["effects"]) if c[1] else ""))
+    return (f"{c[0]}-{c[2]}-{c[3]}" + ("-" + "-".join(f"{k}" for k in c[1]["effects"]) if c[1] else "")
+            + ("-energy-pressure" if c[4] == "energy" else ""))
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -71,7 +76,8 @@ def test_terms_follow_the_effects():
     assert mm.build_terms(nocurv, mm.Options()).curvature is None
 
 
-@pytest.mark.parametrize("bad", [dict(mu=-0.1), dict(cfl=0.0), dict(cfl=1.5), dict(viscosity="crank")])
+@pytest.mark.parametrize("bad", [dict(mu=-0.1), dict(cfl=0.0), dict(cfl=1.5), dict(viscosity="crank"),
+                                 dict(viscosity_form="none"), dict(pressure_form="dissipative")])
 def test_options_are_checked(bad):
     with pytest.raises(ValueError):
         mm.Options(**bad)
@@ -119,8 +125,8 @@ def test_node_forces_sweep_the_bed_like_the_core():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_node_forces_twin(case):
-    name, changes, visc, form = case
-    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form)
+    name, changes, visc, form, pressure = case
+    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure)
     n1 = xi.size
     u[4:10] = 0.0  # a resting stretch: the static K applies at boundaries 5 ... 8 where they have moved
     u[0:2] = 0.0
@@ -137,8 +143,8 @@ def test_node_forces_twin(case):
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_stable_dt_twin(case):
-    name, changes, visc, form = case
-    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form)
+    name, changes, visc, form, pressure = case
+    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure)
     cz = np.cos(scene.bed.zeta(xi))
     dt = K.stable_dt(xi, u, h, mass, cz, terms.pressure, terms.visc, 0.5)
     assert dt == pytest.approx(K.stable_dt_np(xi, u, h, mass, cz, terms.pressure, terms.visc, 0.5), rel=RTOL)
@@ -179,8 +185,8 @@ def test_viscous_solve_twin_and_identities():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_kick_twin(case):
-    name, changes, visc, form = case
-    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form)
+    name, changes, visc, form, pressure = case
+    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure)
     a, r, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
     n1 = xi.size
     out, cp, dp = np.empty(n1), np.empty(n1), np.empty(n1)
@@ -214,8 +220,9 @@ def test_drift_twin_and_mass_per_cell():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_advance_twin(case):
-    name, changes, visc, form = case
-    scene, terms, xi, mass, h, u = _state(name, cells=16, changes=changes, viscosity=visc, moving=False, form=form)
+    name, changes, visc, form, pressure = case
+    scene, terms, xi, mass, h, u = _state(name, cells=16, changes=changes, viscosity=visc, moving=False, form=form,
+                                          pressure=pressure)
     u = u + 0.2  # all moving downslope
     states = []
     for impl in ("numba", "numpy"):
@@ -605,8 +612,8 @@ def test_nodal_masses_twin_and_margin_weights(cells):
 def _pressure_forces(scene, xi, mass, form="paper"):
     """(the scheme's pressure force M_j a_j on each boundary, -dP/dxi_j of the energy functional's
     pressure energy P = sum beta m_i^2 / (2 dl_i), beta) for the pile at rest (K = K_act), on a plane;
-    ``form`` the viscosity form (its pressure form with it)."""
-    terms = mm.build_terms(scene, mm.Options(mu=0.0, viscosity_form=form))
+    ``form`` the pressure form."""
+    terms = mm.build_terms(scene, mm.Options(mu=0.0, pressure_form=form))
     h = mass / np.diff(xi)
     u = np.zeros(xi.size)
     a, r, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
@@ -635,10 +642,10 @@ def test_margin_closure_conserves_energy_with_the_lumped_masses(shape):
         assert force[j] / (0.25 * m) * (0.5 * m) == pytest.approx(2.0 * exact[j], rel=1e-12)
 
 
-@pytest.mark.parametrize("form", ["dissipative", "dissipative_h2"])
+@pytest.mark.parametrize("viscosity_form", ["paper", "dissipative"])
 @pytest.mark.parametrize("shape", ["box", "cap"])
-def test_dissipative_forms_pressure_forces_are_minus_dP_dxi_everywhere(shape, form):
-    """With the dissipative viscosity forms the pressure force on every boundary is -dP/dxi_j of the
+def test_energy_pressure_forces_are_minus_dP_dxi_everywhere(shape, viscosity_form):
+    """With ``pressure_form="energy"`` the pressure force on every boundary is -dP/dxi_j of the
     pressure energy P = sum beta m_i h_i / 2, on a perturbed mesh, including the boundaries next to the
     margins (where Eq. (11)'s difference leaves beta (h_0 - h_1) h_0 / 4, first order at a margin
     that is not smooth: stress_findings.md F32). So the forces sum to zero (momentum) and do no work in
@@ -648,7 +655,7 @@ def test_dissipative_forms_pressure_forces_are_minus_dP_dxi_everywhere(shape, fo
     xi, mass, _, _ = mm.initial_mesh(scene, 40)
     rng = np.random.default_rng(11)
     xi = xi + 0.3 * (xi[1] - xi[0]) * rng.uniform(-1.0, 1.0, xi.size)
-    force, exact, _ = _pressure_forces(scene, xi, mass, form)
+    force, exact, _ = _pressure_forces(scene, xi, mass, "energy")
     scale = np.max(np.abs(exact))
     np.testing.assert_allclose(force, exact, rtol=1e-12, atol=1e-14 * scale)
     assert abs(np.sum(force)) <= 1e-13 * scale
@@ -657,22 +664,22 @@ def test_dissipative_forms_pressure_forces_are_minus_dP_dxi_everywhere(shape, fo
     paper, _, _ = _pressure_forces(scene, xi, mass)
     gap = 1e-2 if shape == "box" else 1e-4
     assert abs(paper[1] - exact[1]) > gap * scale and abs(paper[-2] - exact[-2]) > gap * scale
-    terms = mm.build_terms(scene, mm.Options(mu=0.0, viscosity_form=form))
+    terms = mm.build_terms(scene, mm.Options(viscosity_form=viscosity_form, pressure_form="energy"))
     h = mass / np.diff(xi)
-    u = np.zeros(xi.size)
+    u = np.zeros(xi.size)  # no viscous force
     out = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
     K.node_forces(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6], *out)
     a, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
     np.testing.assert_allclose(out[0], a, rtol=1e-13, atol=1e-15)
 
 
-def test_dissipative_pressure_force_on_a_curved_bed_is_the_dual_cell_integral():
-    """On a curved bed (fig7's arc, K_act != K_pass) the dissipative forms' pressure force is
+def test_energy_pressure_force_on_a_curved_bed_is_the_dual_cell_integral():
+    """On a curved bed (fig7's arc, K_act != K_pass) the ``"energy"`` pressure force is
     -K_j beta(xi_j) (h_j^2 - h_{j-1}^2) / 2: the dual-cell integral of Eq. (3)'s -beta h h_xi with beta at
     the boundary (the model has no pressure energy there; the curved-bed work W of the energy budget is the
     remainder), K by Eq. (13)."""
     scene = sh.load_scene("fig7")
-    terms = mm.build_terms(scene, mm.Options(mu=0.0, viscosity_form="dissipative"))
+    terms = mm.build_terms(scene, mm.Options(mu=0.0, pressure_form="energy"))
     xi, mass, h, _ = mm.initial_mesh(scene, 30)
     rng = np.random.default_rng(3)
     u = 0.5 + 0.2 * rng.standard_normal(xi.size)

@@ -252,7 +252,8 @@ def test_a_non_finite_value_is_a_solver_error_never_nan_output(monkeypatch, what
 
 
 @pytest.mark.parametrize("bad", [dict(cells=1), dict(cells=2.5), dict(t_end=-1.0), dict(mu=-0.01),
-                                 dict(cfl=2.0), dict(viscosity="none"), dict(output_times=[0.0, 2.0, 1.0]),
+                                 dict(cfl=2.0), dict(viscosity="none"), dict(pressure_form="eq11"),
+                                 dict(output_times=[0.0, 2.0, 1.0]),
                                  dict(t_end=1.0, output_times=[0.0, 2.0])])
 def test_bad_arguments_are_refused(bad):
     args = dict(cells=10)
