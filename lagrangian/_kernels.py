@@ -33,8 +33,8 @@ The pressure ``form`` (fourth entry of ``pressure``; the margins are the same in
 :data:`PRESSURE_PAPER` (0.0: Eq. (11)'s difference ``(h_j - h_{j-1}) / ((xi_{j+1} - xi_{j-1}) / 2)`` at the
 interior boundaries) or :data:`PRESSURE_ENERGY` (1.0: the dual-cell integral of ``-beta h h_xi`` over the
 lumped mass, ``-K beta(xi_j) (h_j^2 - h_{j-1}^2) / (2 M_j)``, which is ``-dP/dxi_j / M_j`` of the pressure
-energy ``P = sum beta m_i h_i / 2`` where beta is constant; used with the dissipative viscosity forms,
-stress_findings.md F32).
+energy ``P = sum beta m_i h_i / 2`` where beta is constant: ``pressure_form="energy"`` of
+:func:`lagrangian.solve`, stress_findings.md F32; see :mod:`lagrangian.moving_mesh`, Pressure force).
 
 Exactly one of ``coulomb`` / ``variable`` is given; at most one of ``visc`` / ``implicit``.
 

@@ -31,9 +31,41 @@ Choices the paper leaves open, and why:
   order where the release has a step (a box slumping on a plane that holds it: 5-24 % of the energy
   released at 18-192 cells, stress_findings.md F19; 0 with m/4). The interior forces are ``-dP/dxi``
   to second order where h is smooth (exactly on a uniform mesh, except ``beta (h_0 - h_1) h_0/4`` next
-  to a margin). The masses enter the dynamics only through the dissipative viscosity forms (their
-  stress divergence is divided by ``M_j``, so they dissipate in this norm); the paper's form, the
-  default, does not use them. The stress suite's energy functional takes them from the result.
+  to a margin; see **Pressure force**). The masses enter the dynamics only through the dissipative
+  viscosity forms (their stress divergence is divided by ``M_j``, so they dissipate in this norm) and the
+  ``"energy"`` pressure form; the paper's forms, the default, do not use them. The stress suite's
+  energy functional takes them from the result.
+* **Pressure force** (``pressure_form``). ``"paper"`` (the default) is Eq. (11)'s difference at the
+  interior boundaries, ``-beta K (h_j - h_{j-1}) / ((xi_{j+1} - xi_{j-1}) / 2)``. With the lumped masses its
+  force ``M_j a_j`` is not ``-dP/dxi_j`` next to a margin: on a uniform mesh it leaves
+  ``beta (h_0 - h_1) h_0 / 4`` at boundary 1 and the mirror image at boundary n-1 (``M_1 = 3 m_0/4 + m_1/2``
+  against the ``(m_0 + m_1)/2`` the difference implies), so the pressure forces, internal forces, do not
+  sum to zero and do work on a pile that moves. Where a margin is a step or steep (a box released, a
+  front) that is first order: it is F32's energy (stress_findings.md; a frictionless box through a
+  valley, K = 1, the dissipative viscosity: the corrected energy rises by ~0.21/cells of the energy in
+  motion, against the stress suite's 0.2/cells; measured with the scheme's own kinetic energy and forces
+  over a step-by-step run at 16 cells: of a rise of 1.36e-2, +1.50e-2 is this work, 1.46e-2 of it at
+  boundaries 1 and n-1; the dry-front bound adds +3.2e-3, the viscosity takes -6.5e-3, and +1.8e-3 is the
+  gravity at the boundaries against the potential energy at the cell centres, a bounded difference of
+  two functionals, O(m_0 dl_0)). ``"energy"``: the dual-cell integral of Eq. (3)'s ``-beta h h_xi`` over
+  the lumped mass, ``-K beta(xi_j) (h_j^2 - h_{j-1}^2) / (2 M_j)`` (h = 0 beyond the margins, so the
+  margins are the one-sided ``-/+ 2 h / dxi`` as before). On a plane it is exactly ``-dP/dxi_j / M_j``: the
+  forces sum to zero and do no work in ``sum M_j u_j^2/2 + P``; on a curved bed the remainder is the
+  curved-bed work W of the energy budget (beta frozen at the boundary, its advection in P), and the two
+  forms are the same to second order where h is smooth. F32 with it: 2.03e-2 / 7.5e-3 / 2.0e-3 / 2.6e-4 of
+  the energy in motion at 8 / 16 / 32 / 64 cells (paper pressure 2.68e-2 / 1.33e-2 / 6.9e-3 / 2.0e-3). The
+  price is local accuracy next to a margin: on a wedge margin (h linear from 0) boundary 1 gets the exact
+  force but ``M_1`` is 9/8 of its dual cell's mass, so its acceleration is 8/9 of the exact one, where
+  Eq. (11) gives it exactly; the margin cell's lumping cannot make both exact. So a deposit's balance at
+  boundary 1 is not the centred difference's: pluss87 at 32 cells with the dissipative viscosity comes
+  to rest held by the scheme but not by the stress suite's equilibrium invariant (its centred difference
+  exceeds friction by 7.3e-3 at the rear margin's interface; the paper pressure leaves it held by
+  1.5e-3). Not the default for that reason (a decision: stress_findings.md F32 addendum). pluss87,
+  front / rear / stop, paper viscosity, 100 / 200 / 400 cells: ``"paper"`` 11.4370 / 7.3058 / 10.389,
+  11.4274 / 7.3240 / 10.395, 11.4224 / 7.3345 / 10.401; ``"energy"`` 11.4218 / 7.2592 / 10.367, 11.4224 /
+  7.3103 / 10.383, 11.4197 / 7.3327 / 10.393 (the same limit). With ``"dissipative"``: 100 cells 11.2798 /
+  7.5790 / 8.978 -> 11.2782 / 7.5686 / 8.956; 200 cells 11.2375 / 7.5846 / 22.45 -> 11.2476 / 7.5784 /
+  8.99; 400 cells 11.2254 / 7.5881 / 48.9 -> 11.2349 / 7.5838 / 118.5 (the deposit's creep, **Rest**).
 * **Dry-front bound.** At a margin where the release has a step (the dam break of a box), the massless
   margin boundary is kicked by the one-sided gradient to a speed that does not converge to the exact
   2 c0 + m t (measured: the front overshoots by +0.26 at t = 4 in the limit). The margins are therefore
