@@ -53,7 +53,8 @@ from scipy.linalg import solve_banded
 from savage_hutter import physics
 
 __all__ = [
-    "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "nodal_masses_np", "viscous_accel_np",
+    "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "nodal_masses_np",
+    "viscous_accel_np",
     "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "INVISCID", "MOVED", "FLOWED", "ENDGAME_UPDATES",
     "ENDGAME_DROP",
     "node_forces", "viscous_solve", "kick", "bound_margins", "stable_dt", "drift", "advance",
