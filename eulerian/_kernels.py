@@ -1055,8 +1055,8 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
 # ---------------------------------------------------------------------------------------------------
 # Nessyahu-Tadmor: one staggered half of a pair
 @_kernel
-def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, geoB, par, w, half_r, half_l,
-            flim, rear, front):
+def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, umax, geoA, geoB, par, w, half_r,
+            half_l, flim, rear, front):
     """One staggered NT step (predictor-corrector): B cell j lies between A cells j+off and j+off+1.
 
     Predictor ``U_k^{n+1/2} = U_k - dt/(2 dx) F'_k (+ sources, stopping rule over dt/2)``, corrector
@@ -1073,7 +1073,19 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     the nearly emptied cell kept a spurious upslope momentum (with the corrector's rule alone: u = -16
     in the staggered cell behind a rear margin, a film thrown upslope at -1.9).
     ``h'`` and ``u'`` are TVD-limited differences (h' with the wet/dry margin rule and the sub-cell
-    wedge of :func:`_nt_margin`); ``q' = u h' + h u'`` and ``F' = A(U) U'``. With ``use_frozen``, frozen A cells keep their state in the predictor and B cells
+    wedge of :func:`_nt_margin`); ``q' = u h' + h u'`` and ``F' = A(U) U'``.
+    The limiter of h' is the run's in a cell that has flowed (``flowed``, set by :func:`advance`: once
+    faster than the speed friction removes in one pair), and the monotonized central (MC) one in a cell
+    that has not (a staggered cell: when neither base cell has), whatever the run's limiter (F31). The
+    pair's projection onto the staggered grid and back moves the volume ``(e_a - e_b)/8`` per half
+    step, e the error of the reconstruction's slope, whatever the velocity: minmod takes the smaller
+    one-sided difference, so on a curved flank e is half the second difference with one sign along the
+    whole flank, and a pile at rest or creeping is carried towards its margins by about a quarter of
+    the second difference per pair (uniformly: it drains the cell at the top, or next to a frozen
+    block, into the margin cell), at a rate dx^2/dt set by the wave speed, not by the motion. MC's slope
+    is the central difference wherever the one-sided ones agree within a factor 3 (exact on a parabola:
+    no transport along a smooth flank) and keeps the face values within the neighbouring averages, so
+    the projection of a cell that has not flowed creates no extremum. With ``use_frozen``, frozen A cells keep their state in the predictor and B cells
     between two frozen A cells get q = 0. Positivity: outgoing mass fluxes of a B cell are scaled so
     that it cannot empty below zero. For the exact bookkeeping of the transfers through the faces the
     halves of the A cells (``half_r = h/2 + h'/8``, ``half_l = h/2 - h'/8``) and the limited mass fluxes
@@ -1102,7 +1114,10 @@ def nt_half(code, h, q, hB, qB, frozen, use_frozen, jlo, jhi, off, dt, umax, geo
     for k in range(k0 - 2, k1 + 3):
         uc[k] = _vel(h[k], q[k], hd)
     for k in range(k0 - 1, k1 + 2):
-        sr[k] = _slope5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], lim, hf)
+        # the slope of h: the limiter's in a cell that has flowed, the monotonized central one (MC) in a
+        # cell that has not (F31, see the docstring); a staggered cell has flowed with either base cell
+        fk = flowed[k] if off == 0 else (flowed[k] or flowed[k + 1])
+        sr[k] = _slope5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], lim if fk else 3, hf)
         if pr == 2:
             if par[P_KSLOPE] == 0.0:
                 du = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
@@ -1579,11 +1594,15 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             LB = w[16]
             FB = w[17]
             umax = 2.0 * amax  # bound of predicted velocities (generous: accelerating fronts have c -> 0)
-            bad1, cl1 = nt_half(code, H, Q, hs, qs, frozen, True, jlo, jhi, 0, dt, umax, geo, geos, par, w,
+            for k in range(G):
+                # the ghosts have flowed as the cells they mirror (wall) or copy (outflow): nt_half's h slopes
+                flowed[G - 1 - k] = flowed[G + k]
+                flowed[G + n + k] = flowed[G + n - 1]
+            bad1, cl1 = nt_half(code, H, Q, hs, qs, frozen, flowed, True, jlo, jhi, 0, dt, umax, geo, geos, par, w,
                                 RA, w[13], FA, rear, front)
             fill_ghosts_stag(hs, qs, n, par[P_OUTLET] != 0.0)
             # staggered -> base: base i between stag i-1 and i
-            bad2, cl2 = nt_half(code, hs, qs, h1, q1, frozen, False, ulo, uhi, -1, dt, umax, geos, geo, par,
+            bad2, cl2 = nt_half(code, hs, qs, h1, q1, frozen, flowed, False, ulo, uhi, -1, dt, umax, geos, geo, par,
                                 w, w[15], LB, FB, rear, front)
             # Net volume (/dx) through the base face between cells i and i+1 (the centre of staggered
             # cell i) over the pair: T = R_i - L^s_i + dt/dx (F_i + F^s_i), with R_i the right half of
@@ -1762,11 +1781,13 @@ def hslope_np(h, lim, thr):
     return s
 
 
-def wedge_np(h, lim, thr):
-    """Twin of :func:`_wedge` for every cell (cells 3 .. N-4; 0 elsewhere); returns (side, s)."""
+def wedge_np(h, lim, thr, sl=None):
+    """Twin of :func:`_wedge` for every cell (cells 3 .. N-4; 0 elsewhere); returns (side, s). ``sl``: the
+    slopes of :func:`hslope_np` if already computed (per cell, e.g. with limiters that differ by cell)."""
     h = np.asarray(h, dtype=float)
     N = h.size
-    sl = hslope_np(h, lim, thr)
+    if sl is None:
+        sl = hslope_np(h, lim, thr)
     side = np.zeros(N, dtype=np.int64)
     s = np.zeros(N)
     i = np.arange(3, N - 3)
@@ -1794,18 +1815,21 @@ def hfaces_np(h, lim, thr):
     return hw, he
 
 
-def nt_margin_np(h, lim, thr):
-    """Twin of :func:`_nt_margin` for every cell; returns (slope, centre value, wedge?)."""
+def nt_margin_np(h, lim, thr, sl=None):
+    """Twin of :func:`_nt_margin` for every cell; returns (slope, centre value, wedge?). ``sl``: as in
+    :func:`wedge_np`."""
     h = np.asarray(h, dtype=float)
-    side, s = wedge_np(h, lim, thr)
+    if sl is None:
+        sl = hslope_np(h, lim, thr)
+    side, s = wedge_np(h, lim, thr, sl)
     w = side != 0
     top = np.sqrt(2.0 * h * s * w)
     with np.errstate(divide="ignore", invalid="ignore"):
         ell = np.where(w, 2.0 * h / np.where(w, top, 1.0), 1.0)
         outer = np.where(ell > 0.5, 0.5 * s * (ell - 0.5) * (ell - 0.5), 0.0)
         centre = np.where(ell > 0.5, top * (1.0 - 0.5 / ell), 0.0)
-    sl = 8.0 * (outer - 0.5 * h)
-    slope = np.where(side == 1, sl, np.where(side == -1, -sl, hslope_np(h, lim, thr)))
+    sl_w = 8.0 * (outer - 0.5 * h)
+    slope = np.where(side == 1, sl_w, np.where(side == -1, -sl_w, sl))
     return slope, np.where(w, centre, h), w
 
 
@@ -2125,8 +2149,9 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     return h1, q1, dt, dt * fh[-1], drive, r, amax
 
 
-def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, geoB, par, rear, front):
-    """Twin of :func:`nt_half`; returns (hB, qB, flim, half_r, half_l) as full-size arrays (B cells jlo..jhi)."""
+def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, geoB, par, rear, front, flowed=None):
+    """Twin of :func:`nt_half`; returns (hB, qB, flim, half_r, half_l) as full-size arrays (B cells jlo..jhi).
+    ``flowed``: the base cells that have flowed (None: every cell)."""
     lim = (code // 100000) % 10
     bg = code % 10
     dx = par[P_DX]
@@ -2144,7 +2169,14 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     k = np.arange(k0, k1 + 1)
     sh = np.zeros(N)
     sq = np.zeros(N)
-    sl_all, hc_all, wd_all = nt_margin_np(h, lim, par[P_HFRONT])
+    if flowed is None:
+        fk = np.ones(N, dtype=bool)
+    else:
+        fk = np.asarray(flowed, dtype=bool).copy()
+        if off != 0:
+            fk[:-1] = fk[:-1] | fk[1:]   # a staggered cell has flowed with either base cell
+    sl_h = np.where(fk, hslope_np(h, lim, par[P_HFRONT]), hslope_np(h, 3, par[P_HFRONT]))
+    sl_all, hc_all, wd_all = nt_margin_np(h, lim, par[P_HFRONT], sl_h)
     shk, hck, wedge = sl_all[k], hc_all[k], wd_all[k]
     suk = np.where(wedge, 0.0, limit_np(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim))
     sh[k] = shk

@@ -214,24 +214,28 @@ def test_nt_half_twin(kind, k_slope):
         rng = np.random.default_rng(11)
         h, q, frozen = _random_state(setup, rng)
         n, N = setup.n, h.size
-        jlo, jhi = K.G - 1, K.G + n - 1
-        hB, qB = np.zeros(N), np.zeros(N)
-        w = np.zeros((18, N))
-        hr, hl, fl = np.zeros(N), np.zeros(N), np.zeros(N)
-        dt, umax = 0.2 * setup.dx, 3.0
-        bad, clipped = K.nt_half(setup.code, h, q, hB, qB, frozen, True, jlo, jhi, 0, dt, umax, setup.geo,
-                                 setup.geos, setup.par, w, hr, hl, fl, 1.0, 2.5)
-        hBn, qBn, fln, hrn, hln = K.nt_half_np(setup.code, h, q, frozen, True, jlo, jhi, 0, dt, umax,
-                                               setup.geo, setup.geos, setup.par, 1.0, 2.5)
-        sl = slice(jlo, jhi + 1)
-        assert bad == -1 and clipped == 0.0
-        np.testing.assert_allclose(hB[sl], hBn[sl], rtol=1e-13, atol=1e-15)
-        np.testing.assert_allclose(qB[sl], qBn[sl], rtol=1e-12, atol=1e-14)
-        ks = slice(jlo, jhi + 2)
-        np.testing.assert_allclose(fl[ks], fln[ks], rtol=1e-13, atol=1e-15)
-        np.testing.assert_allclose(hr[ks], hrn[ks], rtol=1e-14, atol=1e-16)
-        np.testing.assert_allclose(hl[ks], hln[ks], rtol=1e-14, atol=1e-16)
-        assert np.all(hB[sl] >= 0.0)
+        # cells that have flowed (the limiter's h slope) and not (the MC slope, F31): at random, and all
+        for flowed in (rng.random(N) < 0.5, np.ones(N, dtype=np.bool_)):
+            for off in (0, -1):
+                # off = 0: base -> staggered (frozen cells kept); -1: staggered -> base
+                jlo, jhi = (K.G - 1, K.G + n - 1) if off == 0 else (K.G, K.G + n - 1)
+                hB, qB = np.zeros(N), np.zeros(N)
+                w = np.zeros((18, N))
+                hr, hl, fl = np.zeros(N), np.zeros(N), np.zeros(N)
+                dt, umax = 0.2 * setup.dx, 3.0
+                bad, clipped = K.nt_half(setup.code, h, q, hB, qB, frozen, flowed, off == 0, jlo, jhi, off, dt, umax,
+                                         setup.geo, setup.geos, setup.par, w, hr, hl, fl, 1.0, 2.5)
+                hBn, qBn, fln, hrn, hln = K.nt_half_np(setup.code, h, q, frozen, off == 0, jlo, jhi, off, dt, umax,
+                                                       setup.geo, setup.geos, setup.par, 1.0, 2.5, flowed)
+                sl = slice(jlo, jhi + 1)
+                assert bad == -1 and clipped == 0.0
+                np.testing.assert_allclose(hB[sl], hBn[sl], rtol=1e-13, atol=1e-15)
+                np.testing.assert_allclose(qB[sl], qBn[sl], rtol=1e-12, atol=1e-14)
+                ks = slice(jlo + off, jhi + off + 2)
+                np.testing.assert_allclose(fl[ks], fln[ks], rtol=1e-13, atol=1e-15)
+                np.testing.assert_allclose(hr[ks], hrn[ks], rtol=1e-14, atol=1e-16)
+                np.testing.assert_allclose(hl[ks], hln[ks], rtol=1e-14, atol=1e-16)
+                assert np.all(hB[sl] >= 0.0)
 
 
 @pytest.mark.parametrize("kind", ["cap", "chute", "variable", "isotropic"])
