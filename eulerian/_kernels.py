@@ -211,10 +211,18 @@ def _slope5(hm2, hm, h0, hp, hp2, lim, thr):
         if (rd or rm) and not (ld or lm):
             if a < 0.0 and (rd or b < 0.0):
                 bound = 2.0 * h0 if rd else -2.0 * b
+                if lim == 4 and rm:
+                    # second order: the slope at the centre of the parabola through this cell's and its
+                    # two inner neighbours' averages, within the face-value bounds
+                    sq = -(1.5 * a - 0.5 * (hm - hm2))
+                    return -min(max(sq, 0.0), -2.0 * a, bound)
                 return a if -a < bound else -bound
         elif (ld or lm) and not (rd or rm):
             if b > 0.0 and (ld or a > 0.0):
                 bound = 2.0 * h0 if ld else 2.0 * a
+                if lim == 4 and lm:
+                    sq = 1.5 * b - 0.5 * (hp2 - hp)
+                    return min(max(sq, 0.0), 2.0 * b, bound)
                 return b if b < bound else bound
     return _limit(a, b, lim)
 
@@ -1117,7 +1125,7 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
         # the slope of h: the limiter's in a cell that has flowed, the monotonized central one (MC) in a
         # cell that has not (F31, see the docstring); a staggered cell has flowed with either base cell
         fk = flowed[k] if off == 0 else (flowed[k] or flowed[k + 1])
-        sr[k] = _slope5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], lim if fk else 3, hf)
+        sr[k] = _slope5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], lim if fk else 4, hf)
         if pr == 2:
             if par[P_KSLOPE] == 0.0:
                 du = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
@@ -1777,6 +1785,12 @@ def hslope_np(h, lim, thr):
     bound_l = np.where(ld, 2.0 * h0, 2.0 * a)
     s_r = np.where(-a < bound_r, a, -bound_r)
     s_l = np.where(b < bound_l, b, bound_l)
+    if lim == 4:
+        # the second-order slope of the cell next to a margin cell (see _slope5)
+        sq_r = -(1.5 * a - 0.5 * (h[i - 1] - h[i - 2]))
+        sq_l = 1.5 * b - 0.5 * (h[i + 2] - h[i + 1])
+        s_r = np.where(rm, -np.minimum(np.minimum(np.maximum(sq_r, 0.0), -2.0 * a), bound_r), s_r)
+        s_l = np.where(lm, np.minimum(np.minimum(np.maximum(sq_l, 0.0), 2.0 * b), bound_l), s_l)
     s[i] = np.where(right, s_r, np.where(left, s_l, s[i]))
     return s
 
@@ -2175,7 +2189,7 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
         fk = np.asarray(flowed, dtype=bool).copy()
         if off != 0:
             fk[:-1] = fk[:-1] | fk[1:]   # a staggered cell has flowed with either base cell
-    sl_h = np.where(fk, hslope_np(h, lim, par[P_HFRONT]), hslope_np(h, 3, par[P_HFRONT]))
+    sl_h = np.where(fk, hslope_np(h, lim, par[P_HFRONT]), hslope_np(h, 4, par[P_HFRONT]))
     sl_all, hc_all, wd_all = nt_margin_np(h, lim, par[P_HFRONT], sl_h)
     shk, hck, wedge = sl_all[k], hc_all[k], wd_all[k]
     suk = np.where(wedge, 0.0, limit_np(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim))
