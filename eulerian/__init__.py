@@ -23,6 +23,13 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
 * Limiters ``minmod``, ``vanleer``, ``superbee``, ``mc`` on h and on the velocity (KT) or on the
   conserved variables and fluxes (NT). K = K_act / K_pass per cell by the sign of the limited
   velocity slope (Eq. 13 of HSN89); no earth pressure at all when the scene switches it off.
+  NT, in a cell that has not flowed (never faster than the speed friction removes in one pair: at rest,
+  creeping, or a release starting slowly): the slope of h is MC's whatever the limiter, and next to a
+  margin cell the second-order one-sided slope (:func:`eulerian._kernels.nt_half`, stress_findings.md
+  F31). NT's projection onto the staggered grid and back moves volume whatever the velocity; with
+  minmod's slope (the smaller one-sided difference) it carried a pile at rest or creeping down its
+  thickness gradient by an eighth of the second difference per pair, along the whole flank, and on an
+  arc bed its energy rose (0.18 of the released at 16 cells on ``arc-threshold-cap-rear``, 3e-3 now).
 * ``beta_gradient``: ``"source"`` (default) adds ``h^2/2 dbeta/dxi`` so that the pressure force is
   that of Eq. (3), ``-beta h h_xi``: in KT as ``h_i^2/2 (beta_{i+1} - beta_{i-1})/(2 dx)``, in NT's
   corrector as ``(beta_b - beta_a)/dx (P_a + P_b)/2`` between the two predicted states (P = h^2/2;

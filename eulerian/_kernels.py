@@ -193,6 +193,11 @@ def _hslope(h, i, lim, thr):
     values stay within the neighbouring averages: ``|s| <= 2 h_i`` in the margin cell (face value >= 0
     towards the outside) and ``|s| <= 2 |h_{i+1} - h_i|`` next to it. Otherwise, and for every cell
     inside the pile, the limiter's slope. Reads ``h[i-2 .. i+2]``.
+    ``lim = 4`` (NT's slope in a cell that has not flowed, :func:`nt_half`): MC's slope inside the pile,
+    and next to the margin cell the slope at its centre of the parabola through its average and its two
+    inner neighbours', ``(3 d1 - d2)/2`` with d1, d2 the inner differences (exact for a linear or
+    parabolic profile; the difference into the margin cell is not used), within the same bound and the
+    inner face value's (``|s| <= 2 |d1|``), and >= 0.
     """
     return _slope5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], lim, thr)
 
@@ -1082,18 +1087,24 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
     in the staggered cell behind a rear margin, a film thrown upslope at -1.9).
     ``h'`` and ``u'`` are TVD-limited differences (h' with the wet/dry margin rule and the sub-cell
     wedge of :func:`_nt_margin`); ``q' = u h' + h u'`` and ``F' = A(U) U'``.
-    The limiter of h' is the run's in a cell that has flowed (``flowed``, set by :func:`advance`: once
-    faster than the speed friction removes in one pair), and the monotonized central (MC) one in a cell
-    that has not (a staggered cell: when neither base cell has), whatever the run's limiter (F31). The
-    pair's projection onto the staggered grid and back moves the volume ``(e_a - e_b)/8`` per half
-    step, e the error of the reconstruction's slope, whatever the velocity: minmod takes the smaller
-    one-sided difference, so on a curved flank e is half the second difference with one sign along the
-    whole flank, and a pile at rest or creeping is carried towards its margins by about a quarter of
-    the second difference per pair (uniformly: it drains the cell at the top, or next to a frozen
-    block, into the margin cell), at a rate dx^2/dt set by the wave speed, not by the motion. MC's slope
-    is the central difference wherever the one-sided ones agree within a factor 3 (exact on a parabola:
-    no transport along a smooth flank) and keeps the face values within the neighbouring averages, so
-    the projection of a cell that has not flowed creates no extremum. With ``use_frozen``, frozen A cells keep their state in the predictor and B cells
+    ``h'`` in a cell that has flowed (``flowed``, kept by :func:`advance`: once faster than the speed
+    friction removes in one pair) is the run's limiter's; in a cell that has not (a staggered cell: when
+    neither base cell has) it is the monotonized central (MC) one, and next to a margin cell the slope of
+    the parabola through the cell and its two inner neighbours (:func:`_slope5` with ``lim = 4``),
+    whatever the run's limiter (F31). The reason: the pair's projection onto the staggered grid and back
+    moves, whatever the velocity, the volume ``(e_a - e_b)/8`` per half step through the face between
+    A cells a and b, e the error of their slopes. Minmod takes the smaller one-sided difference, so on a
+    curved flank e is half the second difference, with one sign all along the flank, and a pile at rest
+    or creeping is carried down its thickness gradient by an eighth of the second difference per pair
+    through every flank face: uniformly, so it drains the cell at the top (or next to a frozen block)
+    into the margin cell, at the rate dx^2/dt that the wave speed sets, not the motion (the margin
+    rule's one-sided inner difference does the same in the two cells at a margin). MC's slope is the
+    central difference wherever the one-sided ones agree within a factor 3 (exact on a parabola: no
+    volume crosses a smooth flank) and keeps the face values within the neighbouring averages, so the
+    projection creates no extremum; only the faces at the top, where every TVD slope is clipped (0.08 of
+    the second difference on a parabola, minmod 0.14), and at the margin cell keep a transport. A flow's
+    cells take the run's limiter once they have flowed (a release that starts slowly takes MC until then).
+    With ``use_frozen``, frozen A cells keep their state in the predictor and B cells
     between two frozen A cells get q = 0. Positivity: outgoing mass fluxes of a B cell are scaled so
     that it cannot empty below zero. For the exact bookkeeping of the transfers through the faces the
     halves of the A cells (``half_r = h/2 + h'/8``, ``half_l = h/2 - h'/8``) and the limited mass fluxes

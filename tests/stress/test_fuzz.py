@@ -365,21 +365,19 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F29 (session 6, open; the F23 family): KT on the same scene: 3.5e-2 of the released "
         "at 16 cells (> 0.2/16), 9.2e-2 / 3.2e-2 at 8 / 12; 24 cells pass"),
     ("eulerian", "arc-pressureless-rear-unheld"): (
-        "stress_findings.md F31 (session 6, open): NT, no earth pressure, a cap whose rear lies on the arc "
-        "steeper than delta (28.4 > 27 deg): the rear slides into the held front part; the energy rises by "
-        "1.75e-2 of the released at 24 cells (> 0.2/24); 0.11 at 8, 2.2e-2 at 32; 12 and 16 pass; the same "
-        "before F26; KT passes"),
+        "stress_findings.md F31 (session 6, open; f31b addendum): NT, no earth pressure, a cap whose rear lies on "
+        "the arc steeper than delta (28.4 > 27 deg): the rear slides into the held front part and piles up in a "
+        "hump (h 2.2 over 3 cells) that NT's projection spreads, upslope too, as u -> 0 (the clipped extremum; "
+        "dt set by the speed floor): the energy rises by 1.56e-2 of the released at 24 cells (> 0.2/24), "
+        "1.69e-2 at 32, 3.9e-3 at 64; 8-16 pass (before the F31 slopes: 1.75e-2, 2.2e-2, 1.25e-2); KT passes"),
     ("eulerian", "arc-threshold-cap"): (
-        "stress_findings.md F31 (session 6, open; the F23 family): NT, a cap on the arc at its static "
-        "threshold: the energy rises by 9.6e-5 against 2.2e-7 released (443x) at 16 cells; 2.6e2x at 32; the "
-        "same before F26"),
+        "stress_findings.md F31 (session 6, open; the F23 family; f31b addendum): NT, a cap on the arc at its "
+        "static threshold: the energy rises by 7.0e-2 of the 5.1e-6 released at 16 cells (> 0.2/16), at its "
+        "unheld rear margin; 24-64 cells pass (before the F31 slopes: 443x the released at 16 cells, 2.6e2x at "
+        "32, 0.56 at 64)"),
     ("eulerian-kt", "arc-threshold-cap"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 0.21 of the released "
         "at 16 cells, 0.40 at 24, 8.1e-2 at 32; the same before F26"),
-    ("eulerian", "arc-threshold-cap-rear"): (
-        "stress_findings.md F31 (session 6, open; the F23 family): NT, a cap on the arc whose rear lies just "
-        "steeper than delta: the energy rises by 0.18 of the 5.8e-4 released at 16 cells; 0.38 / 0.30 / 9.7e-2 "
-        "/ 4.0e-2 at 8 / 12 / 24 / 32 cells (before F26: 0.50 / 0.52 / 0.25 / 7.9e-2 / 4.8e-2)"),
     ("eulerian-kt", "arc-threshold-cap-rear"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 6.9e-2 of the released "
         "at 16 cells; 0.11 / 0.22 / 1.3e-2 at 8 / 12 / 24; 32 cells pass; the same before this session"),

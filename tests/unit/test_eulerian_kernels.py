@@ -414,9 +414,10 @@ def test_margin_reconstruction_twins_positivity_and_range():
     """The numpy twins of _hslope/_wedge/_hfaces/_nt_margin agree with them on rough states with dry
     stretches and thin films; every face value is >= 0 and within the range of the cell and its
     neighbour on that side (as TVD reconstructions; an outside neighbour, h <= thr, counting as 0),
-    NT's half volumes are >= 0."""
+    NT's half volumes are >= 0. Limiter 4 is NT's h slope in a cell that has not flowed (MC, and the
+    second-order one-sided slope next to a margin cell; F31)."""
     rng = np.random.default_rng(4)
-    for lim in range(4):
+    for lim in range(5):
         for trial in range(20):
             N = 40
             h = np.abs(rng.normal(0.5, 0.3, N)) * (rng.random(N) > 0.3)
@@ -663,3 +664,43 @@ def test_end_game_twin_and_its_conditions(kind):
         qr *= rng.choice([1e-6, 1e-3, 1.0])
         hr = np.where(rng.random(N) < 0.5, h, hr)
         both(hr, qr, rng.random(N) < 0.5, rng.random(N) < 0.9)
+
+
+@pytest.mark.parametrize("flowed", [False, True])
+def test_nt_projection_of_a_parabolic_flank(flowed):
+    """F31 (stress_findings.md): the NT pair's projection onto the staggered grid and back, with no flux
+    (dt -> 0), on a parabolic cap at rest (16 cells). The net volume through a base face over the pair is
+    ``T = R_i - L^s_i`` (the right half of base cell i less the left half of staggered cell i). In cells
+    that have not flowed (MC slopes, the second-order slope next to the margin cell) no volume crosses
+    the faces of the flanks; the cells at the top and the margin cells themselves move at most a small
+    fraction of that. With the run's minmod slopes (cells that have flowed) every flank face carries a
+    quarter of the second difference towards the margin: the transport that carried a creeping pile
+    down its thickness gradient whatever its velocity."""
+    setup = fv.build(_scene("cap"), 20, fv.Options(scheme="nt"))
+    N, n, G = setup.h0.size, setup.n, K.G
+    dx = setup.dx
+    # the cap over cells 2 .. 17 (the margins at faces 2 and 18): exact cell averages of 1 - x^2
+    edges = (np.arange(n + 1) - 10.0) / 8.0
+    prim = np.clip(edges, -1.0, 1.0) - np.clip(edges, -1.0, 1.0) ** 3 / 3.0
+    h = np.zeros(N)
+    h[G:G + n] = np.diff(prim) * 8.0
+    q = np.zeros(N)
+    K.fill_ghosts(h, q, n, True)
+    frozen = np.zeros(N, dtype=np.bool_)
+    fl = np.full(N, flowed)
+    dt, umax = 1e-12 * dx, 1.0
+    hs, qs, _, half_r, _ = K.nt_half_np(setup.code, h, q, frozen, True, G - 1, G + n - 1, 0, dt, umax, setup.geo,
+                                        setup.geos, setup.par, 1.0, 2.5, fl)
+    K.fill_ghosts(hs, qs, n, True)   # (the staggered ghosts: no mass reaches them)
+    _, _, _, _, half_ls = K.nt_half_np(setup.code, hs, qs, frozen, False, G, G + n - 1, -1, dt, umax, setup.geos,
+                                       setup.geo, setup.par, 1.0, 2.5, fl)
+    T = (half_r - half_ls)[G:G + n]           # T[i]: the face between cells i and i+1
+    d2 = 2.0 / 64.0                           # |second difference| of the cell averages
+    # (cells 2 .. 17 wet: cell 2 the margin cell, 3 next to it, the top at face 9 | 10)
+    if not flowed:
+        np.testing.assert_allclose(T[4:7], 0.0, atol=1e-12)      # faces 4 | 5 ... 6 | 7
+        np.testing.assert_allclose(T[12:15], 0.0, atol=1e-12)    # faces 12 | 13 ... 14 | 15
+        assert np.max(np.abs(T)) < 0.08 * d2                     # the top (MC clips the extremum), the margins
+    else:
+        np.testing.assert_allclose(T[2:8], -d2 / 8.0, rtol=1e-9)     # faces 2 | 3 ... 7 | 8: towards the rear
+        np.testing.assert_allclose(T[11:17], d2 / 8.0, rtol=1e-9)    # faces 11 | 12 ... 16 | 17: the front
