@@ -15,7 +15,7 @@ __all__ = ["solve"]
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str = "paper") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "node") -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 
     Parameters
@@ -58,6 +58,14 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``-eps K cos zeta(xi_j) (h_j^2 - h_{j-1}^2) / (2 M_j)``: on a plane these forces are ``-dP/dxi`` of
         the pressure energy, so they sum to zero (momentum) and do no work in ``sum M_j u_j^2/2 + P``; the
         two differ next to the margins at first order (stress_findings.md F32). The margins are the same.
+    k_form : {"node", "dual"}
+        K of Eq. (13) at the interior boundaries. ``"node"``: by the sign of du/dxi at the boundary, the
+        central difference ``u_{j+1} - u_{j-1}``. ``"dual"``: each cell is extending or compressed by the
+        sign of its own length rate ``u_{i+1} - u_i`` (exact on the moving mesh), and a boundary takes the
+        mean of its two cells' K weighted by their shares of its lumped mass, the K of its dual cell. The
+        two are the same wherever both cells deform alike; at a local extremum of u, where the central
+        difference flips K between neighbouring boundaries (K_pass / K_act = 3.3 on F34's chute), the dual
+        cell holds both. The margins take the margin cell's K in both (stress_findings.md F34).
 
     Returns
     -------
@@ -65,7 +73,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``x`` cell centres, ``h`` cell thicknesses, ``u`` the mean of each cell's two boundary velocities;
         ``front``/``rear`` the end boundaries; ``mass`` the total volume; ``stop_time`` the rest time (or
         None); ``info`` with ``steps``, ``dt_min``/``dt_max``/``dt_mean``, ``mu``, ``cfl``, ``viscosity``,
-        ``viscosity_form``, ``pressure_form``,
+        ``viscosity_form``, ``pressure_form``, ``k_form``,
         ``reason``, ``effects``, the boundary positions and velocities at every output (``edges``,
         ``u_edges``, shape (n_t, cells + 1)) and at the last one (``xi_boundaries``, ``u_boundaries``),
         and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time); where the run
@@ -86,4 +94,4 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     """
     return moving_mesh.solve(scene, cells, t_end=t_end, output_times=output_times, mu=mu, cfl=cfl,
                              viscosity=viscosity, progress=progress, viscosity_form=viscosity_form,
-                             pressure_form=pressure_form)
+                             pressure_form=pressure_form, k_form=k_form)

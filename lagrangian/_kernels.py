@@ -11,9 +11,10 @@ not evaluated at all; each combination compiles once and is cached on disk (``ca
 
 Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`):
 
-``pressure``  None | ``(eps, k_act, k_pass, form)``      Eq. (3) pressure gradient, K from Eq. (13);
+``pressure``  None | ``(eps, k_act, k_pass, form, kf)``  Eq. (3) pressure gradient, K from Eq. (13);
                                                           ``form`` :data:`PRESSURE_PAPER` or
-                                                          :data:`PRESSURE_ENERGY` (below)
+                                                          :data:`PRESSURE_ENERGY`, ``kf`` :data:`K_NODE`
+                                                          or :data:`K_DUAL` (below)
 ``coulomb``   None | ``(mu,)``                           constant tan delta
 ``variable``  None | ``(mu_f, mu_r)``                    Eq. (20) over the current pile
 ``curvature`` None | ``(s, lam_kappa_segments, cum)``    curvature load lambda kappa u^2, lambda kappa
@@ -36,6 +37,12 @@ lumped mass, ``-K beta(xi_j) (h_j^2 - h_{j-1}^2) / (2 M_j)``, which is ``-dP/dxi
 energy ``P = sum beta m_i h_i / 2`` where beta is constant: ``pressure_form="energy"`` of
 :func:`lagrangian.solve`, stress_findings.md F32; see :mod:`lagrangian.moving_mesh`, Pressure force).
 
+K at the interior boundaries (fifth entry of ``pressure``) is :data:`K_NODE` (0.0: Eq. (13) at the
+boundary, by the sign of ``u_{j+1} - u_{j-1}``) or :data:`K_DUAL` (1.0: each cell's K by the sign of its own
+strain ``u_{i+1} - u_i``, averaged over the boundary's dual cell with the weights of its lumped mass;
+``k_form="dual"`` of :func:`lagrangian.solve`, stress_findings.md F34). The margins take the margin
+cell's K in both.
+
 Exactly one of ``coulomb`` / ``variable`` is given; at most one of ``visc`` / ``implicit``.
 
 The twins (suffix ``_np``) compute the same thing with numpy arrays and the core's laws vectorized;
@@ -53,7 +60,8 @@ from scipy.linalg import solve_banded
 from savage_hutter import physics
 
 __all__ = [
-    "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "nodal_masses_np",
+    "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL",
+    "nodal_masses_np",
     "viscous_accel_np",
     "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "INVISCID", "MOVED", "FLOWED", "ENDGAME_UPDATES",
     "ENDGAME_DROP",
@@ -78,6 +86,10 @@ DISSIPATIVE_H2 = 2.0
 # pressure forms (fourth entry of the ``pressure`` tuple)
 PRESSURE_PAPER = 0.0
 PRESSURE_ENERGY = 1.0
+
+# K at the interior boundaries (fifth entry of the ``pressure`` tuple)
+K_NODE = 0.0
+K_DUAL = 1.0
 
 # status codes returned by :func:`advance`
 REACHED = 0     # t reached t_target exactly
@@ -272,7 +284,10 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
     new level. h = 0 at the margins: the gradient at an end boundary is one-sided, from h = 0 at the
     margin to the thickness of the margin cell at its centre, ``+/- 2 h_cell / dxi_cell``. At the
     interior boundaries Eq. (11)'s difference (``pressure[3] == PRESSURE_PAPER``) or
-    ``(h_j^2 - h_{j-1}^2) / (2 M_j)`` (``PRESSURE_ENERGY``; at the margins the two are the same).
+    ``(h_j^2 - h_{j-1}^2) / (2 M_j)`` (``PRESSURE_ENERGY``; at the margins the two are the same). K at an
+    interior boundary by the sign of ``u_{j+1} - u_{j-1}`` (``pressure[4] == K_NODE``) or the mean of its two
+    cells' K, each by the sign of the cell's strain, weighted by their shares of the lumped mass M_j
+    (``K_DUAL``).
     """
     n = xi.size - 1
     rear = xi[0]
@@ -324,6 +339,13 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 dudxi = u[j + 1] - u[j - 1]
             # Eq. (13): K active or passive by the sign of du/dxi
             kj = _select_k(dudxi, pressure[1], pressure[2])
+            if pressure[4] == K_DUAL and 0 < j < n:
+                # K of each cell by its own strain (the sign of its length rate), averaged over the mass
+                # of the boundary's dual cell: Eq. (13) where the two cells agree
+                wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
+                wr = 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j]
+                kj = ((wl * _select_k(u[j] - u[j - 1], pressure[1], pressure[2])
+                       + wr * _select_k(u[j + 1] - u[j], pressure[1], pressure[2])) / (wl + wr))
             q = pressure[0] * czj * grad
             if moved[j] != 0 and q != 0.0 and u[j] == 0.0 and _neighbours_at_rest(u, j, n):
                 # a boundary that has come to rest among resting neighbours: K is set-valued like static
@@ -386,6 +408,13 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         dudxi[n] = u[n] - u[n - 1]
         dudxi[1:n] = u[2:] - u[:-2]
         k = np.where(dudxi >= 0.0, pressure[1], pressure[2])
+        if pressure[4] == K_DUAL and n > 1:
+            kc = np.where(np.diff(u) >= 0.0, pressure[1], pressure[2])  # K of each cell by its strain
+            wl = 0.5 * mass[:-1]
+            wr = 0.5 * mass[1:]
+            wl[0] = 0.75 * mass[0]
+            wr[-1] = 0.75 * mass[-1]
+            k[1:n] = (wl * kc[:-1] + wr * kc[1:]) / (wl + wr)
         q = pressure[0] * np.cos(zeta) * grad
         nb_rest = np.empty(n + 1, dtype=bool)
         nb_rest[0] = u[1] == 0.0

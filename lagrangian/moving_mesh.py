@@ -274,6 +274,8 @@ COLLAPSE_THICKNESS = 100.0
 VISCOSITY_FORMS = {"paper": K.PAPER, "dissipative": K.DISSIPATIVE, "dissipative_h2": K.DISSIPATIVE_H2}
 #: the forms of the pressure force at the interior boundaries and their kernel codes (Pressure force)
 PRESSURE_FORMS = {"paper": K.PRESSURE_PAPER, "energy": K.PRESSURE_ENERGY}
+#: the choices of K at the interior boundaries and their kernel codes (K at a local extremum of u)
+K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 
@@ -301,6 +303,9 @@ class Options:
     pressure_form : str
         ``"paper"`` (Eq. (11)'s difference at the interior boundaries) or ``"energy"`` (the dual-cell
         integral of -beta h h_xi over the lumped mass, -dP/dxi_j / M_j where beta is constant).
+    k_form : str
+        ``"node"`` (Eq. (13) at each interior boundary by the sign of u_{j+1} - u_{j-1}) or ``"dual"`` (each
+        cell's K by the sign of its own strain, averaged over the boundary's dual cell by mass).
     """
 
     mu: float = 0.02
@@ -308,6 +313,7 @@ class Options:
     viscosity: str = "explicit"
     viscosity_form: str = "paper"
     pressure_form: str = "paper"
+    k_form: str = "node"
 
     def __post_init__(self) -> None:
         if isinstance(self.mu, bool) or not (isinstance(self.mu, (int, float)) and math.isfinite(self.mu)
@@ -322,6 +328,8 @@ class Options:
                                                   f"got {self.viscosity_form!r}")
         if self.pressure_form not in PRESSURE_FORMS:
             raise _option_error("pressure_form", f"must be 'paper' or 'energy', got {self.pressure_form!r}")
+        if self.k_form not in K_FORMS:
+            raise _option_error("k_form", f"must be 'node' or 'dual', got {self.k_form!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -352,8 +360,8 @@ def build_terms(scene, options: Options, effects: tuple | None = None) -> Terms:
     bed = scene.bed
     bed_arr = (np.ascontiguousarray(bed.s, dtype=float), np.ascontiguousarray(bed.zeta_nodes, dtype=float))
     ep = sh.find_effect(effects, EarthPressure)
-    pressure = ((float(ep.eps), float(ep.k_act), float(ep.k_pass), PRESSURE_FORMS[options.pressure_form])
-                if ep is not None else None)
+    pressure = ((float(ep.eps), float(ep.k_act), float(ep.k_pass), PRESSURE_FORMS[options.pressure_form],
+                 K_FORMS[options.k_form]) if ep is not None else None)
     cf = sh.find_effect(effects, CoulombFriction)
     vf = sh.find_effect(effects, VariableFriction)
     if (cf is None) == (vf is None):
@@ -440,7 +448,7 @@ def step_limit(cells: int) -> int:
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str = "paper") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "node") -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.
@@ -449,7 +457,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or cells < 2:
         raise _option_error("cells", f"must be an integer >= 2, got {cells!r}")
     cells = int(cells)
-    opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form)
+    opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form, k_form)
     if t_end is None and scene.run.t_end is not None:
         t_end = scene.run.t_end
     t_end, output_times = _check_times(t_end, output_times)
@@ -600,6 +608,7 @@ def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate,
         "viscosity": opts.viscosity,
         "viscosity_form": opts.viscosity_form,
         "pressure_form": opts.pressure_form,
+        "k_form": opts.k_form,
         "reason": reason,
         "t_limit": t_goal,
         "effects": [e.describe() for e in effects],

@@ -17,13 +17,13 @@ RTOL = 1e-12
 
 
 def _state(scene_name, cells=24, seed=0, changes=None, viscosity="explicit", mu=0.02, moving=True, form="paper",
-           pressure="paper"):
+           pressure="paper", k_form="node"):
     """A perturbed mesh on a scene: non-uniform spacing, velocities of both signs."""
     scene = sh.load_scene(scene_name)
     if changes:
         scene = scene.with_changes(changes)
     terms = mm.build_terms(scene, mm.Options(mu=mu, viscosity=viscosity, viscosity_form=form,
-                                             pressure_form=pressure))
+                                             pressure_form=pressure, k_form=k_form))
     xi, mass, h, u = mm.initial_mesh(scene, cells)
     rng = np.random.default_rng(seed)
     dx = xi[1] - xi[0]
@@ -49,13 +49,16 @@ CASES = [
     ("fig8", None, "implicit", "dissipative_h2"),
     ("pluss87", None, "explicit", "dissipative", "energy"),  # the energy-consistent pressure force
     ("fig7", {"effects": {"drag": 0.02}}, "implicit", "paper", "energy"),
+    ("pluss87", None, "explicit", "paper", "paper", "dual"),  # K of the dual cell (F34)
+    ("fig8", None, "implicit", "dissipative", "energy", "dual"),
 ]
-CASES = [c + ("paper", "paper")[len(c) - 3:] for c in CASES]  # (name, changes, viscosity, form, pressure)
+# (name, changes, viscosity, form, pressure, k_form)
+CASES = [c + ("paper", "paper", "node")[len(c) - 3:] for c in CASES]
 
 
 def _ids(c):
     return (f"{c[0]}-{c[2]}-{c[3]}" + ("-" + "-".join(f"{k}" for k in c[1]["effects"]) if c[1] else "")
-            + ("-energy-pressure" if c[4] == "energy" else ""))
+            + ("-energy-pressure" if c[4] == "energy" else "") + ("-dual-k" if c[5] == "dual" else ""))
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -125,8 +128,9 @@ def test_node_forces_sweep_the_bed_like_the_core():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_node_forces_twin(case):
-    name, changes, visc, form, pressure = case
-    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure)
+    name, changes, visc, form, pressure, kf = case
+    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure,
+                                          k_form=kf)
     n1 = xi.size
     u[4:10] = 0.0  # a resting stretch: the static K applies at boundaries 5 ... 8 where they have moved
     u[0:2] = 0.0
@@ -143,8 +147,9 @@ def test_node_forces_twin(case):
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_stable_dt_twin(case):
-    name, changes, visc, form, pressure = case
-    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure)
+    name, changes, visc, form, pressure, kf = case
+    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure,
+                                          k_form=kf)
     cz = np.cos(scene.bed.zeta(xi))
     dt = K.stable_dt(xi, u, h, mass, cz, terms.pressure, terms.visc, 0.5)
     assert dt == pytest.approx(K.stable_dt_np(xi, u, h, mass, cz, terms.pressure, terms.visc, 0.5), rel=RTOL)
@@ -185,8 +190,9 @@ def test_viscous_solve_twin_and_identities():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_kick_twin(case):
-    name, changes, visc, form, pressure = case
-    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure)
+    name, changes, visc, form, pressure, kf = case
+    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure,
+                                          k_form=kf)
     a, r, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
     n1 = xi.size
     out, cp, dp = np.empty(n1), np.empty(n1), np.empty(n1)
@@ -220,9 +226,9 @@ def test_drift_twin_and_mass_per_cell():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_advance_twin(case):
-    name, changes, visc, form, pressure = case
+    name, changes, visc, form, pressure, kf = case
     scene, terms, xi, mass, h, u = _state(name, cells=16, changes=changes, viscosity=visc, moving=False, form=form,
-                                          pressure=pressure)
+                                          pressure=pressure, k_form=kf)
     u = u + 0.2  # all moving downslope
     states = []
     for impl in ("numba", "numpy"):
@@ -355,8 +361,8 @@ def test_end_game_drops_the_viscosity_of_a_creep_static_friction_does_not_hold()
     assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP - 1
     # K_act != K_pass (the inviscid scheme's K switching is not stable at a deposit's margin): not counted
     args = pile(30.0, K.ENDGAME_DROP - 1)
-    eps, k, _, form = args[14]
-    args[14] = (eps, k, 1.5 * k, form)
+    eps, k, _, form, kf = args[14]
+    args[14] = (eps, k, 1.5 * k, form, kf)
     st, u, moved, fs = _advance_both(args)
     assert st == K.CHUNK and fs[K.F_INVISCID] == 0.0 and fs[K.F_ENDGAME_SLIP] <= K.ENDGAME_DROP - 1
     # an update that is no creep (boundaries that never flowed) starts the count again
@@ -416,7 +422,7 @@ def test_interior_gradient_of_a_parabola_is_exact():
     zeta = scene.bed.zeta_nodes[0]
     rel = scene.release
     slope = -2.0 * rel.height * (xi - rel.centre) / (0.5 * rel.length) ** 2
-    eps, k_act, _, _ = terms.pressure
+    eps, k_act = terms.pressure[:2]
     expected = np.sin(zeta) - eps * k_act * np.cos(zeta) * slope
     np.testing.assert_allclose(a[1:-1], expected[1:-1], rtol=1e-12, atol=1e-13)
     # margins: one-sided, from h = 0 at the margin to the margin cell's centre
@@ -433,7 +439,7 @@ def test_static_k_of_a_deposit():
     scene = sh.load_scene("cap_plane")
     terms = mm.build_terms(scene, mm.Options(mu=0.0))
     xi, mass, h, u = mm.initial_mesh(scene, 20)
-    eps, k_act, k_pass, _ = terms.pressure
+    eps, k_act, k_pass = terms.pressure[:3]
     zeta = scene.bed.zeta_nodes[0]
     a0, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(21, np.int8), *terms.bed, *terms.kernel_args()[:6])
     a1, _, _ = K.node_forces_np(xi, u, h, mass, np.ones(21, np.int8), *terms.bed, *terms.kernel_args()[:6])
@@ -457,7 +463,7 @@ def test_bound_margins_twin_and_rule():
     """The margins cannot outrun u + 2c of the cell behind them; slower margins are left alone."""
     scene, terms, xi, mass, h, u = _state("dambreak_plane", cells=12)
     cz = np.cos(scene.bed.zeta(xi))
-    eps, k_act, _, _ = terms.pressure
+    eps, k_act = terms.pressure[:2]
     c_front = np.sqrt(eps * k_act * cz[-1] * h[-1])
     c_rear = np.sqrt(eps * k_act * cz[0] * h[0])
     v = u.copy()
@@ -684,7 +690,7 @@ def test_energy_pressure_force_on_a_curved_bed_is_the_dual_cell_integral():
     rng = np.random.default_rng(3)
     u = 0.5 + 0.2 * rng.standard_normal(xi.size)
     a, _, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
-    eps, k_act, k_pass, _ = terms.pressure
+    eps, k_act, k_pass = terms.pressure[:3]
     du = np.concatenate(([u[1] - u[0]], u[2:] - u[:-2], [u[-1] - u[-2]]))
     k = np.where(du >= 0.0, k_act, k_pass)
     hh = np.concatenate(([0.0], h, [0.0]))
@@ -703,3 +709,45 @@ def test_interior_pressure_forces_conserve_on_a_uniform_mesh():
     np.testing.assert_allclose(force[2:-2], exact[2:-2], rtol=1e-12, atol=1e-15 * np.max(np.abs(exact)))
     assert force[1] - exact[1] == pytest.approx(beta * (h[0] - h[1]) * h[0] / 4, rel=1e-9)
     assert force[-2] - exact[-2] == pytest.approx(-beta * (h[-1] - h[-2]) * h[-1] / 4, rel=1e-9)
+
+
+def test_dual_k_is_the_mass_weighted_k_of_the_two_cells():
+    """``k_form="dual"`` (F34): each cell's K by the sign of its own strain u_{i+1} - u_i, and a boundary
+    the mean of its two cells' K weighted by their shares of its lumped mass (M_1 = 3 m_0/4 + m_1/2 next
+    to the margin). Where both cells deform alike it is Eq. (13)'s node K (``"node"``); at a local
+    extremum of u it lies strictly between K_act and K_pass. The margins take the margin cell's K."""
+    scene = sh.load_scene("cap_plane").with_changes({"material": {"bed_friction_deg": 0.0}})
+    nodal = mm.build_terms(scene, mm.Options(mu=0.0))
+    dual = mm.build_terms(scene, mm.Options(mu=0.0, k_form="dual"))
+    xi, mass, h, _ = mm.initial_mesh(scene, 10)
+    eps, k_act, k_pass = nodal.pressure[:3]
+    assert k_pass > k_act
+    u = np.array([0.0, 0.1, 0.3, 0.6, 0.5, 0.45, 0.46, 0.5, 0.6, 0.7, 0.9])  # extrema at 3 and 5
+    moved = np.zeros(11, np.int8)
+    zeta = scene.bed.zeta_nodes[0]
+    q = eps * np.cos(zeta) * np.concatenate(([h[0] / (0.5 * (xi[1] - xi[0]))],
+                                             (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2])),
+                                             [-h[-1] / (0.5 * (xi[-1] - xi[-2]))]))
+    kc = np.where(np.diff(u) >= 0.0, k_act, k_pass)
+    w = 0.5 * mass
+    expected = np.empty(11)
+    expected[0], expected[-1] = kc[0], kc[-1]
+    expected[1:-1] = (w[:-1] * kc[:-1] + w[1:] * kc[1:]) / (w[:-1] + w[1:])
+    expected[1] = (0.75 * mass[0] * kc[0] + 0.5 * mass[1] * kc[1]) / (0.75 * mass[0] + 0.5 * mass[1])
+    expected[9] = (0.5 * mass[8] * kc[8] + 0.75 * mass[9] * kc[9]) / (0.5 * mass[8] + 0.75 * mass[9])
+    out = np.empty(11), np.empty(11), np.empty(11)
+    for terms, k in ((dual, expected), (nodal, None)):
+        a_np, _, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.kernel_args()[:6])
+        K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.kernel_args()[:6], *out)
+        np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
+        if k is not None:
+            np.testing.assert_allclose(a_np, np.sin(zeta) - k * q, rtol=1e-12, atol=1e-14)
+            a_dual = a_np
+        else:
+            a_node = a_np
+    # the same K wherever both cells of a boundary deform alike; between K_act and K_pass at the extrema
+    same = np.array([j == 0 or j == 10 or (u[j] - u[j - 1] >= 0) == (u[j + 1] - u[j] >= 0) for j in range(11)])
+    np.testing.assert_allclose(a_dual[same], a_node[same], rtol=1e-12, atol=1e-14)
+    assert not same[3] and not same[5] and np.count_nonzero(~same) == 2
+    for j in (3, 5):
+        assert k_act < expected[j] < k_pass
