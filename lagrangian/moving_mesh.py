@@ -98,6 +98,28 @@ Choices the paper leaves open, and why:
   compression (K_pass) flips to K_act at rest, slips, and stick-slips for ever (seen on a counter-slope).
   The released pile at t = 0 has not moved, so Eq. (13)'s active state applies there, as in the
   similarity solutions.
+* **K of the dual cell** (``k_form``, Eq. 13). du/dxi is constant in each cell, ``(u_{i+1} - u_i) / dl_i``
+  (the cell's length rate divided by its length: exact on the moving mesh), and jumps at a boundary;
+  where the two cells of a boundary deform the same way, both readings of Eq. (13) agree. Where they do
+  not (a local extremum of u), ``"node"`` takes the sign of the central difference ``u_{j+1} - u_{j-1}``
+  and ``"dual"`` (the default) takes each cell's K and their mean weighted by the cells' shares of the
+  boundary's lumped mass, the K of the dual cell that the boundary's momentum balance integrates over
+  (``(K_{j-1} w_l + K_j w_r) / (w_l + w_r)``, ``w = m/2``, ``3 m_0 / 4`` next to a margin). Why:
+  the central difference flips K between neighbouring boundaries near a local extremum of u, where
+  the strain is nearly 0, and with K_pass / K_act = 3.3 each flip is an O(1) jump of the pressure force
+  from one boundary to the next. F34's ``chute-box-rear-wiggle`` (stress_findings.md) is that: on the
+  51 deg chute the u profile has an interior extremum that travels back through the pile; as it
+  crosses the stretched rear cells the node K pattern goes P A A P A ... and the rear h takes a wiggle
+  whose second difference alternates over 6 cells at 16 cells. With ``"dual"``: alternation 3 / 3 / 3 /
+  2 / 3 / 2 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells (``"node"``: 4 / 4 / 6 / 2 / 3 / 2 / 2). The
+  same limit: pluss87 front at rest, paper viscosity, 25 / 50 / 100 / 200 / 400 / 800 cells: ``"node"``
+  11.4108 / 11.4414 / 11.4370 / 11.4274 / 11.4224 / 11.4177, ``"dual"`` 11.3487 / 11.4056 / 11.4278 /
+  11.4202 / 11.4185 / 11.4166 (the difference falls from 9.1e-3 at 100 cells to 1.1e-3 at 800; the
+  harness's Richardson front 3.4252 -> 3.4254 m, +/- 0.2 mm); rear 7.3058 / 7.3240 / 7.3345 / 7.3375 ->
+  7.3097 / 7.3259 / 7.3351 / 7.3377 at 100-800; stop time the same to 1e-4. ``"dissipative"``: front
+  11.2798 / 11.2375 / 11.2254 -> 11.2399 / 11.2258 / 11.2221 at 100 / 200 / 400, and the deposit's creep
+  ends sooner (stop 8.98 / 22.45 / 48.9 -> 9.00 / 10.98 / 17.43, the end game). Figures elsewhere in
+  this docstring that predate the option (session 7) are with ``"node"``.
 * **Rest.** A velocity update that leaves every boundary exactly at rest, followed by a second one
   (after a drift that moves nothing) that does too; the stop time is the level of the first. From then
   on the state is the same for ever, so with ``t_end`` given the remaining outputs hold it. Also a
@@ -304,8 +326,8 @@ class Options:
         ``"paper"`` (Eq. (11)'s difference at the interior boundaries) or ``"energy"`` (the dual-cell
         integral of -beta h h_xi over the lumped mass, -dP/dxi_j / M_j where beta is constant).
     k_form : str
-        ``"node"`` (Eq. (13) at each interior boundary by the sign of u_{j+1} - u_{j-1}) or ``"dual"`` (each
-        cell's K by the sign of its own strain, averaged over the boundary's dual cell by mass).
+        ``"dual"`` (the default: each cell's K by the sign of its own strain, averaged over the boundary's
+        dual cell by mass) or ``"node"`` (Eq. (13) at each interior boundary by the sign of u_{j+1} - u_{j-1}).
     """
 
     mu: float = 0.02
@@ -313,7 +335,7 @@ class Options:
     viscosity: str = "explicit"
     viscosity_form: str = "paper"
     pressure_form: str = "paper"
-    k_form: str = "node"
+    k_form: str = "dual"
 
     def __post_init__(self) -> None:
         if isinstance(self.mu, bool) or not (isinstance(self.mu, (int, float)) and math.isfinite(self.mu)
@@ -448,7 +470,7 @@ def step_limit(cells: int) -> int:
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "node") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "dual") -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.

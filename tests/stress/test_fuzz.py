@@ -397,12 +397,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "phi 16 deg, eps 0.3, active-passive): the slow rear stops and restarts cell by cell (u = 0.008, 0.009, "
         "0.006, 0, 0.004, 0.007, 0, 0, 0.002 at t = 6) and h there alternates over 7 consecutive cells at 16 "
         "cells (> 5), 6 at 20, 4 at 12 and 24-48 (also with k_slope='limited'); NT 2-3"),
-    ("lagrangian", "chute-box-rear-wiggle"): (
-        "stress_findings.md F34 (session 7, open): the Lagrangian paper form, a box released at the top of the "
-        "51 deg chute (variable friction 0 deg at the rear, 17 at the front; drag; curvature): the stretched "
-        "rear cells (spacing 0.51, 0.41, 0.28, 0.17, 0.11, 0.09) carry a wiggle of h(x) (slopes 0.40, 0.37, "
-        "0.62, 0.23, 0.30, 0.22 at t = 4.32): the second difference alternates over 6 cells (> 5), 9-13 % of the "
-        "peak; 16 cells only (4 at 12, 2-3 at 20-64); the dissipative form 3-4, NT 2-3"),
     ("lagrangian-dissipative", "chute-box-front-wiggle"): (
         "stress_findings.md F34 (session 7, open): the dissipative Lagrangian form, a box on the 20 deg chute "
         "(variable friction 0 deg at the front, 15 at the rear; drag): at t = 11.76 on the run-out the front "

@@ -683,9 +683,9 @@ def test_energy_pressure_force_on_a_curved_bed_is_the_dual_cell_integral():
     """On a curved bed (fig7's arc, K_act != K_pass) the ``"energy"`` pressure force is
     -K_j beta(xi_j) (h_j^2 - h_{j-1}^2) / 2: the dual-cell integral of Eq. (3)'s -beta h h_xi with beta at
     the boundary (the model has no pressure energy there; the curved-bed work W of the energy budget is the
-    remainder), K by Eq. (13)."""
+    remainder), K by Eq. (13) at the node (``k_form="node"``)."""
     scene = sh.load_scene("fig7")
-    terms = mm.build_terms(scene, mm.Options(mu=0.0, pressure_form="energy"))
+    terms = mm.build_terms(scene, mm.Options(mu=0.0, pressure_form="energy", k_form="node"))
     xi, mass, h, _ = mm.initial_mesh(scene, 30)
     rng = np.random.default_rng(3)
     u = 0.5 + 0.2 * rng.standard_normal(xi.size)
