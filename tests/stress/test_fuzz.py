@@ -402,7 +402,11 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "(variable friction 0 deg at the front, 15 at the rear; drag): at t = 11.76 on the run-out the front "
         "cells compress (u 0.33 -> 0.23) and h wiggles there (0.417, 0.422, 0.606, 0.565, 0.594, 0.482; second "
         "differences 30-37 % of the peak): alternation over 6 cells (> 5) at 16 cells; 5 at 12, 3-4 at 20-48; "
-        "the paper form 3-5, NT and KT 2-3"),
+        "the paper form 3-5, NT and KT 2-3. Diagnosed (session 7, F34 addendum): eps = 0.01, so nearly "
+        "pressureless (K, the time step, implicit viscosity, the pressure form change nothing); the drag "
+        "(c/eps = 1) brakes the thin front and builds a head, and the dissipative form has no stress in the "
+        "margin cell, so the cell behind it takes the compression alone; with stress in the front margin cell "
+        "3-4 at 8-32 cells, but that brakes a dam-break margin without bound (rejected before)"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
