@@ -352,7 +352,11 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    curvature=True, drag=0.01, variable_friction={"front_deg": 17.0, "rear_deg": 0.0}), 16),
                "chute-box-front-wiggle": (_case(
                    _chute(20.0, 5.0, 3.0), 0.0, 15.0, ("box", 0.0, 1.5, 1.0), "active-passive", drag=0.01,
-                   variable_friction={"front_deg": 0.0, "rear_deg": 15.0}), 16)}
+                   variable_friction={"front_deg": 0.0, "rear_deg": 15.0}), 16),
+               "profile-box-isotropic-wiggle": (_case(
+                   {"type": "profile", "s": [0.0, 5.44921875, 5.94921875, 8.94921875],
+                    "zeta_deg": [34.40625, 34.40625, 0.0, 0.0]}, 10.391, 20.0, ("box", 0.0, 1.375, 0.578125),
+                   "isotropic", eps=0.3, curvature=True), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -407,6 +411,12 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "(c/eps = 1) brakes the thin front and builds a head, and the dissipative form has no stress in the "
         "margin cell, so the cell behind it takes the compression alone; with stress in the front margin cell "
         "3-4 at 8-32 cells, but that brakes a dam-break margin without bound (rejected before)"),
+    ("lagrangian", "profile-box-isotropic-wiggle"): (
+        "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a box on a 34.4 deg slope "
+        "with a short bend to the flat, isotropic pressure (K = 1: not the K switching), curvature: at t = 5.52 "
+        "the second difference of h alternates over 6 cells (> 5; 5 at 5.64-6.12) at 16 cells, ripples of 2-5 % "
+        "of the peak where u has its maximum; 3 at 8, 12, 20, 24, 2 at 32, 48; the same with k_form='node'; "
+        "the dissipative form 2-3. Found by a lagrangian campaign (seed 77, 248 examples) after k_form='dual'"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
