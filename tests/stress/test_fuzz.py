@@ -356,7 +356,10 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "profile-box-isotropic-wiggle": (_case(
                    {"type": "profile", "s": [0.0, 5.44921875, 5.94921875, 8.94921875],
                     "zeta_deg": [34.40625, 34.40625, 0.0, 0.0]}, 10.391, 20.0, ("box", 0.0, 1.375, 0.578125),
-                   "isotropic", eps=0.3, curvature=True), 16)}
+                   "isotropic", eps=0.3, curvature=True), 16),
+               "chute-cap-rear-bore": (_case(
+                   _chute(20.0, 3.0, 1.0), 0.0, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0,
+                   variable_friction={"front_deg": 15.0, "rear_deg": 0.0}), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -417,6 +420,17 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "the second difference of h alternates over 6 cells (> 5; 5 at 5.64-6.12) at 16 cells, ripples of 2-5 % "
         "of the peak where u has its maximum; 3 at 8, 12, 20, 24, 2 at 32, 48; the same with k_form='node'; "
         "the dissipative form 2-3. Found by a lagrangian campaign (seed 77, 248 examples) after k_form='dual'"),
+    ("lagrangian", "chute-cap-rear-bore"): (
+        "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a cap on the 20 deg chute, "
+        "eps 1, active-passive, friction 0 deg at the rear and 15 at the front: the frictionless rear slides "
+        "back into the pile (rear margin u 1.82 into u 0.45-0.58) and the bore it makes is not resolved by mu = "
+        "0.02 (its viscous width 2 mu / du ~ 0.03 against cells of 0.13-0.5): the second difference of h "
+        "alternates over 6 cells at t = 9.72 at 16 cells; 6 / 6 / 6 / 5 / 5 / 4 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
+        "(k_form='node' 6 / 5 / 6 / 6 / 6 / 5 / 3); NT and KT pass"),
+    ("lagrangian-dissipative", "chute-cap-rear-bore"): (
+        "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene "
+        "(found by a lagrangian-dissipative campaign, seed 78, 105 examples): 4 / 5 / 6 / 6 / 5 / 4 / 2 at 8 / 12 / "
+        "16 / 20 / 24 / 32 / 48 cells (k_form='node' 4 / 5 / 6 / 6 / 6 / 4 / 2)"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
