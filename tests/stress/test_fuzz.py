@@ -404,6 +404,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "phi 16 deg, eps 0.3, active-passive): the slow rear stops and restarts cell by cell (u = 0.008, 0.009, "
         "0.006, 0, 0.004, 0.007, 0, 0, 0.002 at t = 6) and h there alternates over 7 consecutive cells at 16 "
         "cells (> 5), 6 at 20, 4 at 12 and 24-48 (also with k_slope='limited'); NT 2-3"),
+    ("lagrangian", "chute-box-rear-wiggle"): (
+        "stress_findings.md F34 (session 7, open; diagnosed, F34 addendum): the Lagrangian paper form, a box released "
+        "at the top of the 51 deg chute (variable friction 0 deg at the rear, 17 at the front; drag; curvature): "
+        "the stretched rear cells carry a wiggle of h(x) at t = 4.32: the second difference alternates over 6 "
+        "cells (> 5) at 16 cells (4 at 12, 2-3 at 20-64). Eq. (13)'s K switching: the central difference flips K "
+        "(K_pass / K_act = 3.3) between neighbouring boundaries at a local extremum of u. k_form='dual' passes "
+        "(test_dual_k_closes_f34_rear) but stops counter_slope's deposit from resting: not the default"),
     ("lagrangian-dissipative", "chute-box-front-wiggle"): (
         "stress_findings.md F34 (session 7, open): the dissipative Lagrangian form, a box on the 20 deg chute "
         "(variable friction 0 deg at the front, 15 at the rear; drag): at t = 11.76 on the run-out the front "
@@ -418,19 +425,19 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a box on a 34.4 deg slope "
         "with a short bend to the flat, isotropic pressure (K = 1: not the K switching), curvature: at t = 5.52 "
         "the second difference of h alternates over 6 cells (> 5; 5 at 5.64-6.12) at 16 cells, ripples of 2-5 % "
-        "of the peak where u has its maximum; 3 at 8, 12, 20, 24, 2 at 32, 48; the same with k_form='node'; "
-        "the dissipative form 2-3. Found by a lagrangian campaign (seed 77, 248 examples) after k_form='dual'"),
+        "of the peak where u has its maximum; 3 at 8, 12, 20, 24, 2 at 32, 48; the same with k_form='dual'; "
+        "the dissipative form 2-3. Found by a lagrangian campaign (seed 77, 248 examples, k_form='dual')"),
     ("lagrangian", "chute-cap-rear-bore"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a cap on the 20 deg chute, "
         "eps 1, active-passive, friction 0 deg at the rear and 15 at the front: the frictionless rear slides "
         "back into the pile (rear margin u 1.82 into u 0.45-0.58) and the bore it makes is not resolved by mu = "
         "0.02 (its viscous width 2 mu / du ~ 0.03 against cells of 0.13-0.5): the second difference of h "
-        "alternates over 6 cells at t = 9.72 at 16 cells; 6 / 6 / 6 / 5 / 5 / 4 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
-        "(k_form='node' 6 / 5 / 6 / 6 / 6 / 5 / 3); NT and KT pass"),
+        "alternates over 6 cells at 16 cells; 6 / 5 / 6 / 6 / 6 / 5 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
+        "(k_form='dual' 6 / 6 / 6 / 5 / 5 / 4 / 3); NT and KT pass"),
     ("lagrangian-dissipative", "chute-cap-rear-bore"): (
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene "
-        "(found by a lagrangian-dissipative campaign, seed 78, 105 examples): 4 / 5 / 6 / 6 / 5 / 4 / 2 at 8 / 12 / "
-        "16 / 20 / 24 / 32 / 48 cells (k_form='node' 4 / 5 / 6 / 6 / 6 / 4 / 2)"),
+        "(found by a lagrangian-dissipative campaign, seed 78, 105 examples, k_form='dual'): 4 / 5 / 6 / 6 / 6 / 4 / "
+        "2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells (k_form='dual' 4 / 5 / 6 / 6 / 5 / 4 / 2)"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
@@ -499,6 +506,20 @@ def test_fuzz_regression(solver, options, case, energy):
     the paper's viscosity on the case that shows its energy gain, PAPER_VISCOSITY_GAINS)."""
     data, cells = REGRESSIONS[case]
     fuzz_one(solver, data, cells, options, energy=energy)
+
+
+def test_dual_k_closes_f34_rear():
+    """F34 (stress_findings.md): on ``chute-box-rear-wiggle`` the central difference of Eq. (13) flips K
+    between neighbouring boundaries at a local extremum of u, and h wiggles over 6 cells at 16 cells. With
+    ``k_form="dual"`` (each cell's K by its own strain, their mass-weighted mean at a boundary) every
+    invariant holds at 8-48 cells; the default ``"node"`` fails at 16. Measured (session 7), alternation
+    at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: node 4 / 4 / 6 / 2 / 3 / 2 / 2, dual 3 / 3 / 3 / 2 / 3 / 2 / 2."""
+    data, _ = REGRESSIONS["chute-box-rear-wiggle"]
+    for cells in (8, 12, 16, 20, 24, 32, 48):
+        fuzz_one("lagrangian", data, cells, {"k_form": "dual"}, energy=False)
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ)
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
 @pytest.mark.parametrize("cells", [18, 48, 96, 192])
