@@ -15,7 +15,7 @@ __all__ = ["solve"]
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "node") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "dual") -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 
     Parameters
@@ -58,17 +58,17 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``-eps K cos zeta(xi_j) (h_j^2 - h_{j-1}^2) / (2 M_j)``: on a plane these forces are ``-dP/dxi`` of
         the pressure energy, so they sum to zero (momentum) and do no work in ``sum M_j u_j^2/2 + P``; the
         two differ next to the margins at first order (stress_findings.md F32). The margins are the same.
-    k_form : {"node", "dual"}
-        K of Eq. (13) at the interior boundaries. ``"node"`` (the default): by the sign of du/dxi at the
-        boundary, the central difference ``u_{j+1} - u_{j-1}``. ``"dual"``: each cell is extending or
+    k_form : {"dual", "node"}
+        K of Eq. (13) at the interior boundaries. ``"node"``: by the sign of du/dxi at the boundary, the
+        central difference ``u_{j+1} - u_{j-1}``. ``"dual"`` (the default): each cell is extending or
         compressed by the sign of its own length rate ``u_{i+1} - u_i`` (exact on the moving mesh), and a
         boundary takes the mean of its two cells' K weighted by their shares of its lumped mass, the K of
         its dual cell. The two are the same wherever both cells deform alike; at a local extremum of u,
         where the central difference flips K between neighbouring boundaries (K_pass / K_act = 3.3 on
-        F34's chute), the dual cell holds both. The margins take the margin cell's K in both; the same
-        limit under refinement on pluss87, but a deposit held by compression on a counter-slope creeps
-        instead of resting (not the default: :mod:`lagrangian.moving_mesh`, K of the dual cell;
-        stress_findings.md F34).
+        F34's chute), the dual cell holds both. Only where the boundary flows through its dual cell
+        (``u_j^2 > (xi_{j+1} - xi_{j-1}) mu cos zeta``): in a deposit's stopping phase the node K is kept.
+        The margins take the margin cell's K in both; the same limit under refinement
+        (:mod:`lagrangian.moving_mesh`, K of the dual cell; stress_findings.md F34).
 
     Returns
     -------

@@ -39,9 +39,10 @@ energy ``P = sum beta m_i h_i / 2`` where beta is constant: ``pressure_form="ene
 
 K at the interior boundaries (fifth entry of ``pressure``) is :data:`K_NODE` (0.0: Eq. (13) at the
 boundary, by the sign of ``u_{j+1} - u_{j-1}``) or :data:`K_DUAL` (1.0: each cell's K by the sign of its own
-strain ``u_{i+1} - u_i``, averaged over the boundary's dual cell with the weights of its lumped mass;
-``k_form="dual"`` of :func:`lagrangian.solve`, stress_findings.md F34). The margins take the margin
-cell's K in both.
+strain ``u_{i+1} - u_i``, averaged over the boundary's dual cell with the weights of its lumped mass,
+where the boundary flows through its dual cell, ``u_j^2 > (xi_{j+1} - xi_{j-1}) mu cos zeta_j``, and the
+node K elsewhere; ``k_form="dual"`` of :func:`lagrangian.solve`, stress_findings.md F34). The margins take
+the margin cell's K in both.
 
 Exactly one of ``coulomb`` / ``variable`` is given; at most one of ``visc`` / ``implicit``.
 
@@ -166,6 +167,20 @@ def _neighbours_at_rest(u, j, n):
     if j == n:
         return u[n - 1] == 0.0
     return u[j - 1] == 0.0 and u[j + 1] == 0.0
+
+
+@njit(cache=True, inline="always")
+def _flows_through_dual_cell(xi, u, j, czj, rear, front, coulomb, variable):
+    """``k_form="dual"``: does interior boundary j move faster than the friction at rest (``mu cos zeta``)
+    stops it within its dual cell, ``u_j^2 > 2 L_j mu cos zeta_j`` (L_j = (xi_{j+1} - xi_{j-1}) / 2)? Where it
+    does not, its cells' strains are the noise of the stopping, not a resolved deformation, and Eq. (13)'s
+    node K is kept (the stopping phase of a deposit held by compression)."""
+    mu = 0.0
+    if coulomb is not None:
+        mu = coulomb[0]
+    if variable is not None:
+        mu = _variable_mu(xi[j], rear, front, variable[0], variable[1])
+    return u[j] * u[j] > (xi[j + 1] - xi[j - 1]) * mu * czj
 
 
 @njit(cache=True, inline="always")
@@ -339,7 +354,8 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 dudxi = u[j + 1] - u[j - 1]
             # Eq. (13): K active or passive by the sign of du/dxi
             kj = _select_k(dudxi, pressure[1], pressure[2])
-            if pressure[4] == K_DUAL and 0 < j < n:
+            if pressure[4] == K_DUAL and 0 < j < n and _flows_through_dual_cell(xi, u, j, czj, rear, front,
+                                                                               coulomb, variable):
                 # K of each cell by its own strain (the sign of its length rate), averaged over the mass
                 # of the boundary's dual cell: Eq. (13) where the two cells agree
                 wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
@@ -414,7 +430,13 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
             wr = 0.5 * mass[1:]
             wl[0] = 0.75 * mass[0]
             wr[-1] = 0.75 * mass[-1]
-            k[1:n] = (wl * kc[:-1] + wr * kc[1:]) / (wl + wr)
+            if variable is not None:
+                mu_rest = _v_variable_mu(xi, xi[0], xi[n], variable[0], variable[1])
+            else:
+                mu_rest = np.full(n + 1, coulomb[0])
+            # only where the boundary moves faster than friction at rest stops it within its dual cell
+            flows = u[1:n] ** 2 > (xi[2:] - xi[:-2]) * mu_rest[1:n] * np.cos(zeta[1:n])
+            k[1:n] = np.where(flows, (wl * kc[:-1] + wr * kc[1:]) / (wl + wr), k[1:n])
         q = pressure[0] * np.cos(zeta) * grad
         nb_rest = np.empty(n + 1, dtype=bool)
         nb_rest[0] = u[1] == 0.0

@@ -101,8 +101,8 @@ Choices the paper leaves open, and why:
 * **K of the dual cell** (``k_form``, Eq. 13). du/dxi is constant in each cell, ``(u_{i+1} - u_i) / dl_i``
   (the cell's length rate divided by its length: exact on the moving mesh), and jumps at a boundary;
   where the two cells of a boundary deform the same way, both readings of Eq. (13) agree. Where they do
-  not (a local extremum of u), ``"node"`` (the default) takes the sign of the central difference
-  ``u_{j+1} - u_{j-1}`` and ``"dual"`` takes each cell's K and their mean weighted by the cells' shares of the
+  not (a local extremum of u), ``"node"`` takes the sign of the central difference ``u_{j+1} - u_{j-1}``
+  and ``"dual"`` (the default) takes each cell's K and their mean weighted by the cells' shares of the
   boundary's lumped mass, the K of the dual cell that the boundary's momentum balance integrates over
   (``(K_{j-1} w_l + K_j w_r) / (w_l + w_r)``, ``w = m/2``, ``3 m_0 / 4`` next to a margin). Why:
   the central difference flips K between neighbouring boundaries near a local extremum of u, where
@@ -117,15 +117,19 @@ Choices the paper leaves open, and why:
   11.4202 / 11.4185 / 11.4166 (the difference falls from 9.1e-3 at 100 cells to 1.1e-3 at 800; the
   harness's Richardson front 3.4252 -> 3.4254 m, +/- 0.2 mm); rear 7.3058 / 7.3240 / 7.3345 / 7.3375 ->
   7.3097 / 7.3259 / 7.3351 / 7.3377 at 100-800; stop time the same to 1e-4. ``"dissipative"``: front
-  11.2798 / 11.2375 / 11.2254 -> 11.2399 / 11.2258 / 11.2221 at 100 / 200 / 400, and the deposit's creep
-  ends sooner (stop 8.98 / 22.45 / 48.9 -> 9.00 / 10.98 / 17.43, the end game). **Why not the
-  default:** a deposit held by compression on a counter-slope does not rest with it. counter_slope
-  (tests/stress/scenes.py), stop time at 100 / 200 / 400 cells, ``"node"`` 13.31 / 13.27 / 13.26 (the
-  paper viscosity; ``"dissipative"`` 13.30 / 13.32 / 13.34), ``"dual"`` 97.0 (the end game) / not by the
-  time limit, max |u| 1.8e-4 / not by the limit, 5.4e-5 (``"dissipative"``: 125.0 / not, 5.1e-4 / not,
-  1.1e-3); the rear creeps down into the deposit (5.365 -> 5.391 at 100 cells). In the stopping phase the
-  cells' strains are noise at the stopping rule's scale, and the dual mean puts less than K_pass on the
-  boundaries where they disagree, so the compression that holds the deposit slips.
+  11.2798 / 11.2375 / 11.2254 -> 11.2399 / 11.2258 / 11.2221 at 100 / 200 / 400 (stop 8.98 / 22.45 /
+  48.9 -> 9.00 / 31.46 / 53.31, the deposit's creep). **Only where the boundary flows through its dual
+  cell**, ``u_j^2 > 2 L_j mu cos zeta_j`` (L_j the dual cell's length, mu cos zeta the friction at rest:
+  it would not stop within its dual cell); elsewhere the node K. In a deposit's stopping phase the
+  cells' strains are the noise of the stopping, not a resolved deformation (the reasoning of KT's K
+  rule, stress_findings.md F12), and the dual mean there, less than K_pass where two cells disagree,
+  let the compression that holds a deposit on a counter-slope slip: without the gate counter_slope
+  (tests/stress/scenes.py) rested at t = 97.0 (the end game) at 100 cells and not by the time limit at
+  200 and 400 cells (max |u| 1.8e-4, 5.4e-5; ``"dissipative"`` 125.0 / not / not), with it at 13.31 /
+  13.28 / 13.26 (``"node"`` 13.31 / 13.27 / 13.26; ``"dissipative"`` 13.33 / 18.01 / 18.84 by the end
+  game, against 13.30 / 13.32 / 13.34). On F34's chute and pluss87 (paper form) the gate changes nothing
+  measurable (the fronts and rears above hold with it). Figures elsewhere in this docstring that predate
+  the option (session 7) are with ``"node"``.
 * **Rest.** A velocity update that leaves every boundary exactly at rest, followed by a second one
   (after a drift that moves nothing) that does too; the stop time is the level of the first. From then
   on the state is the same for ever, so with ``t_end`` given the remaining outputs hold it. Also a
@@ -332,8 +336,9 @@ class Options:
         ``"paper"`` (Eq. (11)'s difference at the interior boundaries) or ``"energy"`` (the dual-cell
         integral of -beta h h_xi over the lumped mass, -dP/dxi_j / M_j where beta is constant).
     k_form : str
-        ``"node"`` (the default: Eq. (13) at each interior boundary by the sign of u_{j+1} - u_{j-1}) or
-        ``"dual"`` (each cell's K by the sign of its own strain, averaged over the boundary's dual cell by mass).
+        ``"dual"`` (the default: each cell's K by the sign of its own strain, averaged over the boundary's
+        dual cell by mass, where the boundary flows through its dual cell) or ``"node"`` (Eq. (13) at each
+        interior boundary by the sign of u_{j+1} - u_{j-1}).
     """
 
     mu: float = 0.02
@@ -341,7 +346,7 @@ class Options:
     viscosity: str = "explicit"
     viscosity_form: str = "paper"
     pressure_form: str = "paper"
-    k_form: str = "node"
+    k_form: str = "dual"
 
     def __post_init__(self) -> None:
         if isinstance(self.mu, bool) or not (isinstance(self.mu, (int, float)) and math.isfinite(self.mu)
@@ -476,7 +481,7 @@ def step_limit(cells: int) -> int:
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "node") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "dual") -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.

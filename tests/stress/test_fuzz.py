@@ -359,7 +359,10 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "isotropic", eps=0.3, curvature=True), 16),
                "chute-cap-rear-bore": (_case(
                    _chute(20.0, 3.0, 1.0), 0.0, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0,
-                   variable_friction={"front_deg": 15.0, "rear_deg": 0.0}), 16)}
+                   variable_friction={"front_deg": 15.0, "rear_deg": 0.0}), 16),
+               "plane-box-drag-head": (_case(
+                   _plane_bed(28.0), 0.0, 15.0, ("box", 0.0, 2.0, 1.0), "active-passive", drag=0.01,
+                   variable_friction={"front_deg": 0.0, "rear_deg": 0.0}), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -404,13 +407,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "phi 16 deg, eps 0.3, active-passive): the slow rear stops and restarts cell by cell (u = 0.008, 0.009, "
         "0.006, 0, 0.004, 0.007, 0, 0, 0.002 at t = 6) and h there alternates over 7 consecutive cells at 16 "
         "cells (> 5), 6 at 20, 4 at 12 and 24-48 (also with k_slope='limited'); NT 2-3"),
-    ("lagrangian", "chute-box-rear-wiggle"): (
-        "stress_findings.md F34 (session 7, open; diagnosed, F34 addendum): the Lagrangian paper form, a box released "
-        "at the top of the 51 deg chute (variable friction 0 deg at the rear, 17 at the front; drag; curvature): "
-        "the stretched rear cells carry a wiggle of h(x) at t = 4.32: the second difference alternates over 6 "
-        "cells (> 5) at 16 cells (4 at 12, 2-3 at 20-64). Eq. (13)'s K switching: the central difference flips K "
-        "(K_pass / K_act = 3.3) between neighbouring boundaries at a local extremum of u. k_form='dual' passes "
-        "(test_dual_k_closes_f34_rear) but stops counter_slope's deposit from resting: not the default"),
     ("lagrangian-dissipative", "chute-box-front-wiggle"): (
         "stress_findings.md F34 (session 7, open): the dissipative Lagrangian form, a box on the 20 deg chute "
         "(variable friction 0 deg at the front, 15 at the rear; drag): at t = 11.76 on the run-out the front "
@@ -438,6 +434,17 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene "
         "(found by a lagrangian-dissipative campaign, seed 78, 105 examples, k_form='dual'): 4 / 5 / 6 / 6 / 6 / 4 / "
         "2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells (k_form='dual' 4 / 5 / 6 / 6 / 5 / 4 / 2)"),
+    ("lagrangian", "plane-box-drag-head"): (
+        "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a frictionless box on the "
+        "28 deg plane, eps 0.01, drag 0.01 (c/eps = 1): at t = 11.76 the whole pile stretches (u rises "
+        "monotonically to the front) but h at the front alternates (0.528, 0.500, 0.636, 0.599, 0.759, 0.709: the "
+        "spacing alternates): an imprint of the margin's early transient that a nearly pressureless flow keeps "
+        "(each cell's h changes only by its own strain, and the viscosity acts on u, not on h). 6 / 6 / 6 / 5 / 5 / "
+        "4 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells, the same with k_form='dual'; NT and KT pass. Found by a "
+        "lagrangian campaign (seed 79, 269 examples, k_form='dual')"),
+    ("lagrangian-dissipative", "plane-box-drag-head"): (
+        "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
+        "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
@@ -511,14 +518,15 @@ def test_fuzz_regression(solver, options, case, energy):
 def test_dual_k_closes_f34_rear():
     """F34 (stress_findings.md): on ``chute-box-rear-wiggle`` the central difference of Eq. (13) flips K
     between neighbouring boundaries at a local extremum of u, and h wiggles over 6 cells at 16 cells. With
-    ``k_form="dual"`` (each cell's K by its own strain, their mass-weighted mean at a boundary) every
-    invariant holds at 8-48 cells; the default ``"node"`` fails at 16. Measured (session 7), alternation
-    at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: node 4 / 4 / 6 / 2 / 3 / 2 / 2, dual 3 / 3 / 3 / 2 / 3 / 2 / 2."""
+    ``k_form="dual"`` (the default: each cell's K by its own strain, their mass-weighted mean at a boundary
+    that flows through its dual cell) every invariant holds at 8-48 cells; ``"node"`` fails at 16. Measured
+    (session 7), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: node 4 / 4 / 6 / 2 / 3 / 2 / 2, dual
+    3 / 3 / 3 / 2 / 3 / 2 / 2."""
     data, _ = REGRESSIONS["chute-box-rear-wiggle"]
     for cells in (8, 12, 16, 20, 24, 32, 48):
         fuzz_one("lagrangian", data, cells, {"k_form": "dual"}, energy=False)
     scene = sh.scene_from_dict(data, source="<fuzz>")
-    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ)
+    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, k_form="node")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 

@@ -751,3 +751,26 @@ def test_dual_k_is_the_mass_weighted_k_of_the_two_cells():
     assert not same[3] and not same[5] and np.count_nonzero(~same) == 2
     for j in (3, 5):
         assert k_act < expected[j] < k_pass
+    # with friction, a boundary slower than friction at rest stops within its dual cell keeps the node K
+    rough = scene.with_changes({"material": {"bed_friction_deg": 20.0}})
+    threshold = np.concatenate(([0.0], xi[2:] - xi[:-2], [0.0])) * np.tan(np.radians(20.0)) * np.cos(zeta)
+    # scale u (the signs of its differences, hence both K's, unchanged) so that boundary 3 flows, 5 not
+    u = u * np.sqrt(0.5 * (threshold[3] / u[3] ** 2 + threshold[5] / u[5] ** 2))
+    flows = u ** 2 > threshold
+    assert flows[3] and not flows[5]
+    for kf in ("dual", "node"):
+        t = mm.build_terms(rough, mm.Options(mu=0.0, k_form=kf))
+        a_np, _, _ = K.node_forces_np(xi, u, h, mass, moved, *t.bed, *t.kernel_args()[:6])
+        K.node_forces(xi, u, h, mass, moved, *t.bed, *t.kernel_args()[:6], *out)
+        np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
+        if kf == "dual":
+            a_rough_dual = a_np
+    ka, kp = t.pressure[1:3]  # delta changes K_act and K_pass
+    kc = np.where(np.diff(u) >= 0.0, ka, kp)
+    mean = (w[:-1] * kc[:-1] + w[1:] * kc[1:]) / (w[:-1] + w[1:])
+    mean[0] = (0.75 * mass[0] * kc[0] + 0.5 * mass[1] * kc[1]) / (0.75 * mass[0] + 0.5 * mass[1])
+    mean[-1] = (0.5 * mass[8] * kc[8] + 0.75 * mass[9] * kc[9]) / (0.5 * mass[8] + 0.75 * mass[9])
+    k_node = np.where(np.concatenate(([u[1] - u[0]], u[2:] - u[:-2], [u[-1] - u[-2]])) >= 0.0, ka, kp)
+    k_rough = k_node.copy()
+    k_rough[1:-1] = np.where(flows[1:-1], mean, k_node[1:-1])
+    np.testing.assert_allclose(a_rough_dual, np.sin(zeta) - k_rough * q, rtol=1e-12, atol=1e-14)
