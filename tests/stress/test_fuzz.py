@@ -428,12 +428,12 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "eps 1, active-passive, friction 0 deg at the rear and 15 at the front: the frictionless rear slides "
         "back into the pile (rear margin u 1.82 into u 0.45-0.58) and the bore it makes is not resolved by mu = "
         "0.02 (its viscous width 2 mu / du ~ 0.03 against cells of 0.13-0.5): the second difference of h "
-        "alternates over 6 cells at 16 cells; 6 / 5 / 6 / 6 / 6 / 5 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
-        "(k_form='dual' 6 / 6 / 6 / 5 / 5 / 4 / 3); NT and KT pass"),
+        "alternates over 6 cells at 16 cells; 6 / 6 / 6 / 5 / 5 / 4 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
+        "(k_form='node' 6 / 5 / 6 / 6 / 6 / 5 / 3); NT and KT pass"),
     ("lagrangian-dissipative", "chute-cap-rear-bore"): (
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene "
-        "(found by a lagrangian-dissipative campaign, seed 78, 105 examples, k_form='dual'): 4 / 5 / 6 / 6 / 6 / 4 / "
-        "2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells (k_form='dual' 4 / 5 / 6 / 6 / 5 / 4 / 2)"),
+        "(found by a lagrangian-dissipative campaign, seed 78, 105 examples): 6 / 5 / 6 / 6 / 5 / 4 / 2 at 8 / 12 / "
+        "16 / 20 / 24 / 32 / 48 cells (k_form='node' 4 / 5 / 6 / 6 / 6 / 4 / 2)"),
     ("lagrangian", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a frictionless box on the "
         "28 deg plane, eps 0.01, drag 0.01 (c/eps = 1): at t = 11.76 the whole pile stretches (u rises "
