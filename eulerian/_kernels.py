@@ -893,11 +893,18 @@ def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
                 # a thicker held cell is larger than its mean (a box's slumping front: the wall pushed
                 # the sliding cells on for ever, +5.4e-4 of energy at 18 cells), so it is taken at most
                 # the mean there; where the reconstruction is the smaller (a margin wedge) it stays.
+                # The layer of a captured stopping shock (F33): a held side is not rigid at its face to
+                # a wet neighbour (h > h_rest) that moves into it; that face takes the central flux. The
+                # mass arriving there stops inside the shock layer, which spans the held cell and the
+                # moving one (the shock moves, the face does not). A rigid face gave the held cell the
+                # whole upwind flux until the moving cell stopped in turn, and switched the held cell's
+                # face from the central flux to the upwind one at the moment of its hold: it locked the
+                # shock's phase relative to the grid into the deposit, an odd-even staircase.
                 dryl = hl <= hd and h[j] <= hd
                 dryr = hr <= hd and h[i] <= hd
                 # (an isolated held cell inside a moving region is no static region: not rigid)
-                rigl = held[j] and not dryl and (held[j - 1] or held[i])
-                rigr = held[i] and not dryr and (held[j] or held[i + 1])
+                rigl = held[j] and not dryl and (held[j - 1] or held[i]) and not (q[i] < 0.0 and h[i] > hrs)
+                rigr = held[i] and not dryr and (held[j] or held[i + 1]) and not (q[j] > 0.0 and h[j] > hrs)
                 if (frozen[j] or frozen[i] or (rigl and (rigr or dryr or (q[i] == 0.0 and h[i] > hrs)))
                         or (rigr and (dryl or (q[j] == 0.0 and h[j] > hrs)))):
                     fh[j] = 0.0
@@ -2126,9 +2133,10 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     dryr = (hr <= hd) & (h[j + 1] <= hd)
     hp = np.concatenate((held[:1], held, held[-1:]))      # held[k-1], held[k+1] for every k
     nb = hp[:-2] | hp[2:]
-    rigl = held[j] & ~dryl & nb[j]
-    rigr = held[j + 1] & ~dryr & nb[j + 1]
     hrs = par[P_HREST]
+    # (not rigid at a face to a wet neighbour that moves into the held side: a stopping shock's layer, F33)
+    rigl = held[j] & ~dryl & nb[j] & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs))
+    rigr = held[j + 1] & ~dryr & nb[j + 1] & ~((q[j] > 0.0) & (h[j] > hrs))
     zero = (frozen[j] | frozen[j + 1] | (rigl & (rigr | dryr | ((q[j + 1] == 0.0) & (h[j + 1] > hrs))))
             | (rigr & (dryl | ((q[j] == 0.0) & (h[j] > hrs)))))
     onlyr = ~zero & rigr

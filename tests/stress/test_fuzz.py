@@ -391,17 +391,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "arc-threshold-cap-rear"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 6.9e-2 of the released "
         "at 16 cells; 0.11 / 0.22 / 1.3e-2 at 8 / 12 / 24; 32 cells pass; the same before this session"),
-    ("eulerian-kt", "held-deposit-staircase"): (
-        "stress_findings.md F33 (session 6, open): KT, a thick box (eps 0.5) at the wall with drag: a drag-limited "
-        "film runs into the held deposit, whose rear part (u = 0) takes an odd-even staircase (increments "
-        "alternating 0.011 / 0.002 / 0.008 / 0.003 ...): the second difference alternates over 9 consecutive "
-        "cells at 17 cells (> 5), 6 / 10 / 9 / 11 / 5 at 8 / 12 / 16 / 20 / 24 cells, 4 at 32 (17 and 25 sign "
-        "changes at 17 and 20 cells); NT and the Lagrangian pass; the same before session 6"),
-    ("eulerian-kt", "arc-box-rear-staircase"): (
-        "stress_findings.md F33 (session 7 addendum, open): KT, a thick box (eps 1) on the arc, active-passive "
-        "pressure: cells at the rear are held (u = 0) while the pile behind and ahead moves, and h there takes "
-        "an odd-even staircase (second differences 1.6e-2, -3.5e-2, 2.1e-2, -2.0e-2 of the peak 0.18 at t = "
-        "1.68): alternation over 6 consecutive cells at 12 and 16 cells (> 5), 4 at 20-48; NT 2"),
     ("eulerian-kt", "plane-box-rear-staircase"): (
         "stress_findings.md F33 (session 7 addendum, open): KT, a box spreading on a 6 deg plane (delta 4, "
         "phi 16 deg, eps 0.3, active-passive): the slow rear stops and restarts cell by cell (u = 0.008, 0.009, "
