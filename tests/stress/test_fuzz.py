@@ -362,7 +362,10 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    variable_friction={"front_deg": 15.0, "rear_deg": 0.0}), 16),
                "plane-box-drag-head": (_case(
                    _plane_bed(28.0), 0.0, 15.0, ("box", 0.0, 2.0, 1.0), "active-passive", drag=0.01,
-                   variable_friction={"front_deg": 0.0, "rear_deg": 0.0}), 16)}
+                   variable_friction={"front_deg": 0.0, "rear_deg": 0.0}), 16),
+               "profile-box-rear-hump": (_case(
+                   {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [20.0, 20.0, 0.0, 0.0]}, 17.75, 35.5,
+                   ("box", 0.65625, 1.0, 0.75), "isotropic", eps=0.3), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -434,6 +437,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian-dissipative", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
         "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
+    ("eulerian-kt", "profile-box-rear-hump"): (
+        "stress_findings.md F33 (session 7 addendum, f33, open): KT, a box (eps 0.3) on a profile bed of 20 deg, "
+        "isotropic pressure: at the rear a held cell next to one that drains away keeps its volume (a rigid face "
+        "to a neighbour moving away lets nothing out), a hump of 0.163 beside 0.154 and a ripple behind it: the "
+        "second difference alternates over 6 cells at t = 5.52 at 16 cells (> 5; 3 and 2 at the outputs before "
+        "and after), 4 at 8, 12, 20, 24, 32 cells; 10 / 9 / 11 at 16 / 24 / 32 before F33's shock-layer rule; "
+        "NT and the Lagrangian pass"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
