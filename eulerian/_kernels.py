@@ -778,7 +778,7 @@ def frozen_cells(held, frozen, i0, i1, n):
 
 
 @_kernel
-def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
+def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim):
     """The reconstruction and the fluxes of :func:`kt_stage`: faces of h, u, beta and the wave speeds
     sqrt(beta h) of cells [a0, a1] into the rows of ``w``, the fluxes of the faces between them into
     ``w[5]`` (h) and ``w[6]`` (hu), in one pass (each face as soon as both its cells are reconstructed).
@@ -894,17 +894,25 @@ def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
                 # the sliding cells on for ever, +5.4e-4 of energy at 18 cells), so it is taken at most
                 # the mean there; where the reconstruction is the smaller (a margin wedge) it stays.
                 # The layer of a captured stopping shock (F33): a held side is not rigid at its face to
-                # a wet neighbour (h > h_rest) that moves into it; that face takes the central flux. The
+                # a wet neighbour (h > h_rest) that has flowed (``flowed``: once faster than the speed
+                # friction removes in one step, the stopping criterion's distinction between a flow and
+                # a creep, :func:`_end_game`) and moves into it; that face takes the central flux. The
                 # mass arriving there stops inside the shock layer, which spans the held cell and the
                 # moving one (the shock moves, the face does not). A rigid face gave the held cell the
                 # whole upwind flux until the moving cell stopped in turn, and switched the held cell's
-                # face from the central flux to the upwind one at the moment of its hold: it locked the
-                # shock's phase relative to the grid into the deposit, an odd-even staircase.
+                # face from the central flux to the upwind one at the moment of its hold (its drive
+                # jumped beyond friction, upslope, and released it at every other hold): it locked the
+                # shock's phase relative to the grid into the deposit, an odd-even staircase. A
+                # neighbour that creeps in without having flowed keeps the rigid face: the central
+                # diffusion, at the speed |u| + c that does not vanish at rest, would move the volume
+                # of a pile at its static threshold (F31; fuzz arc-threshold-cap: 8x the energy rise).
                 dryl = hl <= hd and h[j] <= hd
                 dryr = hr <= hd and h[i] <= hd
                 # (an isolated held cell inside a moving region is no static region: not rigid)
-                rigl = held[j] and not dryl and (held[j - 1] or held[i]) and not (q[i] < 0.0 and h[i] > hrs)
-                rigr = held[i] and not dryr and (held[j] or held[i + 1]) and not (q[j] > 0.0 and h[j] > hrs)
+                rigl = held[j] and not dryl and (held[j - 1] or held[i]) and not (
+                    q[i] < 0.0 and h[i] > hrs and flowed[i])
+                rigr = held[i] and not dryr and (held[j] or held[i + 1]) and not (
+                    q[j] > 0.0 and h[j] > hrs and flowed[j])
                 if (frozen[j] or frozen[i] or (rigl and (rigr or dryr or (q[i] == 0.0 and h[i] > hrs)))
                         or (rigr and (dryl or (q[j] == 0.0 and h[j] > hrs)))):
                     fh[j] = 0.0
@@ -936,7 +944,8 @@ def _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, lim):
 # ---------------------------------------------------------------------------------------------------
 # Kurganov-Tadmor: one forward-Euler stage
 @_kernel
-def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w, dsave, rsave, rear, front, n):
+def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo, par, w, dsave, rsave, rear, front,
+             n):
     """One forward-Euler stage of the KT semi-discrete central scheme on cells [lo, hi].
 
     Fluxes ``H = (F(U_L) + F(U_R))/2 - a/2 (U_R - U_L)`` from limited reconstructions of h (with the
@@ -946,7 +955,9 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     stage's start (the stopping rule, exact also where the cell reverses within the stage: F25). ``dt < 0``: the
     step is chosen here, ``cfl dx / a_max`` over the faces of the non-frozen span [slo, shi].
     The drive and the resistance ``h R`` of each updated cell are saved in ``dsave`` and ``rsave`` (the
-    SSP-RK2 combination applies the stopping rule once more to their averages).
+    SSP-RK2 combination applies the stopping rule once more to their averages). ``held``: the cells held by
+    static friction at the step's start (rigid faces, :func:`_kt_recon`); ``flowed``: the cells that have
+    flowed (:func:`advance`), whose motion into a held cell makes its face the layer of a stopping shock (F33).
     Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass,
     a_max): ``a_max`` the largest face wave speed ``|u| + sqrt(beta h)`` of this stage's reconstruction
     over the faces of [slo, shi] (at least ``a_floor``), taken in the reconstruction's pass for either
@@ -985,13 +996,13 @@ def kt_stage(code, h, q, h1, q1, frozen, held, lo, hi, slo, shi, dt, geo, par, w
     # the limiter's branches are constants there; the limiter is the one digit of the code that
     # matters for speed)
     if lim == 0:
-        amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 0)
+        amax = _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, 0)
     elif lim == 1:
-        amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 1)
+        amax = _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, 1)
     elif lim == 2:
-        amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 2)
+        amax = _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, 2)
     else:
-        amax = _kt_recon(code, h, q, held, frozen, a0, a1, m0, m1, geo, par, w, 3)
+        amax = _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, 3)
     if amax < par[P_AFLOOR]:
         amax = par[P_AFLOOR]
     if dt < 0.0:
@@ -1285,7 +1296,7 @@ def margins(h, n, dx, thr, i0, i1):
 
 
 @_kernel
-def _kt_pair(code, h, q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w, rear, front, n):
+def _kt_pair(code, h, q, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi, dt, geo, par, w, rear, front, n):
     """The two stages of one KT step from (h, q): stage 1 into (h1, q1), stage 2 into (hs, qs), with
     the drives and resistances in ``w[8]``-``w[11]`` for :func:`_kt_heun`. ``dt < 0``: chosen by the
     first stage (``cfl dx / a_max``). The second stage is checked against the CFL condition (F21):
@@ -1299,13 +1310,13 @@ def _kt_pair(code, h, q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, dt, geo
     dx = par[P_DX]
     tries = 0
     while True:
-        dt, out1, bad1, cl1, _ = kt_stage(code, h, q, h1, q1, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w,
-                                          w[8], w[9], rear, front, n)
+        dt, out1, bad1, cl1, _ = kt_stage(code, h, q, h1, q1, frozen, held, flowed, ulo, uhi, lo, hi, dt, geo, par,
+                                          w, w[8], w[9], rear, front, n)
         if dt < A_COLLAPSE * par[P_CFL] * dx:
             return dt, out1, 0.0, bad1, -1, cl1, 0.0, tries
         fill_ghosts(h1, q1, n, par[P_OUTLET] != 0.0)
-        _, out2, bad2, cl2, a2 = kt_stage(code, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w,
-                                          w[10], w[11], rear, front, n)
+        _, out2, bad2, cl2, a2 = kt_stage(code, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi, dt, geo,
+                                          par, w, w[10], w[11], rear, front, n)
         if a2 * dt <= KT_CFL_MAX * dx or tries >= KT_MAX_REJECT or bad1 >= 0 or bad2 >= 0:
             return dt, out1, out2, bad1, bad2, cl1, cl2, tries
         tries += 1
@@ -1335,7 +1346,8 @@ def _kt_heun(code, H, Q, hs, w, dt, ulo, uhi, frozen, par):
 
 
 @_kernel
-def _kt_output(code, H, Q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, tau, geo, par, w, rear, front, n, fst):
+def _kt_output(code, H, Q, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi, tau, geo, par, w, rear, front, n,
+               fst):
     """The state ``tau`` after (H, Q) (a copy of the march's state: an output inside a step), in place.
 
     One shortened copy of the step, checked like a step of the march (:func:`_kt_pair`): the first
@@ -1347,8 +1359,8 @@ def _kt_output(code, H, Q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, tau, 
     vout = 0.0
     bad = -1
     while True:
-        d, o1, o2, b1, b2, c1, c2, _ = _kt_pair(code, H, Q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, tau,
-                                                geo, par, w, rear, front, n)
+        d, o1, o2, b1, b2, c1, c2, _ = _kt_pair(code, H, Q, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi,
+                                                tau, geo, par, w, rear, front, n)
         if d < tau and d < A_COLLAPSE * par[P_CFL] * par[P_DX]:
             return vout, -2
         _kt_heun(code, H, Q, hs, w, d, ulo, uhi, frozen, par)
@@ -1425,9 +1437,15 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
         c1 = min(g1, ist[ST_HI] + 4)
         held_cells(code, h, q, rested, held, geo, geos, par, c0, c1, rear, front, n, w[15], w[16])
         for k in range(G):
-            # the ghosts are held as the cells they mirror (wall) or copy (outflow)
+            # the ghosts are held as the cells they mirror (wall) or copy (outflow), and have flowed as
+            # they have (KT's shock-layer faces, F33: at the wall both sides of the face then take the
+            # central flux, whose mass flux between mirror states is 0; with the ghost's flag unset, a
+            # held wall cell released in the first stage saw its mirror move into it in the second and
+            # took the rigid face's upwind flux through the wall)
             held[G - 1 - k] = held[G + k]
             held[G + n + k] = held[G + n - 1]
+            flowed[G - 1 - k] = flowed[G + k]
+            flowed[G + n + k] = flowed[G + n - 1]
         f0 = max(g0, c0 - 2)
         f1 = min(g1, c1 + 2)
         frozen_cells(held, frozen, f0, f1, n)
@@ -1527,19 +1545,19 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             for i in range(uhi + 1, min(h.size, uhi + G + 1)):
                 h1[i] = h[i]
                 q1[i] = q[i]
-            dt, out1, bad1, cl1, _ = kt_stage(code, h, q, h1, q1, frozen, held, ulo, uhi, lo, hi, -1.0, geo, par, w,
-                                              w[8], w[9], rear, front, n)
+            dt, out1, bad1, cl1, _ = kt_stage(code, h, q, h1, q1, frozen, held, flowed, ulo, uhi, lo, hi, -1.0, geo,
+                                              par, w, w[8], w[9], rear, front, n)
             if dt < A_COLLAPSE * par[P_CFL] * par[P_DX]:
                 status = DT_COLLAPSE
                 break
             fill_ghosts(h1, q1, n, par[P_OUTLET] != 0.0)
-            _, out2, bad2, cl2, a2 = kt_stage(code, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, dt, geo, par, w,
-                                              w[10], w[11], rear, front, n)
+            _, out2, bad2, cl2, a2 = kt_stage(code, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi, dt, geo,
+                                              par, w, w[10], w[11], rear, front, n)
             if a2 * dt > KT_CFL_MAX * par[P_DX] and bad1 < 0 and bad2 < 0:
                 # the second stage beyond the CFL condition (F21, :func:`_kt_pair`): the step is rejected and
                 # retried with cfl dx / a2 (a rare path, out of line: the common step's code stays as it was)
                 dt, out1, out2, bad1, bad2, cl1, cl2, tries = _kt_pair(code, h, q, h1, q1, hs, qs, frozen, held,
-                                                                        ulo, uhi, lo, hi, par[P_CFL] * par[P_DX] / a2,
+                                                                        flowed, ulo, uhi, lo, hi, par[P_CFL] * par[P_DX] / a2,
                                                                         geo, par, w, rear, front, n)
                 if dt < A_COLLAPSE * par[P_CFL] * par[P_DX]:
                     status = DT_COLLAPSE
@@ -1556,8 +1574,8 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                     qout[i] = q[i]
                 H = hout
                 Q = qout
-                vout, bad = _kt_output(code, H, Q, h1, q1, hs, qs, frozen, held, ulo, uhi, lo, hi, t_target - t,
-                                       geo, par, w, rear, front, n, fst)
+                vout, bad = _kt_output(code, H, Q, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi,
+                                       t_target - t, geo, par, w, rear, front, n, fst)
                 if bad == -2:
                     status = DT_COLLAPSE
                     break
@@ -2102,10 +2120,12 @@ def frozen_cells_np(held, n):
     return fr
 
 
-def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=None, held=None):
+def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=None, held=None, flowed=None):
     """Twin of :func:`kt_stage` on all physical cells; returns (h1, q1, dt, out, drive, hR, a_max)."""
     if held is None:
         held = np.zeros(h.size, dtype=bool)
+    if flowed is None:
+        flowed = np.zeros(h.size, dtype=bool)
     lim = (code // 100000) % 10
     bg = code % 10
     dx = par[P_DX]
@@ -2134,9 +2154,10 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     hp = np.concatenate((held[:1], held, held[-1:]))      # held[k-1], held[k+1] for every k
     nb = hp[:-2] | hp[2:]
     hrs = par[P_HREST]
-    # (not rigid at a face to a wet neighbour that moves into the held side: a stopping shock's layer, F33)
-    rigl = held[j] & ~dryl & nb[j] & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs))
-    rigr = held[j + 1] & ~dryr & nb[j + 1] & ~((q[j] > 0.0) & (h[j] > hrs))
+    # (not rigid at a face to a wet neighbour that has flowed and moves into the held side: a stopping
+    # shock's layer, F33)
+    rigl = held[j] & ~dryl & nb[j] & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs) & flowed[j + 1])
+    rigr = held[j + 1] & ~dryr & nb[j + 1] & ~((q[j] > 0.0) & (h[j] > hrs) & flowed[j])
     zero = (frozen[j] | frozen[j + 1] | (rigl & (rigr | dryr | ((q[j + 1] == 0.0) & (h[j + 1] > hrs))))
             | (rigr & (dryl | ((q[j] == 0.0) & (h[j] > hrs)))))
     onlyr = ~zero & rigr

@@ -78,7 +78,8 @@ def test_coulomb_jit_is_the_core_law():
 
 def _rough_kt_state(setup, seed):
     """A random state for the KT stage tests: some cells at rest and held (rigid faces), some with
-    q = 0 but not held, ghosts filled. Returns (h, q, frozen, held)."""
+    q = 0 but not held, ghosts filled. Returns (h, q, frozen, held); :func:`_rough_flowed` gives the
+    flowed flags that go with it."""
     rng = np.random.default_rng(seed)
     h, q, frozen = _random_state(setup, rng)
     N = h.size
@@ -86,6 +87,12 @@ def _rough_kt_state(setup, seed):
     K.fill_ghosts(h, q, setup.n, True)
     held = (rng.random(N) < 0.5) | frozen
     return h, q, frozen, held
+
+
+def _rough_flowed(h, seed):
+    """Random ``flowed`` flags for a rough KT state (half the cells: a held cell's face to a neighbour that
+    has flowed and moves into it takes the central flux, F33; to one that has not, the rigid one)."""
+    return np.random.default_rng(seed + 1000).random(h.size) < 0.5
 
 
 @pytest.mark.parametrize("kind", ["cap", "chute", "variable", "drag", "no_pressure", "isotropic"])
@@ -96,24 +103,25 @@ def test_kt_stage_twin(kind, bg, k_slope):
     for lim in LIMITERS:
         setup = fv.build(scene, 20, fv.Options(scheme="kt", limiter=lim, beta_gradient=bg, k_slope=k_slope))
         h, q, frozen, held = _rough_kt_state(setup, 7)
+        flowed = _rough_flowed(h, 7)
         n, N = setup.n, h.size
         lo, hi = K.G, K.G + n - 1
         h1, q1 = h.copy(), q.copy()
         w = np.zeros((18, N))
         ds, rs = np.zeros(N), np.zeros(N)
         rear, front = 1.0, 2.5
-        dt, out, bad, clipped, amax = K.kt_stage(setup.code, h, q, h1, q1, frozen, held, lo, hi, lo, hi, -1.0,
-                                              setup.geo, setup.par, w, ds, rs, rear, front, n)
+        dt, out, bad, clipped, amax = K.kt_stage(setup.code, h, q, h1, q1, frozen, held, flowed, lo, hi, lo, hi,
+                                              -1.0, setup.geo, setup.par, w, ds, rs, rear, front, n)
         h1n, q1n, dtn, outn, dn, rn, amaxn = K.kt_stage_np(setup.code, h, q, frozen, -1.0, setup.geo, setup.par,
-                                                           n, rear, front, held=held)
+                                                           n, rear, front, held=held, flowed=flowed)
         assert bad == -1
         assert dt == pytest.approx(dtn, rel=1e-14)
         # the stage's wave-speed maximum (the second stage's CFL check, F21): the step's speed, and the
         # same when the stage is given its dt (as the second stage is)
         assert amax == pytest.approx(amaxn, rel=1e-14) and dt == setup.par[K.P_CFL] * setup.par[K.P_DX] / amax
         w2 = np.zeros((18, N))
-        _, _, _, _, amax2 = K.kt_stage(setup.code, h, q, h.copy(), q.copy(), frozen, held, lo, hi, lo, hi,
-                                       0.5 * dt, setup.geo, setup.par, w2, ds.copy(), rs.copy(), rear, front, n)
+        _, _, _, _, amax2 = K.kt_stage(setup.code, h, q, h.copy(), q.copy(), frozen, held, flowed, lo, hi, lo,
+                                       hi, 0.5 * dt, setup.geo, setup.par, w2, ds.copy(), rs.copy(), rear, front, n)
         assert amax2 == amax
         np.testing.assert_allclose(h1[lo:hi + 1], h1n[lo:hi + 1], rtol=1e-13, atol=1e-15)
         np.testing.assert_allclose(q1[lo:hi + 1], q1n[lo:hi + 1], rtol=1e-12, atol=1e-14)
@@ -155,7 +163,7 @@ def test_kt_stage_reverses_within_the_stage(kind):
     lo, hi = g, g + n - 1
     none = np.zeros(N, dtype=np.bool_)
     h1, q1 = h.copy(), q.copy()
-    K.kt_stage(setup.code, h, q, h1, q1, none, none, lo, hi, lo, hi, dt, setup.geo, setup.par,
+    K.kt_stage(setup.code, h, q, h1, q1, none, none, none, lo, hi, lo, hi, dt, setup.geo, setup.par,
                np.zeros((18, N)), np.zeros(N), np.zeros(N), 1.0, 2.5, n)
     ts = abs(u0) / (drive[i] + res[i])
     assert np.all(ts < dt)
@@ -187,7 +195,7 @@ def test_kt_no_passive_k_where_friction_stops_the_neighbourhood_within_a_cell(k_
     lo, hi = g + 2, g + n - 3
     none = np.zeros(N, dtype=np.bool_)
     w = np.zeros((18, N))
-    K.kt_stage(setup.code, h, q, h.copy(), q.copy(), none, none, lo, hi, lo, hi, -1.0, setup.geo, setup.par,
+    K.kt_stage(setup.code, h, q, h.copy(), q.copy(), none, none, none, lo, hi, lo, hi, -1.0, setup.geo, setup.par,
                w, np.zeros(N), np.zeros(N), 1.0, 2.5, n)
     i = np.arange(lo, hi + 1)
     k = w[4, i] / (setup.par[K.P_EPS] * setup.geo[3, i])
@@ -328,8 +336,8 @@ def test_wall_is_exact_and_mass_flux_zero_across_frozen_faces():
     lo, hi = K.G, K.G + n - 1
     w = np.zeros((18, N))
     h1, q1 = h.copy(), q.copy()
-    K.kt_stage(setup.code, h, q, h1, q1, frozen, np.zeros(N, dtype=np.bool_), lo, hi, lo, hi, -1.0, setup.geo,
-               setup.par, w, np.zeros(N), np.zeros(N), 0.0, 0.0, n)
+    K.kt_stage(setup.code, h, q, h1, q1, frozen, np.zeros(N, dtype=np.bool_), np.zeros(N, dtype=np.bool_), lo, hi,
+               lo, hi, -1.0, setup.geo, setup.par, w, np.zeros(N), np.zeros(N), 0.0, 0.0, n)
     fh = w[5]
     assert fh[K.G - 1] == 0.0                               # wall face
     assert fh[K.G + 9] == 0.0 and fh[K.G + 10] == 0.0       # both faces of the frozen cell
@@ -494,14 +502,15 @@ def test_unsigned_index_rewrite_is_bit_identical(limiter):
     assert K._UNSIGNED and K.kt_stage.py_func is not K._AS_WRITTEN["kt_stage"]
     setup = fv.build(_scene("chute"), 20, fv.Options(scheme="kt", limiter=limiter))
     h, q, frozen, held = _rough_kt_state(setup, 13)
+    flowed = _rough_flowed(h, 13)
     n, N = setup.n, h.size
     lo, hi = K.G, K.G + n - 1
     res = []
     for f in (K.kt_stage, kt_signed):
         w = np.zeros((18, N))
         h1, q1, ds, rs = h.copy(), q.copy(), np.zeros(N), np.zeros(N)
-        out = f(setup.code, h, q, h1, q1, frozen, held, lo, hi, lo + 2, hi - 3, -1.0, setup.geo, setup.par, w,
-                ds, rs, 1.0, 2.5, n)
+        out = f(setup.code, h, q, h1, q1, frozen, held, flowed, lo, hi, lo + 2, hi - 3, -1.0, setup.geo, setup.par,
+                w, ds, rs, 1.0, 2.5, n)
         res.append((out, h1, q1, ds, rs, w))
     assert res[0][0] == res[1][0] and res[0][0][2] == -1
     for a, b in zip(res[0][1:], res[1][1:]):
@@ -510,7 +519,7 @@ def test_unsigned_index_rewrite_is_bit_identical(limiter):
     # literal one inside kt_stage: the rows it writes (faces of h and u, beta, fluxes, cell velocities,
     # wave speeds; the fluxes before kt_stage's positivity pass, which scales none on this state)
     w = np.zeros((18, N))
-    K._kt_recon(setup.code, h, q, held, frozen, lo - 1, hi + 1, lo + 1, hi - 3, setup.geo, setup.par, w,
+    K._kt_recon(setup.code, h, q, held, flowed, frozen, lo - 1, hi + 1, lo + 1, hi - 3, setup.geo, setup.par, w,
                 K.LIMITERS[limiter])
     assert any("Literal" not in str(sig[-1]) for sig in K._kt_recon.signatures)
     rows = [0, 1, 2, 3, 4, 5, 6, 7, 12, 13]
