@@ -208,16 +208,17 @@ def test_shock_moves_up_the_slope_at_the_jump_speed(scheme):
         assert abs(r.mass[-1] + r.mass_out[-1] - r.mass[0]) < 1e-13
 
 
-@pytest.mark.xfail(strict=True, reason="known defect of kt with rigid held faces: the first cells held at the "
-                   "wall take 2.5 % too much volume at every resolution (25-200 cells: max |h - h2| = 0.0249 h2); "
-                   "nt meets the same 1.5 % bound. Cause (notes/front.md): the captured shock leaves an overshoot "
-                   "in the cells it stops (wall cell 1.035 h2 at t = 0.8, 50 cells) and a held cell is rigid, it "
-                   "cannot lose volume: the overshoot is locked in (with rigid faces switched off it relaxes to "
-                   "1.0 %); not the wall's mirror flux (the exact wall pressure there gives 2.6 %). The "
-                   "wall cells' profile is the same in cell units at 25, 50 and 100 cells (1.0248, 1.0218, 1.0198, "
-                   "1.0166 h2, ...): a start-up error of the captured shock confined to a fixed number of cells, "
-                   "the shallow-water analogue of 'wall heating' (Noh 1987), locked in by the rigid held cells; "
-                   "its L1 error is first order (the shock test above)")
+@pytest.mark.xfail(strict=True, reason="known defect of kt with rigid held faces: the wall cell takes 2.5 % too "
+                   "much volume at every resolution (25-200 cells: max |h - h2| = 0.0247 h2); nt meets the same "
+                   "1.5 % bound. Cause (notes/front.md): the captured shock leaves a start-up overshoot in the cells "
+                   "it stops (wall cell 1.038 h2 at t = 0.79, 50 cells), the shallow-water analogue of 'wall "
+                   "heating' (Noh 1987), and a held cell next to a held one is rigid, it cannot lose volume: the wall "
+                   "cell and its neighbour are held in the same step, and the wall cell's 1.0247 h2 is locked in "
+                   "(with rigid faces switched off it relaxes to 1.0 %); not the wall's mirror flux (the exact wall "
+                   "pressure there gives 2.6 %). Since F33's shock-layer faces (session 7: a held cell's face to a "
+                   "neighbour that has flowed and moves into it takes the central flux) only the wall cell is off: the "
+                   "first cells hold 1.0247, 1.0023, 1.0016, 1.0011 h2 at each of 25, 50, 100, 200 cells (before: "
+                   "1.0248, 1.0218, 1.0198, 1.0166, ...); its L1 error is first order (the shock test above)")
 def test_kt_wall_cells_overshoot():
     """The thickness behind the shock at the wall within 1.5 % of the jump-condition value, as for nt."""
     scene = sh.load_scene("shock_plane")
