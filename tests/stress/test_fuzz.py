@@ -365,7 +365,11 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    variable_friction={"front_deg": 0.0, "rear_deg": 0.0}), 16),
                "profile-box-rear-hump": (_case(
                    {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [20.0, 20.0, 0.0, 0.0]}, 17.75, 35.5,
-                   ("box", 0.65625, 1.0, 0.75), "isotropic", eps=0.3), 16)}
+                   ("box", 0.65625, 1.0, 0.75), "isotropic", eps=0.3), 16),
+               "chute-cap-front-staircase": (_case(
+                   {"type": "chute", "slope_deg": 56.3125, "inclined_length": 2.75, "radius": 0.5,
+                    "runout_length": 7.0}, 10.329, 20.0, ("cap", 0.0, 1.5, 1.0), "isotropic", eps=0.05,
+                   drag=0.002), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -445,6 +449,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "second difference alternates over 6 cells at t = 5.52 at 16 cells (> 5; 3 and 2 at the outputs before "
         "and after), 4 at 8, 12, 20, 24, 32 cells; 10 / 9 / 11 at 16 / 24 / 32 before F33's shock-layer rule; "
         "NT and the Lagrangian pass"),
+    ("eulerian-kt", "chute-cap-front-staircase"): (
+        "stress_findings.md F33 (session 7 addendum, f33, open): KT, a cap down a 56 deg chute with drag, delta "
+        "10.3 deg: the deposit in the run-out is held from its rear towards its front while the cells ahead still "
+        "move away (u 0.01-0.08), two cells at a time (cells 96-97 at t = 9.876, 98-99 at 10.014, 100-101 at "
+        "10.152, ...: held_cells' pair rule), and each keeps the volume it had when held (a rigid face to a "
+        "neighbour moving away lets nothing out): the increments alternate within and between the pairs (0.0041, "
+        "0.0014, 0.0040, -0.0033, 0.0003, -0.0075 ...), the second difference over 7 cells at t = 10.44 at 16 "
+        "cells (> 5); 2, 2, 3, 3, 5 at 8, 12, 20, 24, 32; the same before F33's shock-layer rule; NT and the "
+        "Lagrangian pass"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
