@@ -452,9 +452,10 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "chute-cap-front-staircase"): (
         "stress_findings.md F33 (session 7 addendum, f33, open): KT, a cap down a 56 deg chute with drag, delta "
         "10.3 deg: the deposit in the run-out is held from its rear towards its front while the cells ahead still "
-        "move away (u 0.01-0.08), two cells at a time (cells 96-97 at t = 9.876, 98-99 at 10.014, 100-101 at "
-        "10.152, ...: held_cells' pair rule), and each keeps the volume it had when held (a rigid face to a "
-        "neighbour moving away lets nothing out): the increments alternate within and between the pairs (0.0041, "
+        "move away (u 0.01-0.08), two cells per step of the march (dt = 0.138, the deposit nearly at rest: cells "
+        "96-97 are held from t = 9.876, 98-99 from 10.014, 100-101 from 10.152, ...), and each keeps the volume it "
+        "had when held (a rigid face to a neighbour moving away lets nothing out): the final h is h at the stop "
+        "time quantized to the steps, and the increments alternate within and between the pairs (0.0041, "
         "0.0014, 0.0040, -0.0033, 0.0003, -0.0075 ...), the second difference over 7 cells at t = 10.44 at 16 "
         "cells (> 5); 2, 2, 3, 3, 5 at 8, 12, 20, 24, 32; the same before F33's shock-layer rule; NT and the "
         "Lagrangian pass"),
