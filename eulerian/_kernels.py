@@ -893,26 +893,29 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
                 # a thicker held cell is larger than its mean (a box's slumping front: the wall pushed
                 # the sliding cells on for ever, +5.4e-4 of energy at 18 cells), so it is taken at most
                 # the mean there; where the reconstruction is the smaller (a margin wedge) it stays.
-                # The layer of a captured stopping shock (F33): a held side is not rigid at its face to
-                # a wet neighbour (h > h_rest) that has flowed (``flowed``: once faster than the speed
-                # friction removes in one step, the stopping criterion's distinction between a flow and
-                # a creep, :func:`_end_game`) and moves into it; that face takes the central flux. The
-                # mass arriving there stops inside the shock layer, which spans the held cell and the
-                # moving one (the shock moves, the face does not). A rigid face gave the held cell the
-                # whole upwind flux until the moving cell stopped in turn, and switched the held cell's
-                # face from the central flux to the upwind one at the moment of its hold (its drive
-                # jumped beyond friction, upslope, and released it at every other hold): it locked the
-                # shock's phase relative to the grid into the deposit, an odd-even staircase. A
-                # neighbour that creeps in without having flowed keeps the rigid face: the central
-                # diffusion, at the speed |u| + c that does not vanish at rest, would move the volume
-                # of a pile at its static threshold (F31; fuzz arc-threshold-cap: 8x the energy rise).
+                # The layer of a captured stopping shock (F33): a held side that has flowed (``flowed``:
+                # once faster than the speed friction removes in one step, the stopping criterion's
+                # distinction between a flow and a creep, :func:`_end_game`) is not rigid at its face to
+                # a wet neighbour (h > h_rest) that has flowed and moves into it: flowing mass that has
+                # stopped there and flowing mass that arrives; that face takes the central flux. The
+                # mass arriving stops inside the shock layer, which spans the held cell and the moving
+                # one (the shock moves, the face does not). A rigid face gave the held cell the whole
+                # upwind flux until the moving cell stopped in turn, and switched the held cell's face
+                # from the central flux to the upwind one at the moment of its hold (its drive jumped
+                # beyond friction, upslope, and released it at every other hold): it locked the shock's
+                # phase relative to the grid into the deposit, an odd-even staircase. Where either has
+                # not flowed the face stays rigid: a neighbour that creeps in (the central diffusion, at
+                # the speed |u| + c that does not vanish at rest, moved the volume of a pile at its
+                # static threshold: fuzz arc-threshold-cap, 8x the energy rise, F31), and a cell held
+                # because it was dry at the step's start that the first stage wetted (an advancing front
+                # in the second stage, as before).
                 dryl = hl <= hd and h[j] <= hd
                 dryr = hr <= hd and h[i] <= hd
                 # (an isolated held cell inside a moving region is no static region: not rigid)
                 rigl = held[j] and not dryl and (held[j - 1] or held[i]) and not (
-                    q[i] < 0.0 and h[i] > hrs and flowed[i])
+                    q[i] < 0.0 and h[i] > hrs and flowed[i] and flowed[j])
                 rigr = held[i] and not dryr and (held[j] or held[i + 1]) and not (
-                    q[j] > 0.0 and h[j] > hrs and flowed[j])
+                    q[j] > 0.0 and h[j] > hrs and flowed[j] and flowed[i])
                 if (frozen[j] or frozen[i] or (rigl and (rigr or dryr or (q[i] == 0.0 and h[i] > hrs)))
                         or (rigr and (dryl or (q[j] == 0.0 and h[j] > hrs)))):
                     fh[j] = 0.0
@@ -957,7 +960,8 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     The drive and the resistance ``h R`` of each updated cell are saved in ``dsave`` and ``rsave`` (the
     SSP-RK2 combination applies the stopping rule once more to their averages). ``held``: the cells held by
     static friction at the step's start (rigid faces, :func:`_kt_recon`); ``flowed``: the cells that have
-    flowed (:func:`advance`), whose motion into a held cell makes its face the layer of a stopping shock (F33).
+    flowed (:func:`advance`): a held cell and a neighbour moving into it that have both flowed share the
+    layer of a stopping shock, a face with the central flux (F33).
     Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass,
     a_max): ``a_max`` the largest face wave speed ``|u| + sqrt(beta h)`` of this stage's reconstruction
     over the faces of [slo, shi] (at least ``a_floor``), taken in the reconstruction's pass for either
@@ -2154,10 +2158,10 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     hp = np.concatenate((held[:1], held, held[-1:]))      # held[k-1], held[k+1] for every k
     nb = hp[:-2] | hp[2:]
     hrs = par[P_HREST]
-    # (not rigid at a face to a wet neighbour that has flowed and moves into the held side: a stopping
-    # shock's layer, F33)
-    rigl = held[j] & ~dryl & nb[j] & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs) & flowed[j + 1])
-    rigr = held[j + 1] & ~dryr & nb[j + 1] & ~((q[j] > 0.0) & (h[j] > hrs) & flowed[j])
+    # (a held side that has flowed is not rigid at a face to a wet neighbour that has flowed and moves into
+    # it: a stopping shock's layer, F33)
+    rigl = held[j] & ~dryl & nb[j] & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs) & flowed[j + 1] & flowed[j])
+    rigr = held[j + 1] & ~dryr & nb[j + 1] & ~((q[j] > 0.0) & (h[j] > hrs) & flowed[j] & flowed[j + 1])
     zero = (frozen[j] | frozen[j + 1] | (rigl & (rigr | dryr | ((q[j + 1] == 0.0) & (h[j + 1] > hrs))))
             | (rigr & (dryl | ((q[j] == 0.0) & (h[j] > hrs)))))
     onlyr = ~zero & rigr

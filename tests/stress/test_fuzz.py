@@ -381,7 +381,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "wall-frictionless-rear-cap"): (
         "stress_findings.md F29 (session 6, open; the F23 family): KT on the same scene: 3.5e-2 of the released "
         "at 16 cells (> 0.2/16), 9.2e-2 / 3.2e-2 at 8 / 12; 24 cells pass; with F33's shock-layer faces (session 7, "
-        "f33) the same at 16 and 24, 0.22 / 0.12 at 8 / 12 (friction 0 at the rear: any motion there has flowed)"),
+        "f33): 3.4e-2 at 16, 9.2e-2 / 8.3e-2 at 8 / 12, 3.9e-3 at 24 (passes)"),
     ("eulerian", "arc-pressureless-rear-unheld"): (
         "stress_findings.md F31 (session 6, open; f31b addendum): NT, no earth pressure, a cap whose rear lies on "
         "the arc steeper than delta (28.4 > 27 deg): the rear slides into the held front part and piles up in a "
@@ -473,8 +473,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "rear margin: not the default, a decision"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
-        "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass); "
-        "1.24e-2 and 6.58e-3 with F33's shock-layer faces (session 7, f33). "
+        "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "
         "KT's first-order error at a pressureless delta shock: after the turn on the counter-slope the local-"
         "speed diffusion of the mass flux moves the spike's mass uphill against the converging stream (a "
         "centroid drift the momentum does not carry); no principled fix within KT"),
