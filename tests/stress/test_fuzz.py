@@ -369,7 +369,10 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "chute-cap-front-staircase": (_case(
                    {"type": "chute", "slope_deg": 56.3125, "inclined_length": 2.75, "radius": 0.5,
                     "runout_length": 7.0}, 10.329, 20.0, ("cap", 0.0, 1.5, 1.0), "isotropic", eps=0.05,
-                   drag=0.002), 16)}
+                   drag=0.002), 16),
+               "chute-box-deposit-alternation": (_case(
+                   _chute(56.0, 3.0, 1.0), 18.0, 36.0, ("box", 0.0, 1.0, 1.0), "isotropic", eps=0.05,
+                   curvature=True), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -459,6 +462,11 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "0.0014, 0.0040, -0.0033, 0.0003, -0.0075 ...), the second difference over 7 cells at t = 10.44 at 16 "
         "cells (> 5); 2, 2, 3, 3, 5 at 8, 12, 20, 24, 32; the same before F33's shock-layer rule; NT and the "
         "Lagrangian pass"),
+    ("eulerian-kt", "chute-box-deposit-alternation"): (
+        "stress_findings.md F33 (session 7 addendum, f33, open, not diagnosed): KT, a box down a 56 deg chute "
+        "with curvature, delta 18 deg: the second difference of h alternates over 7 cells at t = 8.16, just before "
+        "the stop (8.35), at 12 and 16 cells (> 5); 3 and 2 at 20 and 24; the same before F33's shock-layer rule; "
+        "NT and the Lagrangian pass"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
