@@ -221,7 +221,14 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   neighbour (or one thinner than ``h_rest``) sees it as a wall: the face carries the upwind flux
   ``(h u, h u^2 + beta h^2/2)`` of what the moving side brings in, or only the moving side's own
   pressure when it moves away. A resting, not held neighbour thicker than ``h_rest`` exchanges no
-  volume with it and feels the central pressure, as in the static test. Without this the central
+  volume with it and feels the central pressure, as in the static test. One exception, the layer of a
+  captured stopping shock (F33): a held cell that has flowed is not rigid at its face to a wet neighbour
+  (thicker than ``h_rest``) that has flowed and moves into it; that face takes the central flux ("flowed":
+  once faster than the speed friction removes in one step, the stopping criterion's flag). A rigid face
+  there gave the held cell all that arrived until the neighbour stopped in turn, and switched its face
+  flux at the hold: the shock's phase relative to the grid was locked into the deposit as an odd-even
+  staircase. Where either cell has not flowed (a creeping pile at its static threshold, a dry cell
+  wetted by the first stage) the face stays rigid. Without this the central
   diffusion ``a (h_R - h_L)/2`` lifts volume out of a held deposit onto a margin on a slope steeper
   than delta, from where it slides back: a stationary state of the scheme with zero mass flux but
   u != 0 (slow_start, counter_slope with and without K = 1 and drag_thin_margins never came to rest).
@@ -243,11 +250,13 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   that the wall face carries ``beta h_0^2/2`` and drives the cell beyond its friction, while the
   block of the first three cells holds; unheld, NT's staggered averaging moved volume upslope into
   it and KT let it slide for ever. Cost (measured on shock_plane): the
-  mid-height contour of a shock running into held material lags by 0.04-0.23 dx, and the first
-  cells held at the wall hold 2.5 % too much volume at every resolution: the captured shock
-  leaves an overshoot in the cells it stops (3.5 % in the wall cell at t = 0.8 at 50 cells); a held
-  cell cannot lose volume, so it is locked in (without rigid faces it relaxes to 1.0 % before the
-  cells are held; the wall's mirror flux is not the cause: the exact wall pressure gives 2.6 %). NT does not have rigid faces (it shares the
+  mid-height contour of a shock running into held material lags by 0.04-0.23 dx, and the wall cell
+  holds 2.5 % too much volume at every resolution: the captured shock leaves a start-up overshoot in
+  the cells it stops (3.8 % in the wall cell at t = 0.79 at 50 cells); the wall cell and its neighbour
+  are held in the same step, and a held cell next to a held one cannot lose volume, so it is locked in
+  (without rigid faces it relaxes to 1.0 % before the cells are held; the wall's mirror flux is not the
+  cause: the exact wall pressure gives 2.6 %). The cells behind it are within 0.23 % (with the
+  shock-layer faces; 2.2 % before). NT does not have rigid faces (it shares the
   face-equilibrium test of held cells).
 * Drag (Eq. 1, only where the scene has it): not part of the stopping rule's R but applied
   implicitly after it, ``u_new + dt (c/eps) u_new |u_new| / max(h, h_dry) = u`` in closed form
