@@ -817,8 +817,16 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     u_0 = _vel(h[a0], q[a0], hd)
     uc[a0 - 1] = u_m
     uc[a0] = u_0
-    s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf)
-    s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf)
+    # the slope of h: the limiter's in a cell that has flowed, lim = 4 in a cell that has not (MC, the
+    # second-order slope next to a margin cell: F31, as NT's nt_half)
+    if flowed[a0 - 1]:
+        s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf)
+    else:
+        s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], 4, hf)
+    if flowed[a0]:
+        s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf)
+    else:
+        s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], 4, hf)
     pr = (code // 10000) % 10
     eps = par[P_EPS]
     kact = par[P_KACT]
@@ -832,7 +840,10 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     for i in range(a0, a1 + 1):
         u_p = _vel(h[i + 1], q[i + 1], hd)
         uc[i + 1] = u_p
-        s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], lim, hf)
+        if flowed[i + 1]:
+            s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], lim, hf)
+        else:
+            s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], 4, hf)
         # limited reconstruction of h and of the velocity (face velocities stay within the
         # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
         # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
@@ -1858,11 +1869,12 @@ def wedge_np(h, lim, thr, sl=None):
     return side, s
 
 
-def hfaces_np(h, lim, thr):
-    """Twin of :func:`_hfaces` for every cell; returns (west, east)."""
+def hfaces_np(h, lim, thr, sl=None):
+    """Twin of :func:`_hfaces` for every cell; returns (west, east). ``sl``: as in :func:`wedge_np`."""
     h = np.asarray(h, dtype=float)
-    sl = hslope_np(h, lim, thr)
-    side, s = wedge_np(h, lim, thr)
+    if sl is None:
+        sl = hslope_np(h, lim, thr)
+    side, s = wedge_np(h, lim, thr, sl)
     top = np.sqrt(2.0 * h * s * (side != 0))
     hw = np.where(side == 1, top, np.where(side == -1, 0.0, h - 0.5 * sl))
     he = np.where(side == 1, 0.0, np.where(side == -1, top, h + 0.5 * sl))
@@ -2139,7 +2151,10 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     shi = G + n - 1 if shi is None else shi
     uc = vel_np(h, q, hd)
     su = np.zeros(N)
-    hW, hE = hfaces_np(h, lim, par[P_HFRONT])
+    # the h slope of a cell that has not flowed: lim = 4 (F31)
+    fl = np.asarray(flowed, dtype=bool)
+    sl_h = np.where(fl, hslope_np(h, lim, par[P_HFRONT]), hslope_np(h, 4, par[P_HFRONT]))
+    hW, hE = hfaces_np(h, lim, par[P_HFRONT], sl_h)
     su[1:-1] = limit_np(uc[1:-1] - uc[:-2], uc[2:] - uc[1:-1], lim)
     uE, uW = uc + 0.5 * su, uc - 0.5 * su
     du = su if par[P_KSLOPE] == 0.0 else kslope_np(h, uc, par[P_HFRONT])

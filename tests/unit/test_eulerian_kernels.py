@@ -713,3 +713,48 @@ def test_nt_projection_of_a_parabolic_flank(flowed):
     else:
         np.testing.assert_allclose(T[2:8], -d2 / 8.0, rtol=1e-9)     # faces 2 | 3 ... 7 | 8: towards the rear
         np.testing.assert_allclose(T[11:17], d2 / 8.0, rtol=1e-9)    # faces 11 | 12 ... 16 | 17: the front
+
+
+@pytest.mark.parametrize("flowed", [False, True])
+def test_kt_faces_of_a_parabolic_flank(flowed):
+    """F31 (stress_findings.md, f31kt addendum): KT's reconstruction of a parabolic cap at rest (16 cells,
+    q = 0, nothing held). The mass flux through a face is then the central diffusion alone,
+    ``-a (h_R - h_L)/2`` at the local speed a = |u| + c, which does not vanish at rest. In cells that have
+    not flowed (MC slopes, the second-order slope next to the margin cell) the face values of the flanks
+    agree (the reconstruction of a parabola's averages is continuous there), so no volume crosses them. With
+    the run's minmod slopes (cells that have flowed) every flank face has a jump of half the second
+    difference, towards the margin: a diffusion of a pile at rest down its thickness gradient at speed c
+    (the bias NT's projection had, the f31b addendum). The numpy twin agrees in both cases."""
+    setup = fv.build(_scene("cap"), 20, fv.Options(scheme="kt"))
+    N, n, G = setup.h0.size, setup.n, K.G
+    edges = (np.arange(n + 1) - 10.0) / 8.0
+    prim = np.clip(edges, -1.0, 1.0) - np.clip(edges, -1.0, 1.0) ** 3 / 3.0
+    h = np.zeros(N)
+    h[G:G + n] = np.diff(prim) * 8.0
+    q = np.zeros(N)
+    K.fill_ghosts(h, q, n, True)
+    none = np.zeros(N, dtype=np.bool_)
+    fl = np.full(N, flowed)
+    lo, hi = G, G + n - 1
+    w = np.zeros((18, N))
+    h1, q1 = h.copy(), q.copy()
+    dt = 1e-3 * setup.dx
+    K.kt_stage(setup.code, h, q, h1, q1, none, none, fl, lo, hi, lo, hi, dt, setup.geo, setup.par, w,
+               np.zeros(N), np.zeros(N), 1.0, 2.5, n)
+    jump = (w[1, G + 1:G + n + 1] - w[0, G:G + n])     # jump[i]: h_R - h_L at the face between cells i, i+1
+    fh = w[5, G:G + n]
+    d2 = 2.0 / 64.0
+    # (cells 2 .. 17 wet: cell 2 the margin cell, 3 next to it, the top at face 9 | 10)
+    if not flowed:
+        np.testing.assert_allclose(jump[3:8], 0.0, atol=1e-12)      # faces 3 | 4 ... 7 | 8
+        np.testing.assert_allclose(jump[11:16], 0.0, atol=1e-12)    # faces 11 | 12 ... 15 | 16
+        np.testing.assert_allclose(fh[3:8], 0.0, atol=1e-12)
+        np.testing.assert_allclose(fh[11:16], 0.0, atol=1e-12)
+    else:
+        # on the rising rear flank h_R > h_L (minmod's slopes are the smaller differences), on the front
+        # flank h_R < h_L: the central diffusion moves volume towards both margins
+        np.testing.assert_allclose(jump[3:8], d2 / 2.0, rtol=1e-9)
+        np.testing.assert_allclose(jump[11:16], -d2 / 2.0, rtol=1e-9)
+        assert np.all(fh[3:8] < 0.0) and np.all(fh[11:16] > 0.0)
+    h1n, *_ = K.kt_stage_np(setup.code, h, q, none, dt, setup.geo, setup.par, n, 1.0, 2.5, flowed=fl)
+    np.testing.assert_allclose(h1n[lo:hi + 1], h1[lo:hi + 1], rtol=1e-13, atol=1e-15)
