@@ -193,7 +193,8 @@ def _hslope(h, i, lim, thr):
     values stay within the neighbouring averages: ``|s| <= 2 h_i`` in the margin cell (face value >= 0
     towards the outside) and ``|s| <= 2 |h_{i+1} - h_i|`` next to it. Otherwise, and for every cell
     inside the pile, the limiter's slope. Reads ``h[i-2 .. i+2]``.
-    ``lim = 4`` (NT's slope in a cell that has not flowed, :func:`nt_half`): MC's slope inside the pile,
+    ``lim = 4`` (the slope of a cell that has not flowed, NT's :func:`nt_half` and KT's :func:`_kt_recon`;
+    KT: films keep the limiter): MC's slope inside the pile,
     and next to the margin cell the slope at its centre of the parabola through its average and its two
     inner neighbours', ``(3 d1 - d2)/2`` with d1, d2 the inner differences (exact for a linear or
     parabolic profile; the difference into the margin cell is not used), within the same bound and the
@@ -818,12 +819,14 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     uc[a0 - 1] = u_m
     uc[a0] = u_0
     # the slope of h: the limiter's in a cell that has flowed, lim = 4 in a cell that has not (MC, the
-    # second-order slope next to a margin cell: F31, as NT's nt_half)
-    if flowed[a0 - 1]:
+    # second-order slope next to a margin cell: F31, as NT's nt_half). A film (h <= h_rest) keeps the
+    # limiter: it never counts as flowed (advance), so the flag says nothing about its motion (with
+    # lim = 4 in films the output copy of a step let mass_out fall by 4e-7 on valley-outlet, 16 cells)
+    if flowed[a0 - 1] or h[a0 - 1] <= hrs:
         s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf)
     else:
         s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], 4, hf)
-    if flowed[a0]:
+    if flowed[a0] or h[a0] <= hrs:
         s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf)
     else:
         s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], 4, hf)
@@ -840,7 +843,7 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     for i in range(a0, a1 + 1):
         u_p = _vel(h[i + 1], q[i + 1], hd)
         uc[i + 1] = u_p
-        if flowed[i + 1]:
+        if flowed[i + 1] or h[i + 1] <= hrs:
             s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], lim, hf)
         else:
             s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], 4, hf)
@@ -972,7 +975,9 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     SSP-RK2 combination applies the stopping rule once more to their averages). ``held``: the cells held by
     static friction at the step's start (rigid faces, :func:`_kt_recon`); ``flowed``: the cells that have
     flowed (:func:`advance`): a held cell and a neighbour moving into it that have both flowed share the
-    layer of a stopping shock, a face with the central flux (F33).
+    layer of a stopping shock, a face with the central flux (F33); a wet cell (h > h_rest) that has not
+    flowed takes the h slope of ``lim = 4`` (F31: minmod's face jump of |d2|/2 on a curved flank,
+    diffused at |u| + c, carried a pile at rest down its thickness gradient).
     Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass,
     a_max): ``a_max`` the largest face wave speed ``|u| + sqrt(beta h)`` of this stage's reconstruction
     over the faces of [slo, shi] (at least ``a_floor``), taken in the reconstruction's pass for either
@@ -2151,8 +2156,8 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     shi = G + n - 1 if shi is None else shi
     uc = vel_np(h, q, hd)
     su = np.zeros(N)
-    # the h slope of a cell that has not flowed: lim = 4 (F31)
-    fl = np.asarray(flowed, dtype=bool)
+    # the h slope of a cell that has not flowed and is no film: lim = 4 (F31)
+    fl = np.asarray(flowed, dtype=bool) | (h <= par[P_HREST])
     sl_h = np.where(fl, hslope_np(h, lim, par[P_HFRONT]), hslope_np(h, 4, par[P_HFRONT]))
     hW, hE = hfaces_np(h, lim, par[P_HFRONT], sl_h)
     su[1:-1] = limit_np(uc[1:-1] - uc[:-2], uc[2:] - uc[1:-1], lim)

@@ -400,7 +400,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "arc-threshold-cap"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 0.21 of the released "
         "at 16 cells, 0.40 at 24, 8.1e-2 at 32; the same before F26; with the F31 h slopes in cells that have not "
-        "flowed (session 7, f31kt; no cell of this pile flows): 0.44 / 0.38 / 0.14 / 7.2e-2 at 16 / 18 / 24 / 32, "
+        "flowed (session 7, f31kt; no cell of this pile flows): 0.46 / 0.40 / 0.15 / 6.5e-2 at 16 / 18 / 24 / 32, "
         "64 passes"),
     ("lagrangian-dissipative", "chute-box-front-wiggle"): (
         "stress_findings.md F34 (session 7, open): the dissipative Lagrangian form, a box on the 20 deg chute "
