@@ -30,9 +30,6 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   minmod's slope (the smaller one-sided difference) it carried a pile at rest or creeping down its
   thickness gradient by an eighth of the second difference per pair, along the whole flank, and on an
   arc bed its energy rose (0.18 of the released at 16 cells on ``arc-threshold-cap-rear``, 3e-3 now).
-  KT takes the same h slope in a wet cell that has not flowed (films, h <= h_rest, keep the limiter;
-  :func:`eulerian._kernels._kt_recon`): minmod's face jump of half the second difference on a curved
-  flank, diffused at |u| + c, did the same there (6.9e-2 of the released at 16 cells, 2.2e-3 now).
 * ``beta_gradient``: ``"source"`` (default) adds ``h^2/2 dbeta/dxi`` so that the pressure force is
   that of Eq. (3), ``-beta h h_xi``: in KT as ``h_i^2/2 (beta_{i+1} - beta_{i-1})/(2 dx)``, in NT's
   corrector as ``(beta_b - beta_a)/dx (P_a + P_b)/2`` between the two predicted states (P = h^2/2;

@@ -193,8 +193,7 @@ def _hslope(h, i, lim, thr):
     values stay within the neighbouring averages: ``|s| <= 2 h_i`` in the margin cell (face value >= 0
     towards the outside) and ``|s| <= 2 |h_{i+1} - h_i|`` next to it. Otherwise, and for every cell
     inside the pile, the limiter's slope. Reads ``h[i-2 .. i+2]``.
-    ``lim = 4`` (the slope of a cell that has not flowed, NT's :func:`nt_half` and KT's :func:`_kt_recon`;
-    KT: films keep the limiter): MC's slope inside the pile,
+    ``lim = 4`` (NT's slope in a cell that has not flowed, :func:`nt_half`): MC's slope inside the pile,
     and next to the margin cell the slope at its centre of the parabola through its average and its two
     inner neighbours', ``(3 d1 - d2)/2`` with d1, d2 the inner differences (exact for a linear or
     parabolic profile; the difference into the margin cell is not used), within the same bound and the
@@ -818,18 +817,8 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     u_0 = _vel(h[a0], q[a0], hd)
     uc[a0 - 1] = u_m
     uc[a0] = u_0
-    # the slope of h: the limiter's in a cell that has flowed, lim = 4 in a cell that has not (MC, the
-    # second-order slope next to a margin cell: F31, as NT's nt_half). A film (h <= h_rest) keeps the
-    # limiter: it never counts as flowed (advance), so the flag says nothing about its motion (with
-    # lim = 4 in films the output copy of a step let mass_out fall by 4e-7 on valley-outlet, 16 cells)
-    if flowed[a0 - 1] or h[a0 - 1] <= hrs:
-        s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf)
-    else:
-        s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], 4, hf)
-    if flowed[a0] or h[a0] <= hrs:
-        s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf)
-    else:
-        s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], 4, hf)
+    s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf)
+    s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf)
     pr = (code // 10000) % 10
     eps = par[P_EPS]
     kact = par[P_KACT]
@@ -843,10 +832,7 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     for i in range(a0, a1 + 1):
         u_p = _vel(h[i + 1], q[i + 1], hd)
         uc[i + 1] = u_p
-        if flowed[i + 1] or h[i + 1] <= hrs:
-            s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], lim, hf)
-        else:
-            s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], 4, hf)
+        s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], lim, hf)
         # limited reconstruction of h and of the velocity (face velocities stay within the
         # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
         # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
@@ -975,9 +961,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     SSP-RK2 combination applies the stopping rule once more to their averages). ``held``: the cells held by
     static friction at the step's start (rigid faces, :func:`_kt_recon`); ``flowed``: the cells that have
     flowed (:func:`advance`): a held cell and a neighbour moving into it that have both flowed share the
-    layer of a stopping shock, a face with the central flux (F33); a wet cell (h > h_rest) that has not
-    flowed takes the h slope of ``lim = 4`` (F31: minmod's face jump of |d2|/2 on a curved flank,
-    diffused at |u| + c, carried a pile at rest down its thickness gradient).
+    layer of a stopping shock, a face with the central flux (F33).
     Returns (dt, outflow volume through the lower end, index of a non-finite cell or -1, clipped mass,
     a_max): ``a_max`` the largest face wave speed ``|u| + sqrt(beta h)`` of this stage's reconstruction
     over the faces of [slo, shi] (at least ``a_floor``), taken in the reconstruction's pass for either
@@ -1874,12 +1858,11 @@ def wedge_np(h, lim, thr, sl=None):
     return side, s
 
 
-def hfaces_np(h, lim, thr, sl=None):
-    """Twin of :func:`_hfaces` for every cell; returns (west, east). ``sl``: as in :func:`wedge_np`."""
+def hfaces_np(h, lim, thr):
+    """Twin of :func:`_hfaces` for every cell; returns (west, east)."""
     h = np.asarray(h, dtype=float)
-    if sl is None:
-        sl = hslope_np(h, lim, thr)
-    side, s = wedge_np(h, lim, thr, sl)
+    sl = hslope_np(h, lim, thr)
+    side, s = wedge_np(h, lim, thr)
     top = np.sqrt(2.0 * h * s * (side != 0))
     hw = np.where(side == 1, top, np.where(side == -1, 0.0, h - 0.5 * sl))
     he = np.where(side == 1, 0.0, np.where(side == -1, top, h + 0.5 * sl))
@@ -2156,10 +2139,7 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     shi = G + n - 1 if shi is None else shi
     uc = vel_np(h, q, hd)
     su = np.zeros(N)
-    # the h slope of a cell that has not flowed and is no film: lim = 4 (F31)
-    fl = np.asarray(flowed, dtype=bool) | (h <= par[P_HREST])
-    sl_h = np.where(fl, hslope_np(h, lim, par[P_HFRONT]), hslope_np(h, 4, par[P_HFRONT]))
-    hW, hE = hfaces_np(h, lim, par[P_HFRONT], sl_h)
+    hW, hE = hfaces_np(h, lim, par[P_HFRONT])
     su[1:-1] = limit_np(uc[1:-1] - uc[:-2], uc[2:] - uc[1:-1], lim)
     uE, uW = uc + 0.5 * su, uc - 0.5 * su
     du = su if par[P_KSLOPE] == 0.0 else kslope_np(h, uc, par[P_HFRONT])

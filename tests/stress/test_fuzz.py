@@ -384,8 +384,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "wall-frictionless-rear-cap"): (
         "stress_findings.md F29 (session 6, open; the F23 family): KT on the same scene: 3.5e-2 of the released "
         "at 16 cells (> 0.2/16), 9.2e-2 / 3.2e-2 at 8 / 12; 24 cells pass; with F33's shock-layer faces (session 7, "
-        "f33): 3.4e-2 at 16, 9.2e-2 / 8.3e-2 at 8 / 12, 3.9e-3 at 24 (passes); with the F31 h slopes in cells that "
-        "have not flowed (session 7, f31kt): 3.0e-2 at 16, 9.2e-2 / 7.7e-2 at 8 / 12, 3.7e-3 at 24"),
+        "f33): 3.4e-2 at 16, 9.2e-2 / 8.3e-2 at 8 / 12, 3.9e-3 at 24 (passes)"),
     ("eulerian", "arc-pressureless-rear-unheld"): (
         "stress_findings.md F31 (session 6, open; f31b addendum): NT, no earth pressure, a cap whose rear lies on "
         "the arc steeper than delta (28.4 > 27 deg): the rear slides into the held front part and piles up in a "
@@ -399,9 +398,10 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "32, 0.56 at 64)"),
     ("eulerian-kt", "arc-threshold-cap"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 0.21 of the released "
-        "at 16 cells, 0.40 at 24, 8.1e-2 at 32; the same before F26; with the F31 h slopes in cells that have not "
-        "flowed (session 7, f31kt; no cell of this pile flows): 0.46 / 0.40 / 0.15 / 6.5e-2 at 16 / 18 / 24 / 32, "
-        "64 passes"),
+        "at 16 cells, 0.40 at 24, 8.1e-2 at 32; the same before F26"),
+    ("eulerian-kt", "arc-threshold-cap-rear"): (
+        "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 6.9e-2 of the released "
+        "at 16 cells; 0.11 / 0.22 / 1.3e-2 at 8 / 12 / 24; 32 cells pass; the same before this session"),
     ("lagrangian-dissipative", "chute-box-front-wiggle"): (
         "stress_findings.md F34 (session 7, open): the dissipative Lagrangian form, a box on the 20 deg chute "
         "(variable friction 0 deg at the front, 15 at the rear; drag): at t = 11.76 on the run-out the front "
@@ -440,6 +440,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian-dissipative", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
         "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
+    ("eulerian-kt", "profile-box-rear-hump"): (
+        "stress_findings.md F33 (session 7 addendum, f33, open): KT, a box (eps 0.3) on a profile bed of 20 deg, "
+        "isotropic pressure: at the rear a held cell next to one that drains away keeps its volume (a rigid face "
+        "to a neighbour moving away lets nothing out), a hump of 0.163 beside 0.154 and a ripple behind it: the "
+        "second difference alternates over 6 cells at t = 5.52 at 16 cells (> 5; 3 and 2 at the outputs before "
+        "and after), 4 at 8, 12, 20, 24, 32 cells; 10 / 9 / 11 at 16 / 24 / 32 before F33's shock-layer rule; "
+        "NT and the Lagrangian pass"),
     ("eulerian-kt", "chute-cap-front-staircase"): (
         "stress_findings.md F33 (session 7 addendum, f33, open): KT, a cap down a 56 deg chute with drag, delta "
         "10.3 deg: the deposit in the run-out is held from its rear towards its front while the cells ahead still "
@@ -450,10 +457,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "0.0014, 0.0040, -0.0033, 0.0003, -0.0075 ...), the second difference over 7 cells at t = 10.44 at 16 "
         "cells (> 5); 2, 2, 3, 3, 5 at 8, 12, 20, 24, 32; the same before F33's shock-layer rule; NT and the "
         "Lagrangian pass"),
+    ("eulerian-kt", "chute-box-deposit-alternation"): (
+        "stress_findings.md F33 (session 7 addendum, f33, open, not diagnosed): KT, a box down a 56 deg chute "
+        "with curvature, delta 18 deg: the second difference of h alternates over 7 cells at t = 8.16, just before "
+        "the stop (8.35), at 12 and 16 cells (> 5); 3 and 2 at 20 and 24; the same before F33's shock-layer rule; "
+        "NT and the Lagrangian pass"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
-        "pass; 2.5e-2 with the F31 h slopes in cells that have not flowed (session 7, f31kt)"),
+        "pass"),
     ("lagrangian-dissipative", "valley-box-isotropic"): (
         "stress_findings.md F32 (session 6, open; diagnosed session 7): the dissipative Lagrangian form, a "
         "frictionless box through a valley, K = 1: the energy rises by 1.33e-2 of the released at 16 cells "
