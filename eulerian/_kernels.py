@@ -1445,7 +1445,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             # they have (KT's shock-layer faces, F33: at the wall both sides of the face then take the
             # central flux, whose mass flux between mirror states is 0; with the ghost's flag unset, a
             # held wall cell released in the first stage saw its mirror move into it in the second and
-            # took the rigid face's upwind flux through the wall)
+            # took the rigid face's upwind flux through the wall; NT's h slopes read them too, F31)
             held[G - 1 - k] = held[G + k]
             held[G + n + k] = held[G + n - 1]
             flowed[G - 1 - k] = flowed[G + k]
@@ -1642,10 +1642,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             LB = w[16]
             FB = w[17]
             umax = 2.0 * amax  # bound of predicted velocities (generous: accelerating fronts have c -> 0)
-            for k in range(G):
-                # the ghosts have flowed as the cells they mirror (wall) or copy (outflow): nt_half's h slopes
-                flowed[G - 1 - k] = flowed[G + k]
-                flowed[G + n + k] = flowed[G + n - 1]
+            # (the ghosts' flowed flags, which nt_half's h slopes read, were set with the held cells above)
             bad1, cl1 = nt_half(code, H, Q, hs, qs, frozen, flowed, True, jlo, jhi, 0, dt, umax, geo, geos, par, w,
                                 RA, w[13], FA, rear, front)
             fill_ghosts_stag(hs, qs, n, par[P_OUTLET] != 0.0)
