@@ -61,7 +61,8 @@ Choices the paper leaves open, and why:
   to rest held by the scheme but not by the stress suite's equilibrium invariant (its centred difference
   exceeds friction by 7.3e-3 at the rear margin's interface; the paper pressure leaves it held by
   1.5e-3). Not the default for that reason (a decision: stress_findings.md F32 addendum). pluss87,
-  front / rear / stop, paper viscosity, 100 / 200 / 400 cells: ``"paper"`` 11.4370 / 7.3058 / 10.389,
+  front / rear / stop (measured with ``k_form="node"``, before F34), paper viscosity, 100 / 200 / 400
+  cells: ``"paper"`` 11.4370 / 7.3058 / 10.389,
   11.4274 / 7.3240 / 10.395, 11.4224 / 7.3345 / 10.401; ``"energy"`` 11.4218 / 7.2592 / 10.367, 11.4224 /
   7.3103 / 10.383, 11.4197 / 7.3327 / 10.393 (the same limit). With ``"dissipative"``: 100 cells 11.2798 /
   7.5790 / 8.978 -> 11.2782 / 7.5686 / 8.956; 200 cells 11.2375 / 7.5846 / 22.45 -> 11.2476 / 7.5784 /
