@@ -15,7 +15,7 @@ __all__ = ["solve"]
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "dual") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual") -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 
     Parameters
@@ -51,13 +51,16 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         (h in units of H), regular at the margins; equal to the paper's term where h = 1, weaker where the
         flow is thinner (coarse meshes ripple; kept for studies). Derivation and measured figures in
         :mod:`lagrangian.moving_mesh`.
-    pressure_form : {"paper", "energy"}
+    pressure_form : {None, "paper", "energy"}
         The pressure force at the interior boundaries. ``"paper"``: Eq. (11)'s difference
         ``-eps K cos zeta (h_j - h_{j-1}) / ((xi_{j+1} - xi_{j-1}) / 2)``. ``"energy"``: the dual-cell
         integral of ``-eps K cos zeta h h_xi`` over the boundary's lumped mass,
         ``-eps K cos zeta(xi_j) (h_j^2 - h_{j-1}^2) / (2 M_j)``: on a plane these forces are ``-dP/dxi`` of
         the pressure energy, so they sum to zero (momentum) and do no work in ``sum M_j u_j^2/2 + P``; the
         two differ next to the margins at first order (stress_findings.md F32). The margins are the same.
+        A boundary at rest takes Eq. (11)'s difference in both (the static balance; it does no work).
+        ``None`` (the default): ``"energy"`` with ``viscosity_form="dissipative"``, ``"paper"`` otherwise
+        (:func:`lagrangian.moving_mesh.default_pressure_form`); ``info["pressure_form"]`` says which.
     k_form : {"dual", "node"}
         K of Eq. (13) at the interior boundaries. ``"node"``: by the sign of du/dxi at the boundary, the
         central difference ``u_{j+1} - u_{j-1}``. ``"dual"`` (the default): each cell is extending or

@@ -35,7 +35,8 @@ The pressure ``form`` (fourth entry of ``pressure``; the margins are the same in
 interior boundaries) or :data:`PRESSURE_ENERGY` (1.0: the dual-cell integral of ``-beta h h_xi`` over the
 lumped mass, ``-K beta(xi_j) (h_j^2 - h_{j-1}^2) / (2 M_j)``, which is ``-dP/dxi_j / M_j`` of the pressure
 energy ``P = sum beta m_i h_i / 2`` where beta is constant: ``pressure_form="energy"`` of
-:func:`lagrangian.solve`, stress_findings.md F32; see :mod:`lagrangian.moving_mesh`, Pressure force).
+:func:`lagrangian.solve`, stress_findings.md F32; see :mod:`lagrangian.moving_mesh`, Pressure force). In
+both forms a boundary at rest (``u_j == 0``) takes Eq. (11)'s difference: the static balance.
 
 K at the interior boundaries (fifth entry of ``pressure``) is :data:`K_NODE` (0.0: Eq. (13) at the
 boundary, by the sign of ``u_{j+1} - u_{j-1}``) or :data:`K_DUAL` (1.0: each cell's K by the sign of its own
@@ -346,7 +347,9 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
             elif j == n:  # front margin: one-sided, h = 0 at xi[n]
                 grad = -h[n - 1] / (0.5 * (xi[n] - xi[n - 1]))
                 dudxi = u[n] - u[n - 1]
-            elif pressure[3] == PRESSURE_ENERGY:  # (h_j^2 - h_{j-1}^2) / 2 over the lumped mass: -dP/dxi_j / M_j
+            elif pressure[3] == PRESSURE_ENERGY and u[j] != 0.0:
+                # (h_j^2 - h_{j-1}^2) / 2 over the lumped mass: -dP/dxi_j / M_j. A boundary at rest takes
+                # Eq. (11)'s difference (below): its static balance; it does no work either way
                 grad = 0.5 * (h[j] + h[j - 1]) * (h[j] - h[j - 1]) / _nodal_mass(mass, j, n)
                 dudxi = u[j + 1] - u[j - 1]
             else:  # Eq. (11): (h_i - h_{i-1}) / (xi_i - xi_{i-1}), centres by Eq. (12)
@@ -415,10 +418,10 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         grad = np.empty(n + 1)
         grad[0] = h[0] / (0.5 * dl[0])
         grad[n] = -h[n - 1] / (0.5 * dl[n - 1])
-        if pressure[3] == PRESSURE_ENERGY:
-            grad[1:n] = 0.5 * (h[1:] + h[:-1]) * (h[1:] - h[:-1]) / nodal_masses_np(mass)[1:n]
-        else:
-            grad[1:n] = (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2]))
+        grad[1:n] = (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2]))
+        if pressure[3] == PRESSURE_ENERGY:  # at moving boundaries; a boundary at rest keeps Eq. (11)'s
+            energy = 0.5 * (h[1:] + h[:-1]) * (h[1:] - h[:-1]) / nodal_masses_np(mass)[1:n]
+            grad[1:n] = np.where(np.asarray(u)[1:n] != 0.0, energy, grad[1:n])
         dudxi = np.empty(n + 1)
         dudxi[0] = u[1] - u[0]
         dudxi[n] = u[n] - u[n - 1]

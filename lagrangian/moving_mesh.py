@@ -35,7 +35,9 @@ Choices the paper leaves open, and why:
   viscosity forms (their stress divergence is divided by ``M_j``, so they dissipate in this norm) and the
   ``"energy"`` pressure form; the paper's forms, the default, do not use them. The stress suite's
   energy functional takes them from the result.
-* **Pressure force** (``pressure_form``). ``"paper"`` (the default) is Eq. (11)'s difference at the
+* **Pressure force** (``pressure_form``; the default, ``None``, is :func:`default_pressure_form`:
+  ``"energy"`` with ``viscosity_form="dissipative"`` since session 8, ``"paper"`` otherwise; the session-8
+  paragraph at the end of this item). ``"paper"`` is Eq. (11)'s difference at the
   interior boundaries, ``-beta K (h_j - h_{j-1}) / ((xi_{j+1} - xi_{j-1}) / 2)``. With the lumped masses its
   force ``M_j a_j`` is not ``-dP/dxi_j`` next to a margin: on a uniform mesh it leaves
   ``beta (h_0 - h_1) h_0 / 4`` at boundary 1 and the mirror image at boundary n-1 (``M_1 = 3 m_0/4 + m_1/2``
@@ -60,13 +62,28 @@ Choices the paper leaves open, and why:
   boundary 1 is not the centred difference's: pluss87 at 32 cells with the dissipative viscosity comes
   to rest held by the scheme but not by the stress suite's equilibrium invariant (its centred difference
   exceeds friction by 7.3e-3 at the rear margin's interface; the paper pressure leaves it held by
-  1.5e-3). Not the default for that reason (a decision: stress_findings.md F32 addendum). pluss87,
+  1.5e-3). (Session 7; that is why it was not made a default then: stress_findings.md F32 addendum.) pluss87,
   front / rear / stop (measured with ``k_form="node"``, before F34), paper viscosity, 100 / 200 / 400
   cells: ``"paper"`` 11.4370 / 7.3058 / 10.389,
   11.4274 / 7.3240 / 10.395, 11.4224 / 7.3345 / 10.401; ``"energy"`` 11.4218 / 7.2592 / 10.367, 11.4224 /
   7.3103 / 10.383, 11.4197 / 7.3327 / 10.393 (the same limit). With ``"dissipative"``: 100 cells 11.2798 /
   7.5790 / 8.978 -> 11.2782 / 7.5686 / 8.956; 200 cells 11.2375 / 7.5846 / 22.45 -> 11.2476 / 7.5784 /
   8.99; 400 cells 11.2254 / 7.5881 / 48.9 -> 11.2349 / 7.5838 / 118.5 (the deposit's creep, **Rest**).
+  *Session 8: the static balance, and the default.* A boundary at rest (``u_j = 0`` at the old half
+  step) takes Eq. (11)'s difference in the ``"energy"`` form too: that is the static balance the stopping
+  rule and the end game test (``|a| <= R``), the locally exact one at boundary 1, and the stress suite's
+  equilibrium invariant is the same centred difference. A force on a boundary at rest does no work, so
+  the energy identity of the moving pile is the same; only the first kick of a boundary released from
+  rest uses Eq. (11) (O(dt^2) work). Without it, pluss87 at 32 cells (dissipative, with F34's dual K)
+  ran to the time limit: boundary 1, at rest under Eq. (11) by a margin of 0.040, exceeded friction
+  under the ``"energy"`` force and crept, held back by the viscosity alone (|u| 3e-14 at t = 120); with
+  it the end game stops it at 16.55 and every resolution measured (16-100 cells) rests in a state the
+  invariant holds (excess -3.5e-4 to -0.13). It is then the dissipative form's default: F32 passes
+  (7.5e-3 of the energy in motion at 16 cells), and pluss87 front / rear / stop at 100 / 200 / 400 cells
+  are 11.2552 / 7.5707 / 8.97, 11.2416 / 7.5803 / 9.00, 11.2325 / 7.5846 / 9.31 (``"paper"``: 11.2399 /
+  7.5859 / 9.00, 11.2258 / 7.5872 / 31.46, 11.2221 / 7.5892 / 53.31): the front 1.0e-2 ahead at 400 cells,
+  the two ladders closing, and the deposit's creep gone. ``"dissipative_h2"`` keeps ``"paper"``
+  (:func:`default_pressure_form`).
 * **Dry-front bound.** At a margin where the release has a step (the dam break of a box), the massless
   margin boundary is kicked by the one-sided gradient to a speed that does not converge to the exact
   2 c0 + m t (measured: the front overshoots by +0.26 at t = 4 in the limit). The margins are therefore
@@ -480,9 +497,22 @@ def step_limit(cells: int) -> int:
     return 2_000_000 + 40 * cells * cells
 
 
+def default_pressure_form(viscosity_form) -> str:
+    """The pressure form a viscosity form runs with unless told (``pressure_form=None``).
+
+    ``"energy"`` with ``"dissipative"``, whose point is a scheme that cannot raise the mechanical energy:
+    with Eq. (11)'s difference the pressure forces next to the margins do work on a moving pile, 0.21/cells
+    of the energy in motion on F32's valley (stress_findings.md F32; the session-8 decision and its
+    figures are in the F32 session-8 addendum). ``"paper"`` (Eq. (11)) with the paper's viscosity, the
+    paper's scheme as published, and with ``"dissipative_h2"`` (kept for studies): with ``"energy"`` its
+    front on the exact cap at mu = 0.1 dxi no longer converges monotonically (-1.1e-3 / +6.2e-3 / -2.9e-3 /
+    -1.6e-3 at 50 / 100 / 200 / 400 cells, against -4.2e-3 / -2.2e-3 / -1.1e-3 / -5.4e-4)."""
+    return "energy" if viscosity_form == "dissipative" else "paper"
+
+
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str = "paper", k_form: str = "dual") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual") -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.
@@ -491,6 +521,8 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     if isinstance(cells, bool) or not isinstance(cells, (int, np.integer)) or cells < 2:
         raise _option_error("cells", f"must be an integer >= 2, got {cells!r}")
     cells = int(cells)
+    if pressure_form is None:
+        pressure_form = default_pressure_form(viscosity_form)
     opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form, k_form)
     if t_end is None and scene.run.t_end is not None:
         t_end = scene.run.t_end

@@ -360,6 +360,9 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "chute-cap-rear-bore": (_case(
                    _chute(20.0, 3.0, 1.0), 0.0, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0,
                    variable_friction={"front_deg": 15.0, "rear_deg": 0.0}), 16),
+               "chute-cap-rear-bore-20": (_case(
+                   _chute(20.0, 3.0, 1.0), 0.0, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0,
+                   variable_friction={"front_deg": 15.0, "rear_deg": 0.0}), 20),
                "plane-box-drag-head": (_case(
                    _plane_bed(28.0), 0.0, 15.0, ("box", 0.0, 2.0, 1.0), "active-passive", drag=0.01,
                    variable_friction={"front_deg": 0.0, "rear_deg": 0.0}), 16),
@@ -425,10 +428,12 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "0.02 (its viscous width 2 mu / du ~ 0.03 against cells of 0.13-0.5): the second difference of h "
         "alternates over 6 cells at 16 cells; 6 / 6 / 6 / 5 / 5 / 4 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
         "(k_form='node' 6 / 5 / 6 / 6 / 6 / 5 / 3); NT and KT pass"),
-    ("lagrangian-dissipative", "chute-cap-rear-bore"): (
-        "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene "
-        "(found by a lagrangian-dissipative campaign, seed 78, 105 examples): 6 / 5 / 6 / 6 / 5 / 4 / 2 at 8 / 12 / "
-        "16 / 20 / 24 / 32 / 48 cells (k_form='node' 4 / 5 / 6 / 6 / 6 / 4 / 2)"),
+    ("lagrangian-dissipative", "chute-cap-rear-bore-20"): (
+        "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on chute-cap-rear-bore "
+        "(found by a lagrangian-dissipative campaign, seed 78, 105 examples) at 20 cells: with the energy "
+        "pressure, the form's default since session 8 (F32), the alternation is 4 / 5 / 4 / 6 / 6 / 4 / 2 at 8 / "
+        "12 / 16 / 20 / 24 / 32 / 48 cells (paper pressure 6 / 5 / 6 / 6 / 5 / 4 / 2): the 16-cell case passes, "
+        "the bore still rings at 20-24 cells"),
     ("lagrangian", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a frictionless box on the "
         "28 deg plane, eps 0.01, drag 0.01 (c/eps = 1): at t = 11.76 the whole pile stretches (u rises "
@@ -466,14 +471,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
         "pass"),
-    ("lagrangian-dissipative", "valley-box-isotropic"): (
-        "stress_findings.md F32 (session 6, open; diagnosed session 7): the dissipative Lagrangian form, a "
-        "frictionless box through a valley, K = 1: the energy rises by 1.33e-2 of the released at 16 cells "
-        "(> 0.2/16): 2.68e-2, 1.87e-2, 1.16e-2, 9.9e-3, 6.9e-3 at 8, 12, 20, 24, 32 cells, about 0.21/cells; 64 "
-        "cells pass. Eq. (11)'s pressure difference next to the margins is not -dP/dxi (the pressure forces "
-        "do not sum to zero). pressure_form='energy' passes (test_energy_pressure_closes_f32) but moves "
-        "pluss87's deposit at 32 cells out of the equilibrium invariant's centred-difference balance at its "
-        "rear margin: not the default, a decision"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
         "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "
@@ -569,7 +566,8 @@ def test_energy_pressure_closes_f32():
     Eq. (11)'s pressure difference at the two boundaries next to the margins is not -dP/dxi of the
     pressure energy (it leaves beta (h_0 - h_1) h_0 / 4 on a uniform mesh), so the pressure forces do not
     sum to zero and do work on the moving pile: its energy rises by ~0.21/cells of the energy in motion.
-    With ``pressure_form="energy"`` (-dP/dxi over the lumped masses) it stays within ENERGY_C / cells.
+    With ``pressure_form="energy"`` (-dP/dxi over the lumped masses) it stays within ENERGY_C / cells;
+    since session 8 that is the dissipative form's default (``pressure_form=None``), asserted here too.
     Measured (session 7), rise / energy in motion at 8 / 16 / 32 cells: paper pressure 2.68e-2 / 1.33e-2 /
     6.9e-3, energy pressure 2.03e-2 / 7.5e-3 / 2.0e-3."""
     data, _ = REGRESSIONS["valley-box-isotropic"]
@@ -580,6 +578,10 @@ def test_energy_pressure_closes_f32():
         res = solve(scene, cells, t_end=T_FUZZ, viscosity_form="dissipative", pressure_form=pform)
         rise, scale, _ = inv.energy_rise(res, scene, "eq3")
         rises[cells, pform] = rise / scale
+    default = solve(scene, 16, t_end=T_FUZZ, viscosity_form="dissipative")
+    assert default.info["pressure_form"] == "energy"
+    rise, scale, _ = inv.energy_rise(default, scene, "eq3")
+    assert rise / scale == rises[16, "energy"]
     print(f"\n[fuzz] valley-box-isotropic, dissipative, energy rise: {rises}")
     assert rises[16, "paper"] > ENERGY_C / 16
     for (cells, pform), r in rises.items():

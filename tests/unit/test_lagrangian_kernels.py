@@ -615,13 +615,13 @@ def test_nodal_masses_twin_and_margin_weights(cells):
         assert mj[1] == 0.75 * mass[0] + 0.75 * mass[1]
 
 
-def _pressure_forces(scene, xi, mass, form="paper"):
+def _pressure_forces(scene, xi, mass, form="paper", speed=0.0):
     """(the scheme's pressure force M_j a_j on each boundary, -dP/dxi_j of the energy functional's
-    pressure energy P = sum beta m_i^2 / (2 dl_i), beta) for the pile at rest (K = K_act), on a plane;
-    ``form`` the pressure form."""
+    pressure energy P = sum beta m_i^2 / (2 dl_i), beta) for the pile at rest or sliding as a block at
+    ``speed`` (no strain: K = K_act), on a plane; ``form`` the pressure form."""
     terms = mm.build_terms(scene, mm.Options(mu=0.0, pressure_form=form))
     h = mass / np.diff(xi)
-    u = np.zeros(xi.size)
+    u = np.full(xi.size, float(speed))
     a, r, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
     zeta = scene.bed.zeta_nodes[0]
     beta = terms.pressure[0] * terms.pressure[1] * np.cos(zeta)
@@ -651,17 +651,19 @@ def test_margin_closure_conserves_energy_with_the_lumped_masses(shape):
 @pytest.mark.parametrize("viscosity_form", ["paper", "dissipative"])
 @pytest.mark.parametrize("shape", ["box", "cap"])
 def test_energy_pressure_forces_are_minus_dP_dxi_everywhere(shape, viscosity_form):
-    """With ``pressure_form="energy"`` the pressure force on every boundary is -dP/dxi_j of the
+    """With ``pressure_form="energy"`` the pressure force on every moving boundary is -dP/dxi_j of the
     pressure energy P = sum beta m_i h_i / 2, on a perturbed mesh, including the boundaries next to the
     margins (where Eq. (11)'s difference leaves beta (h_0 - h_1) h_0 / 4, first order at a margin
     that is not smooth: stress_findings.md F32). So the forces sum to zero (momentum) and do no work in
-    sum M_j u_j^2 / 2 + P. The kernel equals its twin."""
+    sum M_j u_j^2 / 2 + P. A boundary at rest takes Eq. (11)'s difference, its static balance (it does no
+    work): the pile at rest gets the paper form's forces exactly. The kernel equals its twin, with some
+    boundaries at rest and some moving."""
     scene = sh.load_scene("cap_plane").with_changes({"release": {"shape": shape},
                                                      "effects": {"earth_pressure": "isotropic"}})
     xi, mass, _, _ = mm.initial_mesh(scene, 40)
     rng = np.random.default_rng(11)
     xi = xi + 0.3 * (xi[1] - xi[0]) * rng.uniform(-1.0, 1.0, xi.size)
-    force, exact, _ = _pressure_forces(scene, xi, mass, "energy")
+    force, exact, _ = _pressure_forces(scene, xi, mass, "energy", speed=0.5)
     scale = np.max(np.abs(exact))
     np.testing.assert_allclose(force, exact, rtol=1e-12, atol=1e-14 * scale)
     assert abs(np.sum(force)) <= 1e-13 * scale
@@ -670,9 +672,10 @@ def test_energy_pressure_forces_are_minus_dP_dxi_everywhere(shape, viscosity_for
     paper, _, _ = _pressure_forces(scene, xi, mass)
     gap = 1e-2 if shape == "box" else 1e-4
     assert abs(paper[1] - exact[1]) > gap * scale and abs(paper[-2] - exact[-2]) > gap * scale
+    np.testing.assert_array_equal(_pressure_forces(scene, xi, mass, "energy")[0], paper)  # at rest
     terms = mm.build_terms(scene, mm.Options(viscosity_form=viscosity_form, pressure_form="energy"))
     h = mass / np.diff(xi)
-    u = np.zeros(xi.size)  # no viscous force
+    u = np.where(rng.uniform(size=xi.size) < 0.5, 0.0, 0.5)  # some boundaries at rest, some moving
     out = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
     K.node_forces(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6], *out)
     a, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
