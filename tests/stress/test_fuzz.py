@@ -363,6 +363,9 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "chute-cap-rear-bore-20": (_case(
                    _chute(20.0, 3.0, 1.0), 0.0, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0,
                    variable_friction={"front_deg": 15.0, "rear_deg": 0.0}), 20),
+               "profile-cap-rear-bore": (_case(
+                   {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [20.0, 20.0, 0.0, 0.0]}, 11.25, 15.0,
+                   ("cap", 1.5, 1.0, 1.0), "active-passive", eps=0.3), 16),
                "plane-box-drag-head": (_case(
                    _plane_bed(28.0), 0.0, 15.0, ("box", 0.0, 2.0, 1.0), "active-passive", drag=0.01,
                    variable_friction={"front_deg": 0.0, "rear_deg": 0.0}), 16),
@@ -434,6 +437,17 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "pressure, the form's default since session 8 (F32), the alternation is 4 / 5 / 4 / 6 / 6 / 4 / 2 at 8 / "
         "12 / 16 / 20 / 24 / 32 / 48 cells (paper pressure 6 / 5 / 6 / 6 / 5 / 4 / 2): the 16-cell case passes, "
         "the bore still rings at 20-24 cells"),
+    ("lagrangian", "profile-cap-rear-bore"): (
+        "stress_findings.md F34 addendum (session 8, open): the Lagrangian paper form, a cap on a 20 deg slope "
+        "that turns to the flat over one unit, active-passive, eps 0.3, delta 11.25: the front part comes to rest "
+        "on the flat while the rear still slides down (u 0.66 / 0.41 / 0.09 into the resting pile at t = 8.16): "
+        "a bore at the rear, and h alternates over 6-7 cells ahead of it: 6 / 7 / 6 / 4 / 4 / 3 / 3 at 8 / 12 / "
+        "16 / 20 / 24 / 32 / 48 cells. Found by a lagrangian-dissipative campaign (session 8, seed 82, 430 "
+        "examples); NT 2, KT 3-4"),
+    ("lagrangian-dissipative", "profile-cap-rear-bore"): (
+        "stress_findings.md F34 addendum (session 8, open): the dissipative Lagrangian form on the same scene: "
+        "4 / 5 / 6 / 4 / 3 / 2 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells (the paper pressure 6 / 5 / 6 / 4 / 3 / "
+        "2 / 2: not the session-8 default's)"),
     ("lagrangian", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a frictionless box on the "
         "28 deg plane, eps 0.01, drag 0.01 (c/eps = 1): at t = 11.76 the whole pile stretches (u rises "
