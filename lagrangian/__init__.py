@@ -15,7 +15,8 @@ __all__ = ["solve"]
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual",
+          shock_viscosity: float = 0.0) -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 
     Parameters
@@ -72,6 +73,15 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         (``u_j^2 > (xi_{j+1} - xi_{j-1}) mu cos zeta``): in a deposit's stopping phase the node K is kept.
         The margins take the margin cell's K in both; the same limit under refinement
         (:mod:`lagrangian.moving_mesh`, K of the dual cell; stress_findings.md F34).
+    shock_viscosity : float
+        c_q >= 0 of a quadratic (von Neumann-Richtmyer) viscosity in compression, added to ``mu``'s: each
+        cell carries the pressure ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` (0 where it extends) and
+        boundary j the force ``-(q_j - q_{j-1})`` over its lumped mass. Dimensionless (q has the units of
+        the earth pressure ``eps K cos zeta h^2 / 2``; ``c_q`` is the same number in dimensional units) and
+        the same in meaning at every resolution: a bore is spread over a number of cells set by c_q, not
+        by mu / dxi, while in smooth flow q is O(dxi^2). It conserves momentum and its power is <= 0.
+        0 (the default) switches it off. Explicit (with its own step limit) in either viscosity mode.
+        See :mod:`lagrangian.moving_mesh`, Shock viscosity (stress_findings.md F34).
 
     Returns
     -------
@@ -79,7 +89,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``x`` cell centres, ``h`` cell thicknesses, ``u`` the mean of each cell's two boundary velocities;
         ``front``/``rear`` the end boundaries; ``mass`` the total volume; ``stop_time`` the rest time (or
         None); ``info`` with ``steps``, ``dt_min``/``dt_max``/``dt_mean``, ``mu``, ``cfl``, ``viscosity``,
-        ``viscosity_form``, ``pressure_form``, ``k_form``,
+        ``viscosity_form``, ``pressure_form``, ``k_form``, ``shock_viscosity``,
         ``reason``, ``effects``, the boundary positions and velocities at every output (``edges``,
         ``u_edges``, shape (n_t, cells + 1)) and at the last one (``xi_boundaries``, ``u_boundaries``),
         and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time); where the run
@@ -100,4 +110,4 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     """
     return moving_mesh.solve(scene, cells, t_end=t_end, output_times=output_times, mu=mu, cfl=cfl,
                              viscosity=viscosity, progress=progress, viscosity_form=viscosity_form,
-                             pressure_form=pressure_form, k_form=k_form)
+                             pressure_form=pressure_form, k_form=k_form, shock_viscosity=shock_viscosity)

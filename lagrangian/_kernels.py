@@ -23,6 +23,8 @@ Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`):
 ``drag``      None | ``(c_over_eps, h_min)``             Eq. (1) drag (c/eps) u^2/h
 ``visc``      None | ``(mu, form)``                      artificial viscosity, explicit
 ``implicit``  None | ``(mu, form)``                      artificial viscosity, implicit (tridiagonal)
+``shock``     None | ``(c_q,)``                          quadratic (von Neumann-Richtmyer) viscosity in
+                                                          compression, explicit in either viscosity mode
 
 ``form`` is :data:`PAPER` (0.0: the paper's acceleration mu d2u/dxi2 at the interior boundaries) or
 :data:`DISSIPATIVE` (1.0: the divergence of the cell stresses sigma_i = mu h_i (u_{i+1} - u_i) / dl_i
@@ -45,6 +47,12 @@ where the boundary flows through its dual cell, ``u_j^2 > (xi_{j+1} - xi_{j-1}) 
 node K elsewhere; ``k_form="dual"`` of :func:`lagrangian.solve`, stress_findings.md F34). The margins take
 the margin cell's K in both.
 
+The ``shock`` term (``shock_viscosity`` of :func:`lagrangian.solve`, stress_findings.md F34) is a pressure
+``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` in every cell (the margin cells too), 0 where a cell extends;
+boundary j gets ``-(q_j - q_{j-1}) / M_j`` over its lumped mass (:func:`shock_accel_np`). The forces
+telescope (momentum), their power ``sum_i q_i (u_{i+1} - u_i)`` is <= 0, and where u is smooth q is
+O(dl^2) (the jump over one cell squared): see :mod:`lagrangian.moving_mesh`, Shock viscosity.
+
 Exactly one of ``coulomb`` / ``variable`` is given; at most one of ``visc`` / ``implicit``.
 
 The twins (suffix ``_np``) compute the same thing with numpy arrays and the core's laws vectorized;
@@ -64,7 +72,7 @@ from savage_hutter import physics
 __all__ = [
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL",
     "nodal_masses_np",
-    "viscous_accel_np",
+    "viscous_accel_np", "shock_pressures_np", "shock_accel_np",
     "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "INVISCID", "MOVED", "FLOWED", "ENDGAME_UPDATES",
     "ENDGAME_DROP",
     "node_forces", "viscous_solve", "kick", "bound_margins", "stable_dt", "drift", "advance",
@@ -285,8 +293,44 @@ def viscous_accel_np(xi, u, mass, mu, form):
     return acc
 
 
+@njit(cache=True, inline="always")
+def _shock_pressure(u, h, i, n, cq):
+    """q_i of cell i: ``cq h_i min(u_{i+1} - u_i, 0)^2`` (0 outside the mesh and where the cell extends)."""
+    if i < 0 or i >= n:
+        return 0.0
+    d = u[i + 1] - u[i]
+    if d >= 0.0:
+        return 0.0
+    return cq * h[i] * d * d
+
+
+@njit(cache=True, inline="always")
+def _shock_accel(u, h, mass, j, n, cq):
+    """The shock viscosity's acceleration at boundary j: ``-(q_j - q_{j-1}) / M_j``."""
+    mj = _nodal_mass(mass, j, n)
+    if mj <= 0.0:
+        return 0.0
+    return (_shock_pressure(u, h, j - 1, n, cq) - _shock_pressure(u, h, j, n, cq)) / mj
+
+
+def shock_pressures_np(u, h, cq):
+    """The shock viscosity's cell pressures ``q_i = cq h_i min(u_{i+1} - u_i, 0)^2`` (numpy)."""
+    d = np.minimum(np.diff(u), 0.0)
+    return cq * h * d * d
+
+
+def shock_accel_np(u, h, mass, cq):
+    """The shock viscosity's acceleration at every boundary (numpy): ``-(q_j - q_{j-1}) / M_j`` with the
+    cell pressures of :func:`shock_pressures_np`, none outside the pile (the margins feel their cell's)."""
+    q = shock_pressures_np(u, h, cq)
+    flux = np.concatenate(([0.0], -q, [0.0]))
+    mj = nodal_masses_np(mass)
+    return np.where(mj > 0.0, (flux[1:] - flux[:-1]) / np.where(mj > 0.0, mj, 1.0), 0.0)
+
+
 @njit(cache=True)
-def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, a, r, cz):
+def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
+                a, r, cz):
     """Eq. (11) at every boundary: driving acceleration ``a``, resistance magnitude ``r``, and ``cz`` = cos zeta.
 
     ``moved[j]`` is nonzero once boundary j has moved (MOVED, or FLOWED once faster than friction
@@ -295,7 +339,8 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
     value nearest to holding it is taken. The released pile at t = 0 has not moved: there Eq. (13)'s
     active state applies, as in the similarity solutions.
 
-    ``a`` = gravity + pressure gradient (+ explicit viscosity at interior boundaries); ``r`` = Coulomb
+    ``a`` = gravity + pressure gradient (+ explicit viscosity at interior boundaries, + the shock viscosity
+    ``-(q_j - q_{j-1}) / M_j`` at every boundary); ``r`` = Coulomb
     friction with the curvature load (+ drag). Velocities ``u`` at the old half step, positions at the
     new level. h = 0 at the margins: the gradient at an end boundary is one-sided, from h = 0 at the
     margin to the thickness of the margin cell at its centre, ``+/- 2 h_cell / dxi_cell``. At the
@@ -378,6 +423,8 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 dlm = xi[j] - xi[j - 1]
                 dlp = xi[j + 1] - xi[j]
                 aj += visc[0] * 2.0 * ((u[j + 1] - u[j]) / dlp - (u[j] - u[j - 1]) / dlm) / (dlm + dlp)
+        if shock is not None:  # -(q_j - q_{j-1}) / M_j, q_i = c_q h_i min(du_i, 0)^2
+            aj += _shock_accel(u, h, mass, j, n, shock[0])
         lk = 0.0
         if curvature is not None:  # lambda kappa averaged over the dual cell (0 beyond the bed ends)
             lo = xi[0] if j == 0 else 0.5 * (xi[j - 1] + x)
@@ -408,7 +455,7 @@ _v_drag = np.vectorize(physics.drag_resistance, otypes=[float])
 _v_variable_mu = np.vectorize(physics.variable_mu, otypes=[float])
 
 
-def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc):
+def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock):
     """Numpy twin of :func:`node_forces`; returns ``(a, r, cz)``."""
     n = xi.size - 1
     zeta = np.interp(xi, bed_s, bed_z)
@@ -451,6 +498,8 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         a = a - k * q
     if visc is not None:
         a = a + viscous_accel_np(xi, u, mass, visc[0], visc[1])
+    if shock is not None:
+        a = a + shock_accel_np(u, h, mass, shock[0])
     lk = lam_kappa_dual_np(xi, curvature[0], curvature[2]) if curvature is not None else np.zeros(n + 1)
     if variable is not None:
         mu = _v_variable_mu(xi, xi[0], xi[n], variable[0], variable[1])
@@ -581,10 +630,12 @@ def bound_margins_np(u, h, cz, pressure):
 # ---------------------------------------------------------------------------------------------------
 # the time step
 @njit(cache=True)
-def stable_dt(xi, u, h, mass, cz, pressure, visc, cfl):
+def stable_dt(xi, u, h, mass, cz, pressure, visc, shock, cfl):
     """Adaptive step: ``cfl`` times the least of dxi / (|u| + sqrt(eps K cos zeta h)) over the cells
     (K = K_pass, the larger; cos zeta the larger of the cell's two boundaries), dxi_min^2 / (2 mu) for
-    explicit viscosity, and sqrt(dxi_min) (a point accelerated from rest by |a| <= 1, gravity's scale)."""
+    explicit viscosity, and sqrt(dxi_min) (a point accelerated from rest by |a| <= 1, gravity's scale).
+    With the shock viscosity also ``min_j M_j / (k_{j-1} + k_j)``, ``k_i = 2 c_q h_i |min(du_i, 0)|`` the
+    tangent conductance of cell i (dq_i / d du_i): 2 over the Gershgorin bound of its linearization."""
     n = xi.size - 1
     dlmin = np.inf
     rate = 0.0
@@ -610,10 +661,22 @@ def stable_dt(xi, u, h, mass, cz, pressure, visc, cfl):
                         dt = min(dt, _nodal_mass(mass, j, n) / cj)
             else:
                 dt = min(dt, dlmin * dlmin / (2.0 * visc[0]))
+    if shock is not None:
+        if shock[0] > 0.0:
+            kl = 0.0  # tangent conductance of the cell behind boundary j
+            for j in range(n + 1):
+                kr = 0.0
+                if j < n:
+                    d = u[j + 1] - u[j]
+                    if d < 0.0:
+                        kr = -2.0 * shock[0] * h[j] * d
+                if kl + kr > 0.0:
+                    dt = min(dt, _nodal_mass(mass, j, n) / (kl + kr))
+                kl = kr
     return cfl * dt
 
 
-def stable_dt_np(xi, u, h, mass, cz, pressure, visc, cfl):
+def stable_dt_np(xi, u, h, mass, cz, pressure, visc, shock, cfl):
     """Numpy twin of :func:`stable_dt`."""
     dl = np.diff(xi)
     s = np.maximum(np.abs(u[:-1]), np.abs(u[1:]))
@@ -633,6 +696,12 @@ def stable_dt_np(xi, u, h, mass, cz, pressure, visc, cfl):
                 dt = min(dt, float(np.min(nodal_masses_np(mass)[pos] / cj[pos])))
         else:
             dt = min(dt, dlmin * dlmin / (2.0 * visc[0]))
+    if shock is not None and shock[0] > 0.0:
+        k = 2.0 * shock[0] * h * np.maximum(-np.diff(u), 0.0)
+        kj = np.concatenate(([0.0], k)) + np.concatenate((k, [0.0]))
+        pos = kj > 0.0
+        if np.any(pos):
+            dt = min(dt, float(np.min(nodal_masses_np(mass)[pos] / kj[pos])))
     return cfl * dt
 
 
@@ -670,7 +739,7 @@ def drift_np(xi, u, dt, mass, h_cap):
 # the time loop
 @njit(cache=True)
 def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_rest, cfl, h_cap, bed_s, bed_z,
-            pressure, coulomb, variable, curvature, drag, visc, implicit, a, r, cz, unew, cp, dp):
+            pressure, coulomb, variable, curvature, drag, visc, implicit, shock, a, r, cz, unew, cp, dp):
     """Step Eqs. (9)-(11) until ``t_target`` (hit exactly), rest, ``max_steps`` or a failure; returns a status.
 
     Variable steps: the velocity update of level n spans half the previous and half the next step,
@@ -702,8 +771,9 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             fstate[F_T] = t
             fstate[F_DT_PREV] = dt_prev
             return REACHED
-        node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, a, r, cz)
-        dt = stable_dt(xi, u, h, mass, cz, pressure, visc, cfl)
+        node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock, a, r,
+                    cz)
+        dt = stable_dt(xi, u, h, mass, cz, pressure, visc, shock, cfl)
         if not (dt > 0.0 and dt < np.inf):
             fstate[F_T] = t
             istate[I_WHERE] = -1
@@ -758,7 +828,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             for j in range(n + 1):
                 cp[j] = 0.0
             node_forces(xi, cp, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc,
-                        a, r, cz)
+                        shock, a, r, cz)
             held = True
             for j in range(n + 1):
                 if not (abs(a[j]) <= r[j] and abs(u[j]) <= dtau * r[j]):
@@ -822,7 +892,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
 
 
 def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_rest, cfl, h_cap, bed_s, bed_z,
-               pressure, coulomb, variable, curvature, drag, visc, implicit):
+               pressure, coulomb, variable, curvature, drag, visc, implicit, shock):
     """Numpy twin of :func:`advance` (same arguments without the work arrays; updates in place)."""
     t = fstate[F_T]
     dt_prev = fstate[F_DT_PREV]
@@ -831,8 +901,9 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             fstate[F_T] = t
             fstate[F_DT_PREV] = dt_prev
             return REACHED
-        a, r, cz = node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc)
-        dt = stable_dt_np(xi, u, h, mass, cz, pressure, visc, cfl)
+        a, r, cz = node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc,
+                                  shock)
+        dt = stable_dt_np(xi, u, h, mass, cz, pressure, visc, shock, cfl)
         if not (0.0 < dt < np.inf):
             fstate[F_T] = t
             istate[I_WHERE] = -1
@@ -867,7 +938,7 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             return AT_REST
         if np.any(nzu) and creep and stop_at_rest and istate[I_STEPS] >= fstate[F_ENDGAME_NEXT]:
             a0, r0, _ = node_forces_np(xi, np.zeros_like(u), h, mass, moved, bed_s, bed_z, pressure, coulomb, variable,
-                                       curvature, drag, visc)
+                                       curvature, drag, visc, shock)
             held = bool(np.all((np.abs(a0) <= r0) & (np.abs(u) <= dtau * r0)))
             if held:
                 fstate[F_ENDGAME] += 1.0

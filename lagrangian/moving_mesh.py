@@ -357,6 +357,9 @@ class Options:
         ``"dual"`` (the default: each cell's K by the sign of its own strain, averaged over the boundary's
         dual cell by mass, where the boundary flows through its dual cell) or ``"node"`` (Eq. (13) at each
         interior boundary by the sign of u_{j+1} - u_{j-1}).
+    shock_viscosity : float
+        c_q of the quadratic viscosity in compression, ``q_i = c_q h_i min(du_i, 0)^2`` per cell (>= 0;
+        0 switches it off; **Shock viscosity**).
     """
 
     mu: float = 0.02
@@ -365,6 +368,7 @@ class Options:
     viscosity_form: str = "paper"
     pressure_form: str = "paper"
     k_form: str = "dual"
+    shock_viscosity: float = 0.0
 
     def __post_init__(self) -> None:
         if isinstance(self.mu, bool) or not (isinstance(self.mu, (int, float)) and math.isfinite(self.mu)
@@ -381,6 +385,9 @@ class Options:
             raise _option_error("pressure_form", f"must be 'paper' or 'energy', got {self.pressure_form!r}")
         if self.k_form not in K_FORMS:
             raise _option_error("k_form", f"must be 'node' or 'dual', got {self.k_form!r}")
+        cq = self.shock_viscosity
+        if isinstance(cq, bool) or not (isinstance(cq, (int, float)) and math.isfinite(cq) and cq >= 0.0):
+            raise _option_error("shock_viscosity", f"must be a finite number >= 0, got {cq!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -398,11 +405,18 @@ class Terms:
     drag: tuple | None
     visc: tuple | None
     implicit: tuple | None
+    shock: tuple | None = None
 
     def kernel_args(self) -> tuple:
-        """The term arguments in the order the kernels take them (after ``bed_s, bed_z``)."""
+        """The term arguments in the order :func:`lagrangian._kernels.advance` takes them (after ``bed_s,
+        bed_z``)."""
         return (self.pressure, self.coulomb, self.variable, self.curvature, self.drag, self.visc,
-                self.implicit)
+                self.implicit, self.shock)
+
+    def force_args(self) -> tuple:
+        """The term arguments in the order :func:`lagrangian._kernels.node_forces` takes them (after
+        ``bed_s, bed_z``)."""
+        return (self.pressure, self.coulomb, self.variable, self.curvature, self.drag, self.visc, self.shock)
 
 
 def build_terms(scene, options: Options, effects: tuple | None = None) -> Terms:
@@ -435,7 +449,8 @@ def build_terms(scene, options: Options, effects: tuple | None = None) -> Terms:
             visc = (float(options.mu), form)
         else:
             implicit = (float(options.mu), form)
-    return Terms(bed_arr, pressure, coulomb, variable, curvature, drag, visc, implicit)
+    shock = (float(options.shock_viscosity),) if options.shock_viscosity > 0.0 else None
+    return Terms(bed_arr, pressure, coulomb, variable, curvature, drag, visc, implicit, shock)
 
 
 def initial_mesh(scene, cells: int):
@@ -512,7 +527,8 @@ def default_pressure_form(viscosity_form) -> str:
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual") -> sh.Result:
+          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual",
+          shock_viscosity: float = 0.0) -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.
@@ -523,7 +539,8 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     cells = int(cells)
     if pressure_form is None:
         pressure_form = default_pressure_form(viscosity_form)
-    opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form, k_form)
+    opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form, k_form,
+                   _number("shock_viscosity", shock_viscosity))
     if t_end is None and scene.run.t_end is not None:
         t_end = scene.run.t_end
     t_end, output_times = _check_times(t_end, output_times)
@@ -566,7 +583,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         if dt_half == 0.0:
             return u.copy()
         a, r, cz, out, cp, dp = work
-        K.node_forces(xi, u, h, mass, moved, bed_s, bed_z, *terms.kernel_args()[:6], a, r, cz)
+        K.node_forces(xi, u, h, mass, moved, bed_s, bed_z, *terms.force_args(), a, r, cz)
         K.kick(xi, u, mass, a, r, dt_half, terms.implicit, out, cp, dp)
         K.bound_margins(out, h, cz, terms.pressure)
         return out.copy()
@@ -675,6 +692,7 @@ def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate,
         "viscosity_form": opts.viscosity_form,
         "pressure_form": opts.pressure_form,
         "k_form": opts.k_form,
+        "shock_viscosity": opts.shock_viscosity,
         "reason": reason,
         "t_limit": t_goal,
         "effects": [e.describe() for e in effects],

@@ -17,13 +17,13 @@ RTOL = 1e-12
 
 
 def _state(scene_name, cells=24, seed=0, changes=None, viscosity="explicit", mu=0.02, moving=True, form="paper",
-           pressure="paper", k_form="node"):
+           pressure="paper", k_form="node", shock=0.0):
     """A perturbed mesh on a scene: non-uniform spacing, velocities of both signs."""
     scene = sh.load_scene(scene_name)
     if changes:
         scene = scene.with_changes(changes)
     terms = mm.build_terms(scene, mm.Options(mu=mu, viscosity=viscosity, viscosity_form=form,
-                                             pressure_form=pressure, k_form=k_form))
+                                             pressure_form=pressure, k_form=k_form, shock_viscosity=shock))
     xi, mass, h, u = mm.initial_mesh(scene, cells)
     rng = np.random.default_rng(seed)
     dx = xi[1] - xi[0]
@@ -51,14 +51,18 @@ CASES = [
     ("fig7", {"effects": {"drag": 0.02}}, "implicit", "paper", "energy"),
     ("pluss87", None, "explicit", "paper", "paper", "dual"),  # K of the dual cell (F34)
     ("fig8", None, "implicit", "dissipative", "energy", "dual"),
+    ("pluss87", None, "explicit", "paper", "paper", "dual", 1.0),  # the shock viscosity (F34)
+    ("fig7", {"effects": {"drag": 0.02}}, "implicit", "dissipative", "paper", "dual", 2.0),
+    ("cap_plane", {"effects": {"earth_pressure": "off"}}, "explicit", "dissipative", "paper", "node", 0.5),
 ]
-# (name, changes, viscosity, form, pressure, k_form)
-CASES = [c + ("paper", "paper", "node")[len(c) - 3:] for c in CASES]
+# (name, changes, viscosity, form, pressure, k_form, shock_viscosity)
+CASES = [c + ("paper", "paper", "node", 0.0)[len(c) - 3:] for c in CASES]
 
 
 def _ids(c):
     return (f"{c[0]}-{c[2]}-{c[3]}" + ("-" + "-".join(f"{k}" for k in c[1]["effects"]) if c[1] else "")
-            + ("-energy-pressure" if c[4] == "energy" else "") + ("-dual-k" if c[5] == "dual" else ""))
+            + ("-energy-pressure" if c[4] == "energy" else "") + ("-dual-k" if c[5] == "dual" else "")
+            + (f"-shock{c[6]:g}" if c[6] else ""))
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -109,7 +113,7 @@ def test_node_forces_sweep_the_bed_like_the_core():
     u = np.full(n1, 0.7)
     h = np.ones(n1 - 1)
     a, r, cz = np.empty(n1), np.empty(n1), np.empty(n1)
-    K.node_forces(xi, u, h, h * np.diff(xi), np.ones(n1, np.int8), *terms.bed, None, *terms.kernel_args()[1:6], a, r, cz)
+    K.node_forces(xi, u, h, h * np.diff(xi), np.ones(n1, np.int8), *terms.bed, None, *terms.force_args()[1:], a, r, cz)
     np.testing.assert_allclose(a, np.sin(bed.zeta(xi)), rtol=1e-13, atol=1e-15)
     np.testing.assert_allclose(cz, np.cos(bed.zeta(xi)), rtol=1e-13)
     mu = terms.coulomb[0]
@@ -128,17 +132,17 @@ def test_node_forces_sweep_the_bed_like_the_core():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_node_forces_twin(case):
-    name, changes, visc, form, pressure, kf = case
+    name, changes, visc, form, pressure, kf, cq = case
     scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure,
-                                          k_form=kf)
+                                          k_form=kf, shock=cq)
     n1 = xi.size
     u[4:10] = 0.0  # a resting stretch: the static K applies at boundaries 5 ... 8 where they have moved
     u[0:2] = 0.0
     moved = np.ones(n1, np.int8)
     moved[7] = 0
     a, r, cz = np.empty(n1), np.empty(n1), np.empty(n1)
-    K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.kernel_args()[:6], a, r, cz)
-    a2, r2, cz2 = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.kernel_args()[:6])
+    K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz)
+    a2, r2, cz2 = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
     np.testing.assert_allclose(a, a2, rtol=RTOL, atol=1e-14)
     np.testing.assert_allclose(r, r2, rtol=RTOL, atol=1e-14)
     np.testing.assert_allclose(cz, cz2, rtol=RTOL)
@@ -147,14 +151,16 @@ def test_node_forces_twin(case):
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_stable_dt_twin(case):
-    name, changes, visc, form, pressure, kf = case
+    name, changes, visc, form, pressure, kf, cq = case
     scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure,
-                                          k_form=kf)
+                                          k_form=kf, shock=cq)
     cz = np.cos(scene.bed.zeta(xi))
-    dt = K.stable_dt(xi, u, h, mass, cz, terms.pressure, terms.visc, 0.5)
-    assert dt == pytest.approx(K.stable_dt_np(xi, u, h, mass, cz, terms.pressure, terms.visc, 0.5), rel=RTOL)
+    dt = K.stable_dt(xi, u, h, mass, cz, terms.pressure, terms.visc, terms.shock, 0.5)
+    assert dt == pytest.approx(K.stable_dt_np(xi, u, h, mass, cz, terms.pressure, terms.visc, terms.shock, 0.5), rel=RTOL)
     dl = np.diff(xi)
-    assert dt <= 0.5 * dl.min() / np.abs(u).max() * (1 + 1e-12)
+    # the wave limit of every cell (with its own speed; dl.min() / |u|.max() mixes two cells and need not
+    # bound it where there is no pressure term, e.g. the shock case without earth pressure)
+    assert dt <= 0.5 * np.min(dl / np.maximum(np.abs(u[:-1]), np.abs(u[1:]))) * (1 + 1e-12)
     if terms.visc is not None and terms.visc[1] == K.PAPER:
         assert dt <= 0.5 * dl.min() ** 2 / (2 * terms.visc[0]) * (1 + 1e-12)
     elif terms.visc is not None:  # the dissipative forms: 2 / the Gershgorin bound of M^-1 S
@@ -165,6 +171,11 @@ def test_stable_dt_twin(case):
         lam = np.array([np.sum(np.abs(K.viscous_accel_np(xi, np.eye(xi.size)[j], mass, terms.visc[0],
                                                          terms.visc[1]) * mj)) / mj[j] for j in range(xi.size)])
         assert dt <= 0.5 * 2.0 / lam.max() * (1 + 1e-12)
+    if terms.shock is not None:  # the shock viscosity: M_j over its two cells' tangent conductances
+        k = 2.0 * terms.shock[0] * h * np.maximum(-np.diff(u), 0.0)
+        kj = np.concatenate(([0.0], k)) + np.concatenate((k, [0.0]))
+        assert np.any(kj > 0.0)
+        assert dt <= 0.5 * np.min(K.nodal_masses_np(mass)[kj > 0] / kj[kj > 0]) * (1 + 1e-12)
 
 
 def test_viscous_solve_twin_and_identities():
@@ -190,10 +201,10 @@ def test_viscous_solve_twin_and_identities():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_kick_twin(case):
-    name, changes, visc, form, pressure, kf = case
+    name, changes, visc, form, pressure, kf, cq = case
     scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure,
-                                          k_form=kf)
-    a, r, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+                                          k_form=kf, shock=cq)
+    a, r, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args())
     n1 = xi.size
     out, cp, dp = np.empty(n1), np.empty(n1), np.empty(n1)
     for dtau in (1e-4, 3e-2):
@@ -226,9 +237,9 @@ def test_drift_twin_and_mass_per_cell():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_advance_twin(case):
-    name, changes, visc, form, pressure, kf = case
+    name, changes, visc, form, pressure, kf, cq = case
     scene, terms, xi, mass, h, u = _state(name, cells=16, changes=changes, viscosity=visc, moving=False, form=form,
-                                          pressure=pressure, k_form=kf)
+                                          pressure=pressure, k_form=kf, shock=cq)
     u = u + 0.2  # all moving downslope
     states = []
     for impl in ("numba", "numpy"):
@@ -264,9 +275,9 @@ def _creeping_pile(delta_deg):
     terms = mm.build_terms(scene, mm.Options(mu=0.0))
     xi, mass, h, u = mm.initial_mesh(scene, 20)
     moved = np.full(xi.size, K.FLOWED, np.int8)
-    a, r, cz = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.kernel_args()[:6])
+    a, r, cz = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
     for _ in range(3):  # dt depends (weakly) on u
-        dt = K.stable_dt_np(xi, u, h, mass, cz, terms.pressure, terms.visc, 0.5)
+        dt = K.stable_dt_np(xi, u, h, mass, cz, terms.pressure, terms.visc, terms.shock, 0.5)
         u = 0.5 * dt * r + dt * (r - a)  # coulomb_update: u + dt a - dt r = dt r / 2
     fs = np.zeros(K.N_FSTATE)
     fs[K.F_DT_MIN] = np.inf
@@ -307,7 +318,7 @@ def test_end_game_twin_and_rule():
     st, u, moved, fs = _advance_both(args)
     assert st == K.AT_REST and np.all(u == 0.0)
     assert fs[K.F_T_REST] == 0.0 and fs[K.F_ENDGAME] == K.ENDGAME_UPDATES
-    v = 0.5 * args[5][K.F_DT_PREV] * K.node_forces_np(*args[:5], *args[12:20])[1]  # dtau r / 2
+    v = 0.5 * args[5][K.F_DT_PREV] * K.node_forces_np(*args[:5], *args[12:20], args[21])[1]  # dtau r / 2
     assert fs[K.F_U_CREEP] == pytest.approx(v.max(), rel=1e-6)
     # boundaries that never flowed (a release starting slowly) are no creep: not counted
     args[4][:] = K.MOVED
@@ -388,7 +399,7 @@ def test_a_fixed_point_of_the_scheme_is_rest():
     bed_s.flags.writeable = bed_z.flags.writeable = False  # as the terms hold them
     args = [xi, np.full(n + 1, 1e-20), mass, mass / np.diff(xi), np.full(n + 1, K.FLOWED, np.int8), fs,
             np.zeros(3, np.int64), 1.0, 10, True, 0.5, 1e9, bed_s, bed_z,
-            None, (0.0,), None, None, None, (0.02, K.DISSIPATIVE), None]
+            None, (0.0,), None, None, None, (0.02, K.DISSIPATIVE), None, None]
     st, u, moved, fs = _advance_both(args)
     assert st == K.AT_REST and fs[K.F_U_RESIDUAL] == 1e-20 and fs[K.F_T_REST] == 0.0
     assert fs[K.F_ENDGAME] == 0.0 and fs[K.F_INVISCID] == 0.0
@@ -402,7 +413,7 @@ def test_flowed_marks_boundaries_once_faster_than_friction_stops():
     args[4][3] = K.FLOWED
     args[1][5] = 1.0  # fast
     dt_prev = args[5][K.F_DT_PREV]
-    r = K.node_forces_np(*args[:5], *args[12:20])[1]  # mu cos zeta: no curvature, no drag
+    r = K.node_forces_np(*args[:5], *args[12:20], args[21])[1]  # mu cos zeta: no curvature, no drag
     st, u, moved, fs = _advance_both(args)
     dtau = 0.5 * (dt_prev + fs[K.F_DT_PREV])
     assert np.all(u != 0.0)
@@ -418,7 +429,7 @@ def test_interior_gradient_of_a_parabola_is_exact():
     scene = sh.load_scene("cap_plane").with_changes({"material": {"bed_friction_deg": 0.0}})
     terms = mm.build_terms(scene, mm.Options(mu=0.0))
     xi, mass, h, u = mm.initial_mesh(scene, 20)
-    a, r, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    a, r, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args())
     zeta = scene.bed.zeta_nodes[0]
     rel = scene.release
     slope = -2.0 * rel.height * (xi - rel.centre) / (0.5 * rel.length) ** 2
@@ -441,10 +452,10 @@ def test_static_k_of_a_deposit():
     xi, mass, h, u = mm.initial_mesh(scene, 20)
     eps, k_act, k_pass = terms.pressure[:3]
     zeta = scene.bed.zeta_nodes[0]
-    a0, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(21, np.int8), *terms.bed, *terms.kernel_args()[:6])
-    a1, _, _ = K.node_forces_np(xi, u, h, mass, np.ones(21, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    a0, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(21, np.int8), *terms.bed, *terms.force_args())
+    a1, _, _ = K.node_forces_np(xi, u, h, mass, np.ones(21, np.int8), *terms.bed, *terms.force_args())
     out = np.empty(21), np.empty(21), np.empty(21)
-    K.node_forces(xi, u, h, mass, np.ones(21, np.int8), *terms.bed, *terms.kernel_args()[:6], *out)
+    K.node_forces(xi, u, h, mass, np.ones(21, np.int8), *terms.bed, *terms.force_args(), *out)
     np.testing.assert_allclose(out[0], a1, rtol=1e-13, atol=1e-15)
     q = np.empty(21)
     q[0] = 2 * h[0] / (xi[1] - xi[0])
@@ -488,7 +499,7 @@ def test_rest_stays_exactly_at_rest(viscosity):
     scene = sh.load_scene("rest_plane")
     terms = mm.build_terms(scene, mm.Options(viscosity=viscosity))
     xi, mass, h, u = mm.initial_mesh(scene, 40)
-    a, r, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    a, r, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args())
     assert np.all(np.abs(a) <= r)
     out, cp, dp = (np.empty(xi.size) for _ in range(3))
     K.kick(xi, u, mass, a, r, 0.01, terms.implicit, out, cp, dp)
@@ -551,9 +562,9 @@ def test_dissipative_viscosity_conserves_momentum_and_dissipates(name):
     scene = sh.load_scene("cap_plane").with_changes({"effects": {"earth_pressure": "off"}})
     terms = mm.build_terms(scene, mm.Options(viscosity_form=name))
     a = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
-    K.node_forces(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6], *a)
+    K.node_forces(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed, *terms.force_args(), *a)
     a0, _, _ = K.node_forces_np(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed,
-                                *mm.build_terms(scene, mm.Options(mu=0.0)).kernel_args()[:6])
+                                *mm.build_terms(scene, mm.Options(mu=0.0)).force_args())
     np.testing.assert_allclose(a[0] - a0, acc, rtol=1e-11, atol=1e-13)
 
 
@@ -587,8 +598,8 @@ def test_dissipative_explicit_step_limit_keeps_the_update_dissipative(name):
     cz = np.ones(xi.size)
     form = FORMS[name]
     visc = (0.02, form)
-    dt = K.stable_dt(xi, np.zeros_like(u), h, mass, cz, None, visc, 1.0)
-    assert dt == pytest.approx(K.stable_dt_np(xi, np.zeros_like(u), h, mass, cz, None, visc, 1.0), rel=1e-13)
+    dt = K.stable_dt(xi, np.zeros_like(u), h, mass, cz, None, visc, None, 1.0)
+    assert dt == pytest.approx(K.stable_dt_np(xi, np.zeros_like(u), h, mass, cz, None, visc, None, 1.0), rel=1e-13)
     if form == K.DISSIPATIVE:
         assert dt >= min(np.sqrt(np.diff(xi).min()), np.diff(xi).min() ** 2 / (2 * 0.02)) * (1 - 1e-12)
     mj = K.nodal_masses_np(mass)
@@ -622,7 +633,7 @@ def _pressure_forces(scene, xi, mass, form="paper", speed=0.0):
     terms = mm.build_terms(scene, mm.Options(mu=0.0, pressure_form=form))
     h = mass / np.diff(xi)
     u = np.full(xi.size, float(speed))
-    a, r, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    a, r, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args())
     zeta = scene.bed.zeta_nodes[0]
     beta = terms.pressure[0] * terms.pressure[1] * np.cos(zeta)
     hh = np.concatenate(([0.0], h, [0.0]))  # dP/dxi_j = beta (h_j^2 - h_{j-1}^2) / 2, h = 0 outside
@@ -677,8 +688,8 @@ def test_energy_pressure_forces_are_minus_dP_dxi_everywhere(shape, viscosity_for
     h = mass / np.diff(xi)
     u = np.where(rng.uniform(size=xi.size) < 0.5, 0.0, 0.5)  # some boundaries at rest, some moving
     out = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
-    K.node_forces(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6], *out)
-    a, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    K.node_forces(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args(), *out)
+    a, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args())
     np.testing.assert_allclose(out[0], a, rtol=1e-13, atol=1e-15)
 
 
@@ -692,7 +703,7 @@ def test_energy_pressure_force_on_a_curved_bed_is_the_dual_cell_integral():
     xi, mass, h, _ = mm.initial_mesh(scene, 30)
     rng = np.random.default_rng(3)
     u = 0.5 + 0.2 * rng.standard_normal(xi.size)
-    a, _, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    a, _, cz = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args())
     eps, k_act, k_pass = terms.pressure[:3]
     du = np.concatenate(([u[1] - u[0]], u[2:] - u[:-2], [u[-1] - u[-2]]))
     k = np.where(du >= 0.0, k_act, k_pass)
@@ -740,8 +751,8 @@ def test_dual_k_is_the_mass_weighted_k_of_the_two_cells():
     expected[9] = (0.5 * mass[8] * kc[8] + 0.75 * mass[9] * kc[9]) / (0.5 * mass[8] + 0.75 * mass[9])
     out = np.empty(11), np.empty(11), np.empty(11)
     for terms, k in ((dual, expected), (nodal, None)):
-        a_np, _, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.kernel_args()[:6])
-        K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.kernel_args()[:6], *out)
+        a_np, _, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
+        K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), *out)
         np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
         if k is not None:
             np.testing.assert_allclose(a_np, np.sin(zeta) - k * q, rtol=1e-12, atol=1e-14)
@@ -763,8 +774,8 @@ def test_dual_k_is_the_mass_weighted_k_of_the_two_cells():
     assert flows[3] and not flows[5]
     for kf in ("dual", "node"):
         t = mm.build_terms(rough, mm.Options(mu=0.0, k_form=kf))
-        a_np, _, _ = K.node_forces_np(xi, u, h, mass, moved, *t.bed, *t.kernel_args()[:6])
-        K.node_forces(xi, u, h, mass, moved, *t.bed, *t.kernel_args()[:6], *out)
+        a_np, _, _ = K.node_forces_np(xi, u, h, mass, moved, *t.bed, *t.force_args())
+        K.node_forces(xi, u, h, mass, moved, *t.bed, *t.force_args(), *out)
         np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
         if kf == "dual":
             a_rough_dual = a_np
@@ -777,3 +788,122 @@ def test_dual_k_is_the_mass_weighted_k_of_the_two_cells():
     k_rough = k_node.copy()
     k_rough[1:-1] = np.where(flows[1:-1], mean, k_node[1:-1])
     np.testing.assert_allclose(a_rough_dual, np.sin(zeta) - k_rough * q, rtol=1e-12, atol=1e-14)
+
+
+# ---------------------------------------------------------------------------------------------------
+# the shock viscosity (quadratic, in compression only; stress_findings.md F34)
+@pytest.mark.parametrize("bad", [-0.5, float("nan"), float("inf"), True, "one", None])
+def test_shock_viscosity_is_checked(bad):
+    """A bad ``shock_viscosity`` raises the package's SceneError (a ValueError) naming the option, from the
+    options and from ``lagrangian.solve`` alike."""
+    with pytest.raises(sh.SceneError, match="shock_viscosity"):
+        mm.Options(shock_viscosity=bad)
+    import lagrangian
+    with pytest.raises(sh.SceneError, match="shock_viscosity"):
+        lagrangian.solve(sh.load_scene("cap_plane"), 4, t_end=0.1, shock_viscosity=bad)
+
+
+def _shock_state(n=23, seed=5):
+    """A non-uniform mesh on the pluss87 chute with velocities of both signs (cells compressing and
+    extending), no other term but gravity: the shock term is a(shock) - a(no shock)."""
+    scene = sh.load_scene("pluss87")
+    xi, mass, h, _ = mm.initial_mesh(scene, n)
+    rng = np.random.default_rng(seed)
+    xi = xi + 0.3 * (xi[1] - xi[0]) * rng.uniform(-1.0, 1.0, xi.size) + 2.0
+    h = mass / np.diff(xi)
+    u = 0.5 + 0.4 * rng.standard_normal(xi.size)
+    return scene, xi, mass, h, u
+
+
+def _shock_accel_kernel(scene, xi, mass, h, u, cq):
+    """The shock term through both node_forces kernels (numba, numpy); asserts they agree."""
+    base = mm.Options(mu=0.0)
+    with_q = mm.Options(mu=0.0, shock_viscosity=cq)
+    moved = np.ones(xi.size, np.int8)
+    out = []
+    for opts in (base, with_q):
+        t = mm.build_terms(scene, opts)
+        a = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
+        K.node_forces(xi, u, h, mass, moved, *t.bed, *t.force_args(), *a)
+        a_np, r_np, _ = K.node_forces_np(xi, u, h, mass, moved, *t.bed, *t.force_args())
+        np.testing.assert_allclose(a[0], a_np, rtol=RTOL, atol=1e-14)
+        np.testing.assert_allclose(a[1], r_np, rtol=RTOL, atol=1e-14)
+        out.append(a[0])
+    assert mm.build_terms(scene, base).shock is None and mm.build_terms(scene, with_q).shock == (cq,)
+    return out[1] - out[0]
+
+
+def test_shock_viscosity_twin_momentum_power_and_compression_only():
+    """q_i = c_q h_i min(du_i, 0)^2 in every cell, boundary j gets -(q_j - q_{j-1}) / M_j: the kernels
+    agree with each other and with this formula; the forces M_j a_j sum to zero (momentum); their power
+    sum_j M_j u_j a_j = sum_i q_i du_i = -c_q sum h_i |min(du_i, 0)|^3 <= 0 (it never adds energy); a cell
+    that extends carries none, so a flow extending everywhere feels nothing at all."""
+    scene, xi, mass, h, u = _shock_state()
+    cq = 1.5
+    du = np.diff(u)
+    assert np.any(du < 0.0) and np.any(du > 0.0)
+    acc = _shock_accel_kernel(scene, xi, mass, h, u, cq)
+    q = cq * h * np.minimum(du, 0.0) ** 2
+    mj = K.nodal_masses_np(mass)
+    expected = (np.concatenate(([0.0], q)) - np.concatenate((q, [0.0]))) / mj
+    np.testing.assert_allclose(acc, expected, rtol=1e-10, atol=1e-12 * np.max(np.abs(expected)))
+    np.testing.assert_allclose(K.shock_accel_np(u, h, mass, cq), expected, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(K.shock_pressures_np(u, h, cq), q, rtol=1e-14)
+    force = mj * K.shock_accel_np(u, h, mass, cq)
+    assert abs(force.sum()) <= 1e-13 * np.abs(force).sum()
+    power = np.dot(force, u)
+    assert power < 0.0
+    assert power == pytest.approx(-cq * np.sum(h * np.maximum(-du, 0.0) ** 3), rel=1e-12)
+    # only the compressed cells' boundaries feel it
+    comp = du < 0.0
+    touched = np.concatenate((comp, [False])) | np.concatenate(([False], comp))
+    assert np.all(acc[~touched] == 0.0) and np.all(acc[touched & (np.abs(expected) > 0)] != 0.0)
+    # expansion everywhere: exactly nothing, and so nothing in the step limit either
+    up = np.sort(u)
+    assert np.all(_shock_accel_kernel(scene, xi, mass, h, up, cq) == 0.0)
+    assert np.all(K.shock_accel_np(up, h, mass, cq) == 0.0)
+    cz = np.cos(scene.bed.zeta(xi))
+    t = mm.build_terms(scene, mm.Options(mu=0.0, shock_viscosity=cq))
+    for impl in (K.stable_dt, K.stable_dt_np):
+        assert impl(xi, up, h, mass, cz, t.pressure, None, t.shock, 0.5) == impl(xi, up, h, mass, cz, t.pressure,
+                                                                                 None, None, 0.5)
+
+
+def test_shock_viscosity_step_does_not_raise_the_kinetic_energy():
+    """Explicit, at the step limit stable_dt sets for it (cfl = 1: M_j over the two cells' tangent
+    conductances 2 c_q h_i |du_i|), an update by the shock term alone lowers sum M_j u_j^2 / 2 and keeps
+    sum M_j u_j, whatever the compression."""
+    scene, xi, mass, h, u = _shock_state(n=31, seed=8)
+    u = 3.0 * u  # strong compressions
+    mj = K.nodal_masses_np(mass)
+    cz = np.cos(scene.bed.zeta(xi))
+    for cq in (0.5, 1.0, 2.0, 8.0):
+        dt = K.stable_dt_np(xi, u, h, mass, cz, None, None, (cq,), 1.0)
+        assert dt == pytest.approx(K.stable_dt(xi, u, h, mass, cz, None, None, (cq,), 1.0), rel=RTOL)
+        assert dt < K.stable_dt_np(xi, u, h, mass, cz, None, None, None, 1.0)  # the shock limit acts
+        v = u + dt * K.shock_accel_np(u, h, mass, cq)
+        assert np.dot(mj, v ** 2) < np.dot(mj, u ** 2)
+        assert np.dot(mj, v) == pytest.approx(np.dot(mj, u), rel=1e-13)
+
+
+def test_shock_viscosity_is_second_order_small_where_the_flow_is_smooth():
+    """On a smooth compressing flow (the cap's uniform mesh, u linear and decreasing) the jump over one
+    cell is u_xi dl, so q = O(dl^2) and the acceleration at the interior boundaries is
+    -c_q dl^2 u_xi^2 h_xi / h + ...: O(dl^2) on the middle half of the pile (towards a margin h_xi / h grows
+    like 1 / distance, so a few cells from it the acceleration is O(dl)); at a margin, q of the margin cell
+    over its quarter mass, 4 c_q u_xi^2 dl: O(dl). Measured at 20 / 40 / 80 / 160 cells, the ratios of
+    successive maxima are 4 (to 2 %) and 2."""
+    scene = sh.load_scene("cap_plane")
+    interior, margin = [], []
+    for n in (20, 40, 80, 160):
+        xi, mass, h, _ = mm.initial_mesh(scene, n)
+        u = 0.5 - 0.3 * (xi - xi[0])
+        acc = K.shock_accel_np(u, h, mass, 1.0)
+        assert np.all(np.isfinite(acc)) and np.count_nonzero(acc) >= acc.size - 1  # ~0 at the centre: symmetry
+        mid = np.abs(xi - 0.5 * (xi[0] + xi[-1])) <= 0.25 * (xi[-1] - xi[0])  # the middle half of the pile
+        interior.append(np.max(np.abs(acc[mid])))
+        margin.append(max(abs(acc[0]), abs(acc[-1])))
+        assert margin[-1] == pytest.approx(4.0 * 0.3 ** 2 * (xi[1] - xi[0]), rel=1e-12)
+    interior, margin = np.array(interior), np.array(margin)
+    np.testing.assert_allclose(interior[:-1] / interior[1:], 4.0, rtol=0.02)
+    np.testing.assert_allclose(margin[:-1] / margin[1:], 2.0, rtol=1e-9)

@@ -158,7 +158,7 @@ def test_chute_experiments_run_to_rest_in_the_run_out(name, viscosity):
     xb = res.info["xi_boundaries"]
     _, mass, _, _ = mm.initial_mesh(scene, 100)
     zero = np.zeros(xb.size)
-    a, r, cz = K.node_forces_np(xb, zero, res.h[-1], mass, np.ones(xb.size, np.int8), *terms.bed, *terms.kernel_args()[:6])
+    a, r, cz = K.node_forces_np(xb, zero, res.h[-1], mass, np.ones(xb.size, np.int8), *terms.bed, *terms.force_args())
     for dtau in (res.info["dt_min"], res.info["dt_mean"]):
         assert np.all(K.kick_np(xb, zero, mass, a, r, dtau, terms.implicit) == 0.0)
 
@@ -396,7 +396,7 @@ def test_rest_after_the_end_game_drops_the_viscosity():
     mass = mm.initial_mesh(scene, 32)[1]
     xi = res.info["edges"][-1]
     a, r, _ = K.node_forces_np(xi, np.zeros_like(xi), res.h[-1], mass, np.full(xi.size, K.FLOWED, np.int8),
-                               *terms.bed, *terms.kernel_args()[:6])
+                               *terms.bed, *terms.force_args())
     assert np.all(np.abs(a) <= r)
     more = lagrangian.solve(scene, 32, t_end=2.0 * res.stop_time,
                             output_times=[res.stop_time * 0.5, res.stop_time * 1.5, 2.0 * res.stop_time])
