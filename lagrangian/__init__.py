@@ -16,7 +16,7 @@ __all__ = ["solve"]
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
           viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual",
-          shock_viscosity: float = 0.0) -> sh.Result:
+          shock_viscosity: float | None = None) -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 
     Parameters

@@ -326,6 +326,8 @@ VISCOSITY_FORMS = {"paper": K.PAPER, "dissipative": K.DISSIPATIVE, "dissipative_
 PRESSURE_FORMS = {"paper": K.PRESSURE_PAPER, "energy": K.PRESSURE_ENERGY}
 #: the choices of K at the interior boundaries and their kernel codes (K at a local extremum of u)
 K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL}
+#: the shock viscosity c_q of each viscosity form when ``shock_viscosity`` is None (Shock viscosity)
+SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 0.5, "dissipative_h2": 0.0}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 
@@ -357,9 +359,10 @@ class Options:
         ``"dual"`` (the default: each cell's K by the sign of its own strain, averaged over the boundary's
         dual cell by mass, where the boundary flows through its dual cell) or ``"node"`` (Eq. (13) at each
         interior boundary by the sign of u_{j+1} - u_{j-1}).
-    shock_viscosity : float
+    shock_viscosity : float or None
         c_q of the quadratic viscosity in compression, ``q_i = c_q h_i min(du_i, 0)^2`` per cell (>= 0;
-        0 switches it off; **Shock viscosity**).
+        0 switches it off; **Shock viscosity**). None: the viscosity form's default,
+        :data:`SHOCK_VISCOSITY_DEFAULTS` (the attribute then holds that number).
     """
 
     mu: float = 0.02
@@ -368,7 +371,7 @@ class Options:
     viscosity_form: str = "paper"
     pressure_form: str = "paper"
     k_form: str = "dual"
-    shock_viscosity: float = 0.0
+    shock_viscosity: float | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.mu, bool) or not (isinstance(self.mu, (int, float)) and math.isfinite(self.mu)
@@ -386,6 +389,9 @@ class Options:
         if self.k_form not in K_FORMS:
             raise _option_error("k_form", f"must be 'node' or 'dual', got {self.k_form!r}")
         cq = self.shock_viscosity
+        if cq is None:
+            cq = SHOCK_VISCOSITY_DEFAULTS[self.viscosity_form]
+            object.__setattr__(self, "shock_viscosity", cq)
         if isinstance(cq, bool) or not (isinstance(cq, (int, float)) and math.isfinite(cq) and cq >= 0.0):
             raise _option_error("shock_viscosity", f"must be a finite number >= 0, got {cq!r}")
 
@@ -528,7 +534,7 @@ def default_pressure_form(viscosity_form) -> str:
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
           viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual",
-          shock_viscosity: float = 0.0) -> sh.Result:
+          shock_viscosity: float | None = None) -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.
@@ -540,7 +546,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     if pressure_form is None:
         pressure_form = default_pressure_form(viscosity_form)
     opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form, k_form,
-                   _number("shock_viscosity", shock_viscosity))
+                   None if shock_viscosity is None else _number("shock_viscosity", shock_viscosity))
     if t_end is None and scene.run.t_end is not None:
         t_end = scene.run.t_end
     t_end, output_times = _check_times(t_end, output_times)

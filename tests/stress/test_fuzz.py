@@ -430,7 +430,10 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "back into the pile (rear margin u 1.82 into u 0.45-0.58) and the bore it makes is not resolved by mu = "
         "0.02 (its viscous width 2 mu / du ~ 0.03 against cells of 0.13-0.5): the second difference of h "
         "alternates over 6 cells at 16 cells; 6 / 6 / 6 / 5 / 5 / 4 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
-        "(k_form='node' 6 / 5 / 6 / 6 / 6 / 5 / 3); NT and KT pass"),
+        "(k_form='node' 6 / 5 / 6 / 6 / 6 / 5 / 3); NT and KT pass. The shock viscosity (session 8, lag8) "
+        "passes it (shock_viscosity=0.5: 3 / 4 / 4 / 3 / 3 / 3 / 2) but is not the paper form's default: it "
+        "moves the paper form's deposit rear (pluss87 +0.27 / +0.13 / +0.04 at 100 / 200 / 400 cells), a "
+        "decision (test_shock_viscosity_closes_f34_cap_rear_bore)"),
     ("lagrangian-dissipative", "chute-cap-rear-bore-20"): (
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on chute-cap-rear-bore "
         "(found by a lagrangian-dissipative campaign, seed 78, 105 examples) at 20 cells: with the energy "
@@ -556,6 +559,27 @@ def test_dual_k_closes_f34_rear():
     scene = sh.scene_from_dict(data, source="<fuzz>")
     res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, k_form="node")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
+
+
+def test_shock_viscosity_closes_f34_cap_rear_bore():
+    """F34 (stress_findings.md, lag8 addendum): on ``chute-cap-rear-bore`` the frictionless rear slides into
+    the slow pile, a bore far narrower than the cells, and h rings behind it. The shock viscosity (a
+    quadratic viscosity in compression, ``q_i = c_q h_i min(du_i, 0)^2``: the bore spread over a number of
+    cells set by c_q at every resolution) is the dissipative form's default (c_q = 0.5); with it every
+    invariant holds at 8-48 cells, without it the alternation is 6 at 16 cells. The paper form passes with
+    it too (its default stays 0: the strict xfail above). Measured (session 8), alternation at 8 / 12 / 16 /
+    20 / 24 / 32 / 48 cells: dissipative c_q = 0: 6 / 5 / 6 / 6 / 5 / 4 / 2, 0.5: 3 / 3 / 3 / 3 / 3 / 3 / 2;
+    paper 0: 6 / 6 / 6 / 5 / 5 / 4 / 3, 0.5: 3 / 4 / 4 / 3 / 3 / 3 / 2."""
+    import lagrangian.moving_mesh as mm
+    assert mm.SHOCK_VISCOSITY_DEFAULTS["dissipative"] == 0.5 and mm.SHOCK_VISCOSITY_DEFAULTS["paper"] == 0.0
+    data, _ = REGRESSIONS["chute-cap-rear-bore"]
+    for cells in (8, 12, 16, 20, 24, 32, 48):
+        fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
+        fuzz_one("lagrangian", data, cells, {"shock_viscosity": 0.5}, energy=False)
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, viscosity_form="dissipative", shock_viscosity=0.0)
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
+    assert res.info["shock_viscosity"] == 0.0
 
 
 @pytest.mark.parametrize("cells", [18, 48, 96, 192])

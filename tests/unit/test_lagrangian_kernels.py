@@ -560,7 +560,7 @@ def test_dissipative_viscosity_conserves_momentum_and_dissipates(name):
                                K.viscous_accel_np(xu, u, mu_, 0.02, K.PAPER)[2:-2], rtol=1e-9)
     # the kernel gives the same at every node (through node_forces with nothing else differing)
     scene = sh.load_scene("cap_plane").with_changes({"effects": {"earth_pressure": "off"}})
-    terms = mm.build_terms(scene, mm.Options(viscosity_form=name))
+    terms = mm.build_terms(scene, mm.Options(viscosity_form=name, shock_viscosity=0.0))  # the mu term alone
     a = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
     K.node_forces(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed, *terms.force_args(), *a)
     a0, _, _ = K.node_forces_np(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed,
@@ -792,7 +792,7 @@ def test_dual_k_is_the_mass_weighted_k_of_the_two_cells():
 
 # ---------------------------------------------------------------------------------------------------
 # the shock viscosity (quadratic, in compression only; stress_findings.md F34)
-@pytest.mark.parametrize("bad", [-0.5, float("nan"), float("inf"), True, "one", None])
+@pytest.mark.parametrize("bad", [-0.5, float("nan"), float("inf"), True, "one"])
 def test_shock_viscosity_is_checked(bad):
     """A bad ``shock_viscosity`` raises the package's SceneError (a ValueError) naming the option, from the
     options and from ``lagrangian.solve`` alike."""
@@ -907,3 +907,20 @@ def test_shock_viscosity_is_second_order_small_where_the_flow_is_smooth():
     interior, margin = np.array(interior), np.array(margin)
     np.testing.assert_allclose(interior[:-1] / interior[1:], 4.0, rtol=0.02)
     np.testing.assert_allclose(margin[:-1] / margin[1:], 2.0, rtol=1e-9)
+
+
+def test_shock_viscosity_defaults_by_viscosity_form_and_info():
+    """``shock_viscosity=None`` (the default) takes the viscosity form's c_q: 0 for the paper's scheme, 0.5
+    for ``"dissipative"`` (stress_findings.md F34, lag8 addendum), 0 for ``"dissipative_h2"``; the terms
+    carry it (None when 0) and ``info["shock_viscosity"]`` records the number used."""
+    import lagrangian
+    assert mm.SHOCK_VISCOSITY_DEFAULTS == {"paper": 0.0, "dissipative": 0.5, "dissipative_h2": 0.0}
+    scene = sh.load_scene("cap_plane")
+    for form, cq in mm.SHOCK_VISCOSITY_DEFAULTS.items():
+        opts = mm.Options(viscosity_form=form)
+        assert opts.shock_viscosity == cq
+        assert mm.build_terms(scene, opts).shock == ((cq,) if cq > 0.0 else None)
+        assert mm.Options(viscosity_form=form, shock_viscosity=1.5).shock_viscosity == 1.5
+        res = lagrangian.solve(scene, 8, t_end=0.2, viscosity_form=form)
+        assert res.info["shock_viscosity"] == cq
+    assert lagrangian.solve(scene, 8, t_end=0.2, shock_viscosity=2).info["shock_viscosity"] == 2.0
