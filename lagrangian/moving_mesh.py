@@ -148,6 +148,44 @@ Choices the paper leaves open, and why:
   game, against 13.30 / 13.32 / 13.34). On F34's chute and pluss87 (paper form) the gate changes nothing
   measurable (the fronts and rears above hold with it). Figures elsewhere in this docstring that predate
   the option (session 7) are with ``"node"``.
+* **Shock viscosity** (``shock_viscosity``, c_q). A bore narrower than the cells (the viscous width
+  ``2 mu / [u]`` of mu = 0.02 is 0.03 where the frictionless rear of F34's ``chute-cap-rear-bore`` slides at
+  [u] ~ 1.3 into the slow pile, against cells of 0.13-0.5 at 16 cells) rings: h behind it alternates. The
+  von Neumann-Richtmyer viscosity spreads it over a few cells at any resolution: each cell carries, while
+  it is compressed, the pressure ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` (0 while it extends), and
+  boundary j the force ``-(q_j - q_{j-1})`` over its lumped mass M_j (the margins too, q = 0 outside the
+  pile). Units: q has those of the earth pressure ``eps K cos zeta h^2 / 2`` (the force per unit width over
+  rho g L H, with u in units of sqrt(g L)); dimensionally ``q = c_q rho h [u]^2``, the same c_q, so it does
+  not depend on eps, L or H, and ``q / (beta h^2 / 2) = 2 c_q (du / c)^2`` with c the wave speed. It is
+  the same number at every resolution: du is the velocity jump over one cell, so a bore of jump [u]
+  spreads over a number of cells that grows like sqrt(c_q) and not with the mesh (the stress
+  c_q h ([u] / N)^2 inside a bore of N cells must carry its momentum jump, of order h [u]^2), where mu's
+  width in cells, ``2 mu / ([u] dl)``, shrinks with the cells. Where u is smooth, du =
+  u_xi dl and q = O(dl^2): the acceleration is O(dl^2) away from the margins, O(dl) within a few cells
+  of one (h_xi / h ~ 1 / distance) and at a margin boundary (``4 c_q u_xi^2 dl``); so the scheme's
+  solution and its limit are unchanged. Momentum: the forces telescope. Energy: their power is
+  ``sum_i q_i (u_{i+1} - u_i) = -c_q sum_i h_i |min(du_i, 0)|^3 <= 0``. Explicit in either viscosity mode
+  (q is nonlinear), with the step limit ``min_j M_j / (k_{j-1} + k_j)``, ``k_i = 2 c_q h_i |min(du_i, 0)|``
+  (dq_i / d du_i: 2 over the Gershgorin bound of the linearized term; with cfl <= 1 an update by it
+  alone lowers ``sum M u^2 / 2``). ``shock_viscosity=None`` (the default) takes :data:`SHOCK_VISCOSITY_DEFAULTS`:
+  0 for the paper's scheme (Eqs. 6-13 with the paper's viscosity; adding c_q moves its deposit's rear,
+  below: a decision), 0.5 for ``"dissipative"``, 0 for ``"dissipative_h2"``. The end game's inviscid
+  finish (**Rest**) keeps it (q vanishes with the compression). Measured (session 8, stress_findings.md
+  F34 lag8 addendum): the fuzz's alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells on
+  ``chute-cap-rear-bore``, ``"dissipative"``: c_q = 0: 6 / 5 / 6 / 6 / 5 / 4 / 2; 0.25: 4 / 4 / 4 / 4 / 4 /
+  3 / 2; 0.5, 1, 2: 3 at every mesh but 2 at 48; the paper form 0: 6 / 6 / 6 / 5 / 5 / 4 / 3, 0.5: 3 / 4 / 4
+  / 3 / 3 / 3 / 2, 1 and 2: 3 / 3 / 4 / 3 / 3 / 2 / 2; ``profile-box-isotropic-wiggle`` (paper) 0: 3 / 3 / 6
+  / 3 / 3 / 2 / 2, 0.5: 5 at 16, 1: 3 / 3 / 3 / 3 / 2 / 2 / 2. No help (c_q up to 8) where the flow is
+  nearly pressureless and the compression slow (the drag-built heads of ``plane-box-drag-head`` and
+  ``chute-box-front-wiggle``: du ~ 0.02 per cell, q ~ 1e-3 c_q). Converged results, pluss87 at rest, front
+  / rear, 100 / 200 / 400 / 800 cells: ``"dissipative"`` c_q = 0: 11.2399 / 11.2258 / 11.2221 / 11.2227,
+  rear 7.5859 / 7.5872 / 7.5892 / 7.5898; 0.5: 11.2489 / 11.2312 / 11.2233 / 11.2235, rear 7.5911 / 7.5874
+  / 7.5894 / 7.5899; 1: 11.2440 / 11.2375 / 11.2247 / 11.2240, rear 7.5877 / 7.5883 / 7.5896 / 7.5899
+  (the same limit; the stop time of the creep 9.00 / 31.5 / 53.3 / 87.9 -> 13.9 / 28.0 / 41.1 / 57.6 with 0.5). The
+  paper form's rear moves: 7.3097 / 7.3259 / 7.3351 at 100 / 200 / 400 cells with 0, 7.5814 / 7.4575 /
+  7.3714 with 0.5 (the shift 0.27 / 0.13 / 0.04 shrinks), 7.6593 / 7.6060 / 7.4851 with 1, 7.6468 /
+  7.6699 / 7.6223 with 2; its front within 3e-3 (11.4278 / 11.4202 / 11.4185 -> 11.4250 / 11.4231 /
+  11.4188 with 0.5).
 * **Rest.** A velocity update that leaves every boundary exactly at rest, followed by a second one
   (after a drift that moves nothing) that does too; the stop time is the level of the first. From then
   on the state is the same for ever, so with ``t_end`` given the remaining outputs hold it. Also a
