@@ -433,24 +433,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "(k_form='node' 6 / 5 / 6 / 6 / 6 / 5 / 3); NT and KT pass. The shock viscosity (session 8, lag8) "
         "passes it (shock_viscosity=0.5: 3 / 4 / 4 / 3 / 3 / 3 / 2) but is not the paper form's default: it "
         "moves the paper form's deposit rear (pluss87 +0.27 / +0.13 / +0.04 at 100 / 200 / 400 cells), a "
-        "decision (test_shock_viscosity_closes_f34_cap_rear_bore)"),
-    ("lagrangian-dissipative", "chute-cap-rear-bore-20"): (
-        "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on chute-cap-rear-bore "
-        "(found by a lagrangian-dissipative campaign, seed 78, 105 examples) at 20 cells: with the energy "
-        "pressure, the form's default since session 8 (F32), the alternation is 4 / 5 / 4 / 6 / 6 / 4 / 2 at 8 / "
-        "12 / 16 / 20 / 24 / 32 / 48 cells (paper pressure 6 / 5 / 6 / 6 / 5 / 4 / 2): the 16-cell case passes, "
-        "the bore still rings at 20-24 cells"),
+        "decision (test_shock_viscosity_closes_f34_rear_bores)"),
     ("lagrangian", "profile-cap-rear-bore"): (
         "stress_findings.md F34 addendum (session 8, open): the Lagrangian paper form, a cap on a 20 deg slope "
         "that turns to the flat over one unit, active-passive, eps 0.3, delta 11.25: the front part comes to rest "
         "on the flat while the rear still slides down (u 0.66 / 0.41 / 0.09 into the resting pile at t = 8.16): "
         "a bore at the rear, and h alternates over 6-7 cells ahead of it: 6 / 7 / 6 / 4 / 4 / 3 / 3 at 8 / 12 / "
         "16 / 20 / 24 / 32 / 48 cells. Found by a lagrangian-dissipative campaign (session 8, seed 82, 430 "
-        "examples); NT 2, KT 3-4"),
-    ("lagrangian-dissipative", "profile-cap-rear-bore"): (
-        "stress_findings.md F34 addendum (session 8, open): the dissipative Lagrangian form on the same scene: "
-        "4 / 5 / 6 / 4 / 3 / 2 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells (the paper pressure 6 / 5 / 6 / 4 / 3 / "
-        "2 / 2: not the session-8 default's)"),
+        "examples); NT 2, KT 3-4. shock_viscosity=0.5 passes it (4 / 3 / 3 / 3 / 4 / 4 / 2; lag8), not the paper "
+        "form's default (test_shock_viscosity_closes_f34_rear_bores)"),
     ("lagrangian", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a frictionless box on the "
         "28 deg plane, eps 0.01, drag 0.01 (c/eps = 1): at t = 11.76 the whole pile stretches (u rises "
@@ -561,23 +552,27 @@ def test_dual_k_closes_f34_rear():
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
-def test_shock_viscosity_closes_f34_cap_rear_bore():
-    """F34 (stress_findings.md, lag8 addendum): on ``chute-cap-rear-bore`` the frictionless rear slides into
-    the slow pile, a bore far narrower than the cells, and h rings behind it. The shock viscosity (a
-    quadratic viscosity in compression, ``q_i = c_q h_i min(du_i, 0)^2``: the bore spread over a number of
-    cells set by c_q at every resolution) is the dissipative form's default (c_q = 0.5); with it every
-    invariant holds at 8-48 cells, without it the alternation is 6 at 16 cells. The paper form passes with
-    it too (its default stays 0: the strict xfail above). Measured (session 8), alternation at 8 / 12 / 16 /
-    20 / 24 / 32 / 48 cells: dissipative c_q = 0: 6 / 5 / 6 / 6 / 5 / 4 / 2, 0.5: 3 / 3 / 3 / 3 / 3 / 3 / 2;
-    paper 0: 6 / 6 / 6 / 5 / 5 / 4 / 3, 0.5: 3 / 4 / 4 / 3 / 3 / 3 / 2."""
+@pytest.mark.parametrize("case", ["chute-cap-rear-bore", "profile-cap-rear-bore"])
+def test_shock_viscosity_closes_f34_rear_bores(case):
+    """F34 (stress_findings.md, lag8 addendum): a rear that slides into a slower or resting pile makes a bore
+    far narrower than the cells, and h rings ahead of it. The shock viscosity (a quadratic viscosity in
+    compression, ``q_i = c_q h_i min(du_i, 0)^2``: the bore spread over a number of cells set by c_q at every
+    resolution) is the dissipative form's default (c_q = 0.5); with it every invariant holds at 8-48 cells
+    on both scenes, without it the alternation is 6 (at 20 cells, resp. 16). The paper form passes with it
+    too (its default stays 0: the strict xfails). Measured (session 8, on the energy pressure of the
+    dissipative default), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: chute-cap-rear-bore
+    dissipative c_q = 0: 4 / 5 / 4 / 6 / 6 / 4 / 2, 0.5: 3 / 3 / 3 / 3 / 3 / 2 / 2; paper 0: 6 / 6 / 6 / 5 /
+    5 / 4 / 3, 0.5: 3 / 4 / 4 / 3 / 3 / 3 / 2; profile-cap-rear-bore dissipative 0: 4 / 5 / 6 / 4 / 3 / 2 / 2,
+    0.5: 4 / 3 / 3 / 2 / 2 / 2 / 2; paper 0: 6 / 7 / 6 / 4 / 4 / 3 / 3, 0.5: 4 / 3 / 3 / 3 / 4 / 4 / 2."""
     import lagrangian.moving_mesh as mm
     assert mm.SHOCK_VISCOSITY_DEFAULTS["dissipative"] == 0.5 and mm.SHOCK_VISCOSITY_DEFAULTS["paper"] == 0.0
-    data, _ = REGRESSIONS["chute-cap-rear-bore"]
+    data, _ = REGRESSIONS[case]
     for cells in (8, 12, 16, 20, 24, 32, 48):
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
         fuzz_one("lagrangian", data, cells, {"shock_viscosity": 0.5}, energy=False)
     scene = sh.scene_from_dict(data, source="<fuzz>")
-    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, viscosity_form="dissipative", shock_viscosity=0.0)
+    res = _solve("lagrangian")(scene, 20 if case == "chute-cap-rear-bore" else 16, t_end=T_FUZZ,
+                               viscosity_form="dissipative", shock_viscosity=0.0)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     assert res.info["shock_viscosity"] == 0.0
 
