@@ -171,21 +171,26 @@ Choices the paper leaves open, and why:
   0 for the paper's scheme (Eqs. 6-13 with the paper's viscosity; adding c_q moves its deposit's rear,
   below: a decision), 0.5 for ``"dissipative"``, 0 for ``"dissipative_h2"``. The end game's inviscid
   finish (**Rest**) keeps it (q vanishes with the compression). Measured (session 8, stress_findings.md
-  F34 lag8 addendum): the fuzz's alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells on
-  ``chute-cap-rear-bore``, ``"dissipative"``: c_q = 0: 6 / 5 / 6 / 6 / 5 / 4 / 2; 0.25: 4 / 4 / 4 / 4 / 4 /
-  3 / 2; 0.5, 1, 2: 3 at every mesh but 2 at 48; the paper form 0: 6 / 6 / 6 / 5 / 5 / 4 / 3, 0.5: 3 / 4 / 4
-  / 3 / 3 / 3 / 2, 1 and 2: 3 / 3 / 4 / 3 / 3 / 2 / 2; ``profile-box-isotropic-wiggle`` (paper) 0: 3 / 3 / 6
-  / 3 / 3 / 2 / 2, 0.5: 5 at 16, 1: 3 / 3 / 3 / 3 / 2 / 2 / 2. No help (c_q up to 8) where the flow is
-  nearly pressureless and the compression slow (the drag-built heads of ``plane-box-drag-head`` and
-  ``chute-box-front-wiggle``: du ~ 0.02 per cell, q ~ 1e-3 c_q). Converged results, pluss87 at rest, front
-  / rear, 100 / 200 / 400 / 800 cells: ``"dissipative"`` c_q = 0: 11.2399 / 11.2258 / 11.2221 / 11.2227,
-  rear 7.5859 / 7.5872 / 7.5892 / 7.5898; 0.5: 11.2489 / 11.2312 / 11.2233 / 11.2235, rear 7.5911 / 7.5874
-  / 7.5894 / 7.5899; 1: 11.2440 / 11.2375 / 11.2247 / 11.2240, rear 7.5877 / 7.5883 / 7.5896 / 7.5899
-  (the same limit; the stop time of the creep 9.00 / 31.5 / 53.3 / 87.9 -> 13.9 / 28.0 / 41.1 / 57.6 with 0.5). The
-  paper form's rear moves: 7.3097 / 7.3259 / 7.3351 at 100 / 200 / 400 cells with 0, 7.5814 / 7.4575 /
-  7.3714 with 0.5 (the shift 0.27 / 0.13 / 0.04 shrinks), 7.6593 / 7.6060 / 7.4851 with 1, 7.6468 /
-  7.6699 / 7.6223 with 2; its front within 3e-3 (11.4278 / 11.4202 / 11.4185 -> 11.4250 / 11.4231 /
-  11.4188 with 0.5).
+  F34 lag8 addendum; ``"dissipative"`` with its default ``pressure_form="energy"``): the fuzz's alternation
+  at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells, ``chute-cap-rear-bore`` ``"dissipative"``: c_q = 0: 4 / 5 / 4 /
+  6 / 6 / 4 / 2; 0.25: 4 / 4 / 4 / 4 / 3 / 2 / 2; 0.5, 1, 2: 3 / 3 / 3 / 3 / 3 / 2 / 2; the paper form 0: 6 /
+  6 / 6 / 5 / 5 / 4 / 3, 0.5: 3 / 4 / 4 / 3 / 3 / 3 / 2, 1 and 2: 3 / 3 / 4 / 3 / 3 / 2 / 2.
+  ``profile-cap-rear-bore`` ``"dissipative"`` 0: 4 / 5 / 6 / 4 / 3 / 2 / 2, 0.5 to 2: 4 / 3 / 3 / 2 / 2 / 2 /
+  2; paper 0: 6 / 7 / 6 / 4 / 4 / 3 / 3, 0.5: 4 / 3 / 3 / 3 / 4 / 4 / 2. ``profile-box-isotropic-wiggle``
+  (paper) 0: 3 / 3 / 6 / 3 / 3 / 2 / 2, 0.5: 5 at 16, 1: 3 / 3 / 3 / 3 / 2 / 2 / 2. No help where the flow
+  is nearly pressureless and the compression slow (the drag-built heads of ``plane-box-drag-head`` and
+  ``chute-box-front-wiggle``: du ~ 0.02 per cell, q ~ 1e-3 c_q; with c_q >= 1 the dissipative front wiggle
+  is 4 at 16-32 cells but still 6 / 5 at 8 / 12). Converged results, pluss87 at rest (explicit), front
+  / rear at 100 / 200 / 400 cells: ``"dissipative"`` c_q = 0: 11.2552 / 11.2416 / 11.2325 (11.2270 at
+  800), rear 7.5707 / 7.5803 / 7.5846 (7.5886); 0.5: 11.2633 / 11.2508 / 11.2364, rear 7.5706 / 7.5792 /
+  7.5853; 1: 11.2552 / 11.2559 / 11.2385, rear 7.5687 / 7.5795 / 7.5853 (the front's shift with 0.5,
+  8e-3 / 9e-3 / 4e-3, below the baseline's own change per doubling, 1.4e-2 / 9e-3 / 5e-3; implicit, 400 / 800 / 1600 /
+  3200 cells, 0: 11.2298 / 11.2267 / 11.2253 / 11.2234, 0.5: 11.2338 / 11.2287 / 11.2257 / 11.2236, the
+  shift 3.9e-3 / 1.9e-3 / 4.5e-4 / 2.1e-4: the same limit, the rear within 6e-5 from 800 cells on;
+  the stop time 8.97 / 9.00 / 9.31 -> 8.98 / 8.99 / 9.03). The paper form's rear moves: 7.3097 / 7.3259 /
+  7.3351 at 100 / 200 / 400 cells with 0, 7.5814 / 7.4575 / 7.3714 with 0.5 (the shift 0.27 / 0.13 / 0.04
+  shrinks), 7.6593 / 7.6060 / 7.4851 with 1, 7.6468 / 7.6699 / 7.6223 with 2; its front within 3e-3
+  (11.4278 / 11.4202 / 11.4185 -> 11.4250 / 11.4231 / 11.4188 with 0.5).
 * **Rest.** A velocity update that leaves every boundary exactly at rest, followed by a second one
   (after a drift that moves nothing) that does too; the stop time is the level of the first. From then
   on the state is the same for ever, so with ``t_end`` given the remaining outputs hold it. Also a
