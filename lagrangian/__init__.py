@@ -73,15 +73,19 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         (``u_j^2 > (xi_{j+1} - xi_{j-1}) mu cos zeta``): in a deposit's stopping phase the node K is kept.
         The margins take the margin cell's K in both; the same limit under refinement
         (:mod:`lagrangian.moving_mesh`, K of the dual cell; stress_findings.md F34).
-    shock_viscosity : float
+    shock_viscosity : float, optional
         c_q >= 0 of a quadratic (von Neumann-Richtmyer) viscosity in compression, added to ``mu``'s: each
         cell carries the pressure ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` (0 where it extends) and
         boundary j the force ``-(q_j - q_{j-1})`` over its lumped mass. Dimensionless (q has the units of
         the earth pressure ``eps K cos zeta h^2 / 2``; ``c_q`` is the same number in dimensional units) and
         the same in meaning at every resolution: a bore is spread over a number of cells set by c_q, not
         by mu / dxi, while in smooth flow q is O(dxi^2). It conserves momentum and its power is <= 0.
-        0 (the default) switches it off. Explicit (with its own step limit) in either viscosity mode.
-        See :mod:`lagrangian.moving_mesh`, Shock viscosity (stress_findings.md F34).
+        0 switches it off. None (the default): the viscosity form's value,
+        ``moving_mesh.SHOCK_VISCOSITY_DEFAULTS``: 0 with ``"paper"`` (the paper's scheme), 0.5 with
+        ``"dissipative"`` (it removes the ringing of the bores where a fast rear slides into the pile,
+        F34's ``chute-cap-rear-bore`` and ``profile-cap-rear-bore``, and moves pluss87's front by 4e-3 at
+        400 cells, 2e-4 at 3200), 0 with ``"dissipative_h2"``. Explicit (with its own step limit) in either
+        viscosity mode. See :mod:`lagrangian.moving_mesh`, Shock viscosity (stress_findings.md F34).
 
     Returns
     -------
