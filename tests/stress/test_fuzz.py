@@ -366,6 +366,9 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "profile-cap-rear-bore": (_case(
                    {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [20.0, 20.0, 0.0, 0.0]}, 11.25, 15.0,
                    ("cap", 1.5, 1.0, 1.0), "active-passive", eps=0.3), 16),
+               "plane-cap-spread-wiggle": (_case(
+                   _plane_bed(5.0), 0.0, 15.0, ("cap", 0.0, 1.5, 0.5), "active-passive", eps=1.0,
+                   variable_friction={"front_deg": 0.0, "rear_deg": 7.5}), 16),
                "plane-box-drag-head": (_case(
                    _plane_bed(28.0), 0.0, 15.0, ("box", 0.0, 2.0, 1.0), "active-passive", drag=0.01,
                    variable_friction={"front_deg": 0.0, "rear_deg": 0.0}), 16),
@@ -442,6 +445,14 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "16 / 20 / 24 / 32 / 48 cells. Found by a lagrangian-dissipative campaign (session 8, seed 82, 430 "
         "examples); NT 2, KT 3-4. shock_viscosity=0.5 passes it (4 / 3 / 3 / 3 / 4 / 4 / 2; lag8), not the paper "
         "form's default (test_shock_viscosity_closes_f34_rear_bores)"),
+    ("lagrangian-dissipative", "plane-cap-spread-wiggle"): (
+        "stress_findings.md F34 addendum (session 8, lag8, open, not diagnosed): the dissipative Lagrangian "
+        "form, a cap against the wall on the 5 deg plane, eps 1, active-passive, variable friction 0 deg at the "
+        "front and 7.5 at the rear: the pile spreads (the front frictionless), and at t = 6.6 the second "
+        "difference of h alternates over 6 cells at 16 cells; 4 / 5 / 6 / 5 / 5 / 3 / 2 at 8 / 12 / 16 / 20 / 24 / "
+        "32 / 48 cells, the same with any shock viscosity (0-2: a spreading flow); with pressure_form='paper' "
+        "4 / 5 / 5 / 5 / 5 / 3 / 2 (passes, on the bound), the paper form the same; NT and KT pass. Found by a "
+        "lagrangian-dissipative campaign on lag8 (seed 84, 405 examples)"),
     ("lagrangian", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a frictionless box on the "
         "28 deg plane, eps 0.01, drag 0.01 (c/eps = 1): at t = 11.76 the whole pile stretches (u rises "
