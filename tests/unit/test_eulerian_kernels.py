@@ -282,36 +282,56 @@ def _wall_threshold_cap_state(scheme="nt"):
     return setup, h, q, rear, front
 
 
-def test_chain_holds_the_wall_cell_of_an_admissible_block():
-    """F23: the wall cell (flat by the mirror, so the wall face carries beta h0^2/2) is driven beyond its
-    friction and the pair with its neighbour is not held, but the block of the first three cells is
-    (|sum d| <= sum R): the chain rule holds it, so the pile is held everywhere and neither scheme takes a step."""
+def test_wall_cell_of_the_threshold_cap_is_held_on_its_own():
+    """F23, F29: the cap's rear margin on the wall. The mirror made the wall cell flat (the wall face carrying
+    beta h0^2/2 although the cap's h is 0 there), which drove it beyond its friction; F23's chain rule then held
+    it with the block of the first three cells. With the wall rules (_wall_slope: the wall cell's inner slope
+    where h rises away from the wall) it is held on its own, as the same cap's rear margin cell away from the
+    wall is, without chains; and neither scheme takes a step."""
     setup, h, q, rear, front = _wall_threshold_cap_state()
     g, n, N = K.G, setup.n, h.size
     rested = np.zeros(N, dtype=np.bool_)
-    old = K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear, front, setup.geos, chain=False)
-    assert np.nonzero(~old[g:g + n])[0].tolist() == [0]
-    held = np.ones(N, dtype=np.bool_)
+    alone = K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear, front, setup.geos, chain=False)
+    assert alone[g:g + n].all()
+    held = np.zeros(N, dtype=np.bool_)
     K.held_cells(setup.code, h, q, rested, held, setup.geo, setup.geos, setup.par, g, g + n - 1, rear, front, n,
                  np.zeros(N), np.zeros(N))
     assert held[g:g + n].all()
-    assert np.array_equal(held[g:g + n], K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear,
-                                                         front, setup.geos)[g:g + n])
+    # the wall cell's west face: the cap (h = 2 xi - 2 xi^2) continued linearly from inside, 2/3 * 2 dx^2 off its
+    # h(0) = 0 (the mirror's flat cell put h0 = 0.06 there); even across the wall (its image's east face)
+    hw, he = K.hfaces_np(h, 0, setup.par[K.P_HFRONT], wall=True)
+    dx = setup.par[K.P_DX]
+    assert hw[g] == pytest.approx(4.0 / 3.0 * dx * dx, rel=1e-9) and he[g - 1] == hw[g]
     for scheme in ("nt", "kt"):
         m = fv.March(fv.build(setup.scene, 16, fv.Options(scheme=scheme)))
         m.advance_to(1.0)
         assert m.at_rest and m.steps == 0 and m.stop_time == 0.0
 
 
+def _random_block_state(setup, rng):
+    """A box's cells with a random-walk thickness (steps of 0.05 in 30 % of the cells) around 0.5."""
+    h = setup.h0.copy()
+    idx = np.nonzero(h > 0)[0]
+    h[idx] = np.maximum(0.5 + 0.05 * np.cumsum(rng.normal(size=idx.size) * (rng.random(idx.size) < 0.3)), 0.0)
+    return h
+
+
 def test_chain_twin_on_perturbed_blocks():
-    """held_cells and its twin agree on chains: the F23 pile with random cells set moving (runs pushed by a
-    moving neighbour are not held as chains), random rested flags and random thickness perturbations."""
-    setup, h0, _, _, _ = _wall_threshold_cap_state("kt")
-    g, n, N = K.G, setup.n, h0.size
+    """held_cells and its twin agree on chains: a box on a 9 deg plane with friction 9.3 deg and a random-walk
+    thickness (its steps drive single cells beyond friction that only a longer block holds), random cells set
+    moving (runs pushed by a moving neighbour are not held as chains) and random rested flags. (The F23 cap
+    against the wall was the case before F29's wall rules; it is now held cell by cell.)"""
+    data = {"name": "block", "units": "dimensionless", "scales": {"eps": 0.01},
+            "bed": {"type": "plane", "slope_deg": 9.0, "length": 6.0},
+            "material": {"bed_friction_deg": 9.3, "internal_friction_deg": 21.0},
+            "release": {"shape": "box", "rear": 0.5, "length": 1.0, "height": 0.5},
+            "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}
+    setup = fv.build(sh.scene_from_dict(data, source="<test>"), 16, fv.Options(scheme="kt"))
+    g, n, N = K.G, setup.n, setup.h0.size
     rng = np.random.default_rng(23)
     fired = 0
     for _ in range(200):
-        h = h0 * (1.0 + 0.02 * rng.normal(size=N) * (rng.random(N) < 0.3))
+        h = _random_block_state(setup, rng)
         q = np.where(rng.random(N) < 0.15, 1e-3 * rng.normal(size=N), 0.0) * (h > 0)
         K.fill_ghosts(h, q, n, True)
         rested = rng.random(N) < 0.05
@@ -713,3 +733,87 @@ def test_nt_projection_of_a_parabolic_flank(flowed):
     else:
         np.testing.assert_allclose(T[2:8], -d2 / 8.0, rtol=1e-9)     # faces 2 | 3 ... 7 | 8: towards the rear
         np.testing.assert_allclose(T[11:17], d2 / 8.0, rtol=1e-9)    # faces 11 | 12 ... 16 | 17: the front
+
+
+def _nt_pair_np(setup, h, q, dt, flowed=True):
+    """Both NT half steps of the twins (base -> staggered -> base), and the kernels' (hB, the base state).
+    ``flowed``: every cell has flowed (the run's limiter) or none has (MC, F31)."""
+    n, N = setup.n, h.size
+    frozen = np.zeros(N, dtype=np.bool_)
+    fl = np.full(N, flowed)
+    out = []
+    for impl in ("np", "kernel"):
+        hs, qs = np.zeros(N), np.zeros(N)
+        jlo, jhi = K.G - 1, K.G + n - 1
+        if impl == "np":
+            hs, qs = K.nt_half_np(setup.code, h, q, frozen, False, jlo, jhi, 0, dt, 3.0, setup.geo, setup.geos,
+                                  setup.par, 1.0, 2.5, fl)[:2]
+        else:
+            w = np.zeros((18, N))
+            K.nt_half(setup.code, h, q, hs, qs, frozen, fl, False, jlo, jhi, 0, dt, 3.0, setup.geo, setup.geos,
+                      setup.par, w, np.zeros(N), np.zeros(N), np.zeros(N), 1.0, 2.5)
+        K.fill_ghosts_stag(hs, qs, n, True)
+        lo, hi = K.G, K.G + n - 2
+        if impl == "np":
+            h1 = K.nt_half_np(setup.code, hs, qs, frozen, False, lo, hi, -1, dt, 3.0, setup.geos, setup.geo,
+                              setup.par, 1.0, 2.5, fl)[0]
+        else:
+            h1 = np.zeros(N)
+            w = np.zeros((18, N))
+            K.nt_half(setup.code, hs, qs, h1, np.zeros(N), frozen, fl, False, lo, hi, -1, dt, 3.0, setup.geos,
+                      setup.geo, setup.par, w, np.zeros(N), np.zeros(N), np.zeros(N), 1.0, 2.5)
+        out.append((hs, h1))
+    return out
+
+
+@pytest.mark.parametrize("flowed", [True, False])
+@pytest.mark.parametrize("lim", range(4))
+def test_wall_rules_exact_for_a_linear_pile_and_twins(lim, flowed):
+    """F29: where h rises away from the wall the wall cell takes its inner slope (the mirror made it flat), the
+    first staggered cell its inner one (not clipped by the difference across the staggered wall cell), and a
+    wall cell holding less than half its neighbour's slope the margin wedge (_wall_slope, _wall_wedge). For a
+    linear h at the wall, h(0) = H >= 0, a state at rest: KT's face values are exact (the wall face h(0), even
+    across the wall), and the NT projection onto the staggered grid and back (dt = 0) moves no volume (the
+    limiter's flat wall cell moved 9/64 of h_xi dx^2 into it). The twins agree, on both grids, also with a thin
+    wall cell (the wedge) and with h falling away from the wall (where the rules do not act)."""
+    setup = fv.build(_scene("isotropic"), 20, fv.Options(scheme="nt", limiter=LIMITERS[lim]))
+    g, n, N = K.G, setup.n, setup.h0.size
+    dx = setup.dx
+    thr = setup.par[K.P_HFRONT]
+    x = (np.arange(N) - g + 0.5) * dx
+    for H in (0.0, 0.3):
+        h = np.where(np.arange(N) >= g, H + 2.0 * x, 0.0)
+        h[g + 12:] = 0.0
+        q = np.zeros(N)
+        K.fill_ghosts(h, q, n, True)
+        hw, he = K.hfaces_np(h, lim, thr, wall=True)
+        np.testing.assert_allclose(hw[g:g + 4], H + 2.0 * (x[g:g + 4] - 0.5 * dx), rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(he[g:g + 4], H + 2.0 * (x[g:g + 4] + 0.5 * dx), rtol=1e-13, atol=1e-15)
+        assert he[g - 1] == hw[g]
+        (hs_np, h1_np), (hs_k, h1_k) = _nt_pair_np(setup, h, q, 0.0, flowed)
+        np.testing.assert_allclose(h1_np[g:g + 8], h[g:g + 8], rtol=1e-13, atol=1e-15)
+        np.testing.assert_array_equal(h1_k[g:g + n - 1], h1_np[g:g + n - 1])
+    rng = np.random.default_rng(29)
+    acted = {"slope": 0, "wedge": 0, "flat": 0}
+    for _ in range(40):
+        h = np.abs(rng.normal(0.5, 0.3, N))
+        kind = rng.integers(3)
+        if kind == 0:
+            h[g + 1] = h[g] + abs(rng.normal(0.0, 0.3))         # rising away from the wall
+        elif kind == 1:
+            h[g] = 10.0 ** rng.uniform(-3, -1.5)                 # a thin wall cell: the wedge
+            h[g + 1] = 0.3 + h[g] + rng.random()
+            h[g + 2] = h[g + 1] + 0.2 + rng.random()
+        else:
+            h[g + 1] = h[g] * rng.uniform(0.2, 1.0)             # falling: the rules do not act
+        q = h * rng.normal(0.2, 0.4, N)
+        K.fill_ghosts(h, q, n, True)
+        side = K._wall_wedge(h, g, K.hslope_np(h, lim, thr)[g + 1], thr)[0]
+        s0 = K._wall_slope(h, g, 0.0, False, thr)
+        acted["wedge" if side else ("slope" if s0 != 0.0 else "flat")] += 1
+        (hs_np, h1_np), (hs_k, h1_k) = _nt_pair_np(setup, h, q, 0.2 * dx, flowed)
+        np.testing.assert_allclose(hs_k[g - 1:g + n], hs_np[g - 1:g + n], rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(h1_k[g:g + n - 1], h1_np[g:g + n - 1], rtol=1e-13, atol=1e-15)
+        hw, he = K.hfaces_np(h, lim, thr, wall=True)
+        assert he[g - 1] == hw[g] and hw[g] >= 0.0
+    assert min(acted.values()) > 0, acted
