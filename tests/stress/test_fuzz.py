@@ -381,19 +381,37 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    drag=0.002), 16),
                "chute-box-deposit-alternation": (_case(
                    _chute(56.0, 3.0, 1.0), 18.0, 36.0, ("box", 0.0, 1.0, 1.0), "isotropic", eps=0.05,
-                   curvature=True), 16)}
+                   curvature=True), 16),
+               # F29 addendum (session 6, branch f29): the wall rules let this rear leave the wall, and NT then
+               # roughened the pile on the counter-slope (17 sign changes at 16 cells, main <= 3); with the F31
+               # slopes 15 (<= 16), alternation 4 (wall8 addendum): a guard on the wall rules
+               "wall-rules-valley-profile": ({
+                   "name": "fuzz-profile-profile", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "profile", "s": [0.0, 4.0, 5.0, 9.0], "zeta_deg": [28.0, 28.0, -16.0, -16.0]},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "profile", "s": [0.0, 0.25, 0.75, 1.0], "h": [0.0, 1.0, 1.0, 0.0]},
+                   "effects": {"curvature": True, "earth_pressure": "active-passive", "drag": 0.0,
+                               "variable_friction": {"front_deg": 0.0, "rear_deg": 15.0}}}, 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian", "wall-frictionless-rear-cap"): (
-        "stress_findings.md F29 (session 6, open; the F23 family): a cap whose rear margin is at the wall, "
-        "variable friction 0 deg at the rear: the energy rises by 0.50 of the 2.4e-4 released at 16 cells "
-        "(> 0.2/16); 5.7 / 0.78 / 0.050 at 8 / 12 / 24 cells; the same before F26 (0.52 at 16)"),
+        "stress_findings.md F29 (session 6, open; the F23 family; wall8 addendum): a cap whose rear margin is at "
+        "the wall, variable friction 0 deg at the rear: with the wall rules (the wall cell's inner slope where h "
+        "rises away from the wall) the energy rises by 3.6e-2 of the 5.1e-4 released at 16 cells (> 0.2/16), 0.50 "
+        "/ 0.26 at 8 / 12; 20 and 24 cells pass (9.7e-3, 6.1e-3); without them 0.21 at 16 cells (4.9 / 0.18 / "
+        "0.18 / 6.0e-2 at 8 / 12 / 20 / 24). What is left is not the wall's: the same cap off the wall rises by "
+        "4.9e-2 at 16 cells (the rear margin cells fill while the frictionless rear slows, t = 5.4-6.2; the "
+        "same with limiter='mc': 3.5e-2 at the wall, 4.1e-2 off it)"),
     ("eulerian-kt", "wall-frictionless-rear-cap"): (
-        "stress_findings.md F29 (session 6, open; the F23 family): KT on the same scene: 3.5e-2 of the released "
-        "at 16 cells (> 0.2/16), 9.2e-2 / 3.2e-2 at 8 / 12; 24 cells pass; with F33's shock-layer faces (session 7, "
-        "f33): 3.4e-2 at 16, 9.2e-2 / 8.3e-2 at 8 / 12, 3.9e-3 at 24 (passes)"),
+        "stress_findings.md F29 (session 6, open; the F23 family; wall8 addendum): KT on the same scene, with the "
+        "wall rules: 1.8e-2 of the released at 16 cells (> 0.2/16), 3.3e-2 / 3.8e-2 at 8 / 12; 20 and 24 cells "
+        "pass (4.6e-3, 1.2e-4); without them 3.4e-2 at 16 (9.2e-2 / 8.3e-2 / 1.0e-2 / 3.9e-3 at 8 / 12 / 20 / "
+        "24). Most of what is left rises from t = 5.2 on in a spurious stationary state: the frictionless rear "
+        "cells 0-1 move at u ~0.02-0.026 into the held (and flowed) cell 2, whose face to them takes F33's central "
+        "flux; its diffusion out of the held cell balances the advection into it, so no mass moves while u stays "
+        "(4.0e-6 of the 6.0e-6 rise); the same cap off the wall passes (5.2e-3)"),
     ("eulerian", "arc-pressureless-rear-unheld"): (
         "stress_findings.md F31 (session 6, open; f31b addendum): NT, no earth pressure, a cap whose rear lies on "
         "the arc steeper than delta (28.4 > 27 deg): the rear slides into the held front part and piles up in a "
@@ -481,11 +499,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "0.0014, 0.0040, -0.0033, 0.0003, -0.0075 ...), the second difference over 7 cells at t = 10.44 at 16 "
         "cells (> 5); 2, 2, 3, 3, 5 at 8, 12, 20, 24, 32; the same before F33's shock-layer rule; NT and the "
         "Lagrangian pass"),
-    ("eulerian-kt", "chute-box-deposit-alternation"): (
-        "stress_findings.md F33 (session 7 addendum, f33, open, not diagnosed): KT, a box down a 56 deg chute "
-        "with curvature, delta 18 deg: the second difference of h alternates over 7 cells at t = 8.16, just before "
-        "the stop (8.35), at 12 and 16 cells (> 5); 3 and 2 at 20 and 24; the same before F33's shock-layer rule; "
-        "NT and the Lagrangian pass"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
