@@ -257,10 +257,11 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   run holds; not when a moving neighbour (h > h_rest) adjoins the run (a run a moving mass pushes is
   that mass's front, not a static region: without this exception counter_slope NT at 100 cells,
   which rests at t = 29.0, never does by t = 100). The case: a cap against the wall on the static
-  threshold (fuzz regression wall-threshold-cap), whose wall cell is flat by the mirror (h even), so
-  that the wall face carries ``beta h_0^2/2`` and drives the cell beyond its friction, while the
-  block of the first three cells holds; unheld, NT's staggered averaging moved volume upslope into
-  it and KT let it slide for ever. Cost (measured on shock_plane): the
+  threshold (fuzz regression wall-threshold-cap), whose wall cell was flat by the mirror (h even), so
+  that the wall face carried ``beta h_0^2/2`` and drove the cell beyond its friction, while the
+  block of the first three cells held; unheld, NT's staggered averaging moved volume upslope into
+  it and KT let it slide for ever. (Since F29's wall rules, above, that cap is held cell by cell; a
+  pile's thickness steps still make such blocks.) Cost (measured on shock_plane): the
   mid-height contour of a shock running into held material lags by 0.04-0.23 dx, and the wall cell
   holds 2.5 % too much volume at every resolution: the captured shock leaves a start-up overshoot in
   the cells it stops (3.8 % in the wall cell at t = 0.79 at 50 cells); the wall cell and its neighbour
