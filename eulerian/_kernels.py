@@ -128,8 +128,8 @@ OUTLETS = {"transmissive": 0.0, "outflow": 1.0}
 #: values of par[P_KSLOPE]: which velocity difference's sign selects K (Eq. 13), see :func:`_kslope`
 K_SLOPES = {"limited": 0.0, "central": 1.0}
 # indices into the persistent integer (ist) and float (fst) vectors of :func:`advance`
-ST_STEPS, ST_LO, ST_HI, ST_BAD, ST_UPDATES, ST_MAXSTEPS, ST_INIT, ST_PARTIAL, ST_REJECTED = range(9)
-ST_ISIZE = 9
+ST_STEPS, ST_LO, ST_HI, ST_BAD, ST_UPDATES, ST_MAXSTEPS, ST_INIT, ST_PARTIAL, ST_REJECTED, ST_KEEP = range(10)
+ST_ISIZE = 10
 ST_MASS_OUT, ST_DT, ST_CLIPPED, ST_FILM, ST_REAR, ST_OUTPART, ST_CREEP, ST_CAPPED = range(8)
 ST_FSIZE = 8
 
@@ -1007,10 +1007,10 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
                 dryl = hl <= hd and h[j] <= hd
                 dryr = hr <= hd and h[i] <= hd
                 # (an isolated held cell inside a moving region is no static region: not rigid)
-                rigl = held[j] and not dryl and (held[j - 1] or held[i]) and not (
-                    q[i] < 0.0 and h[i] > hrs and flowed[i] and flowed[j])
-                rigr = held[i] and not dryr and (held[j] or held[i + 1]) and not (
-                    q[j] > 0.0 and h[j] > hrs and flowed[j] and flowed[i])
+                exl = held[j] and not dryl and (held[j - 1] or held[i])
+                exr = held[i] and not dryr and (held[j] or held[i + 1])
+                rigl = exl and not (q[i] < 0.0 and h[i] > hrs and flowed[i] and flowed[j])
+                rigr = exr and not (q[j] > 0.0 and h[j] > hrs and flowed[j] and flowed[i])
                 if (frozen[j] or frozen[i] or (rigl and (rigr or dryr or (q[i] == 0.0 and h[i] > hrs)))
                         or (rigr and (dryl or (q[j] == 0.0 and h[j] > hrs)))):
                     fh[j] = 0.0
@@ -1025,7 +1025,13 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
                     hp = h[i] if (qr >= 0.0 and h[i] < hr) else hr
                     fq[j] = fh[j] * ur + 0.5 * br * hp * hp
                 else:
-                    fh[j] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
+                    fc = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
+                    # a shock-layer face carries no volume out of its held side
+                    if exr and fc < 0.0:
+                        fc = 0.0
+                    elif exl and fc > 0.0:
+                        fc = 0.0
+                    fh[j] = fc
                     fq[j] = (0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr)
                              - 0.5 * a * (qr - ql))
         hl = he
@@ -1540,97 +1546,106 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             rear, front = margins(h, n, par[P_DX], par[P_HFRONT], g0, g1)
             if not math.isfinite(front):
                 rear, front = 0.0, 0.0
-        # (1) held and frozen near the previous window (elsewhere nothing changed: still frozen)
-        c0 = max(g0, ist[ST_LO] - 4)
-        c1 = min(g1, ist[ST_HI] + 4)
-        held_cells(code, h, q, rested, held, geo, geos, par, c0, c1, rear, front, n, w[15], w[16])
-        for k in range(G):
-            # the ghosts are held as the cells they mirror (wall) or copy (outflow), and have flowed as
-            # they have (KT's shock-layer faces, F33: at the wall both sides of the face then take the
-            # central flux, whose mass flux between mirror states is 0; with the ghost's flag unset, a
-            # held wall cell released in the first stage saw its mirror move into it in the second and
-            # took the rigid face's upwind flux through the wall; NT's h slopes read them too, F31)
-            held[G - 1 - k] = held[G + k]
-            held[G + n + k] = held[G + n - 1]
-            flowed[G - 1 - k] = flowed[G + k]
-            flowed[G + n + k] = flowed[G + n - 1]
-        f0 = max(g0, c0 - 2)
-        f1 = min(g1, c1 + 2)
-        frozen_cells(held, frozen, f0, f1, n)
-        # (np.int64: a literal -1 would make numba compile kt_stage once more, for lo = hi = -1, while
-        # it types this loop)
-        lo = np.int64(-1)
-        hi = np.int64(-1)
-        hmov = 0.0
-        for i in range(f0, f1 + 1):
-            if frozen[i]:
-                # a frozen cell keeps its state (q = 0) through this step: it will have rested in it.
-                # Said here, not after the step, because the window update below leaves the rested
-                # flags of the cells outside it alone; with them stale, a cell that froze and later
-                # came back into the classification range could be judged differently with and
-                # without the window (found with the central-difference K choice, pluss87 NT 30 cells)
-                rested[i] = True
-            if not frozen[i]:
-                if lo < 0:
-                    lo = i
-                hi = i
-                if not held[i] and h[i] > hmov:
-                    hmov = h[i]
-        if lo < 0:
-            status = AT_REST
-            break
-        if hmov <= par[P_HREST]:
-            # all that is not held by friction is a film thinner than h_rest (the residue numerical diffusion
-            # leaves behind a stopped or stopping mass, which on a slope steeper than delta would trickle
-            # for ever): it is stopped where it is, and the state is final
-            for i in range(lo, hi + 1):
-                if not held[i]:
-                    fst[ST_FILM] += h[i] * par[P_DX]
-                    q[i] = 0.0
-            status = AT_REST
-            break
-        # the stopping criterion: a deposit whose cells that are not held only creep (slower than the
-        # friction of one step of the march removes) is stopped where it is; when it is statically
-        # admissible the state is final, else (some face that friction does not hold) the stopped deposit
-        # goes on to the settle below (fst[ST_DT] = 0 before the first step: never a release at t = 0)
-        eg = 0
-        if fst[ST_DT] > 0.0:
-            eg = _end_game(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n,
-                           (2.0 if scheme == 1 else 1.0) * fst[ST_DT])
-        if eg > 0:
-            nstop = 0
-            for i in range(lo, hi + 1):
-                if not held[i] and (eg == 1 or q[i] != 0.0):
-                    if h[i] <= par[P_HREST]:
-                        fst[ST_FILM] += h[i] * par[P_DX]
-                    else:
-                        fst[ST_CREEP] += h[i] * par[P_DX]
-                    q[i] = 0.0
-                    nstop += 1
-            if eg == 1:
+        if ist[ST_KEEP] == 1:
+            # the call before ended inside the step from this state (an output): the step it decided is
+            # taken now. Classifying the state again would not give the same result (the frozen cells'
+            # rested flags are set before the step), so the march would depend on the output times and an
+            # output inside that step could show motion after the stop time the next classification finds
+            ist[ST_KEEP] = 0
+            lo = np.int64(ist[ST_LO])
+            hi = np.int64(ist[ST_HI])
+        else:
+            # (1) held and frozen near the previous window (elsewhere nothing changed: still frozen)
+            c0 = max(g0, ist[ST_LO] - 4)
+            c1 = min(g1, ist[ST_HI] + 4)
+            held_cells(code, h, q, rested, held, geo, geos, par, c0, c1, rear, front, n, w[15], w[16])
+            for k in range(G):
+                # the ghosts are held as the cells they mirror (wall) or copy (outflow), and have flowed as
+                # they have (KT's shock-layer faces, F33: at the wall both sides of the face then take the
+                # central flux, whose mass flux between mirror states is 0; with the ghost's flag unset, a
+                # held wall cell released in the first stage saw its mirror move into it in the second and
+                # took the rigid face's upwind flux through the wall; NT's h slopes read them too, F31)
+                held[G - 1 - k] = held[G + k]
+                held[G + n + k] = held[G + n - 1]
+                flowed[G - 1 - k] = flowed[G + k]
+                flowed[G + n + k] = flowed[G + n - 1]
+            f0 = max(g0, c0 - 2)
+            f1 = min(g1, c1 + 2)
+            frozen_cells(held, frozen, f0, f1, n)
+            # (np.int64: a literal -1 would make numba compile kt_stage once more, for lo = hi = -1, while
+            # it types this loop)
+            lo = np.int64(-1)
+            hi = np.int64(-1)
+            hmov = 0.0
+            for i in range(f0, f1 + 1):
+                if frozen[i]:
+                    # a frozen cell keeps its state (q = 0) through this step: it will have rested in it.
+                    # Said here, not after the step, because the window update below leaves the rested
+                    # flags of the cells outside it alone; with them stale, a cell that froze and later
+                    # came back into the classification range could be judged differently with and
+                    # without the window (found with the central-difference K choice, pluss87 NT 30 cells)
+                    rested[i] = True
+                if not frozen[i]:
+                    if lo < 0:
+                        lo = i
+                    hi = i
+                    if not held[i] and h[i] > hmov:
+                        hmov = h[i]
+            if lo < 0:
                 status = AT_REST
                 break
-            if nstop > 0 and passes < 10000:
-                # (stopped where they are, as a step of the stopping rule would: the deadlock test below
-                # then sees a deposit at rest)
+            if hmov <= par[P_HREST]:
+                # all that is not held by friction is a film thinner than h_rest (the residue numerical diffusion
+                # leaves behind a stopped or stopping mass, which on a slope steeper than delta would trickle
+                # for ever): it is stopped where it is, and the state is final
                 for i in range(lo, hi + 1):
-                    rested[i] = True
-                passes += 1
-                continue
-        # the rest test's deadlock: every cell thicker than h_rest stayed at rest through the last step
-        # (the cells' balances hold), but not every one is held (a face balance does not): those faces
-        # settle, and the classification starts again on the settled state (no step is taken)
-        hq = 0.0
-        for i in range(lo, hi + 1):
-            if (q[i] != 0.0 or not rested[i]) and h[i] > hq:
-                hq = h[i]
-        if hq <= par[P_HREST] and passes < 10000:
-            if settle_faces(code, h, q, rested, frozen, max(lo, g0), min(hi, g1), geos, par, rear, front) > 0:
-                passes += 1
-                continue
-        passes = 0
-        ist[ST_LO] = lo
-        ist[ST_HI] = hi
+                    if not held[i]:
+                        fst[ST_FILM] += h[i] * par[P_DX]
+                        q[i] = 0.0
+                status = AT_REST
+                break
+            # the stopping criterion: a deposit whose cells that are not held only creep (slower than the
+            # friction of one step of the march removes) is stopped where it is; when it is statically
+            # admissible the state is final, else (some face that friction does not hold) the stopped deposit
+            # goes on to the settle below (fst[ST_DT] = 0 before the first step: never a release at t = 0)
+            eg = 0
+            if fst[ST_DT] > 0.0:
+                eg = _end_game(code, h, q, held, flowed, lo, hi, geo, geos, par, rear, front, n,
+                               (2.0 if scheme == 1 else 1.0) * fst[ST_DT])
+            if eg > 0:
+                nstop = 0
+                for i in range(lo, hi + 1):
+                    if not held[i] and (eg == 1 or q[i] != 0.0):
+                        if h[i] <= par[P_HREST]:
+                            fst[ST_FILM] += h[i] * par[P_DX]
+                        else:
+                            fst[ST_CREEP] += h[i] * par[P_DX]
+                        q[i] = 0.0
+                        nstop += 1
+                if eg == 1:
+                    status = AT_REST
+                    break
+                if nstop > 0 and passes < 10000:
+                    # (stopped where they are, as a step of the stopping rule would: the deadlock test below
+                    # then sees a deposit at rest)
+                    for i in range(lo, hi + 1):
+                        rested[i] = True
+                    passes += 1
+                    continue
+            # the rest test's deadlock: every cell thicker than h_rest stayed at rest through the last step
+            # (the cells' balances hold), but not every one is held (a face balance does not): those faces
+            # settle, and the classification starts again on the settled state (no step is taken)
+            hq = 0.0
+            for i in range(lo, hi + 1):
+                if (q[i] != 0.0 or not rested[i]) and h[i] > hq:
+                    hq = h[i]
+            if hq <= par[P_HREST] and passes < 10000:
+                if settle_faces(code, h, q, rested, frozen, max(lo, g0), min(hi, g1), geos, par, rear, front) > 0:
+                    passes += 1
+                    continue
+            passes = 0
+            ist[ST_LO] = lo
+            ist[ST_HI] = hi
         ulo = g0 if full else lo
         uhi = g1 if full else hi
         # keep the old state of the window for the rested flags
@@ -1820,6 +1835,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             break
         if partial:
             ist[ST_PARTIAL] += 1
+            ist[ST_KEEP] = 1   # the next call takes this step from this state (see above)
             if scheme == 1:
                 # NT: the state at t_target between the march's states at t and t + 2 dt (a convex
                 # combination: h >= 0, the volume with what left conserved, the outflow monotone); the
@@ -2295,8 +2311,10 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     hrs = par[P_HREST]
     # (a held side that has flowed is not rigid at a face to a wet neighbour that has flowed and moves into
     # it: a stopping shock's layer, F33)
-    rigl = held[j] & ~dryl & nb[j] & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs) & flowed[j + 1] & flowed[j])
-    rigr = held[j + 1] & ~dryr & nb[j + 1] & ~((q[j] > 0.0) & (h[j] > hrs) & flowed[j] & flowed[j + 1])
+    exl = held[j] & ~dryl & nb[j]
+    exr = held[j + 1] & ~dryr & nb[j + 1]
+    rigl = exl & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs) & flowed[j + 1] & flowed[j])
+    rigr = exr & ~((q[j] > 0.0) & (h[j] > hrs) & flowed[j] & flowed[j + 1])
     zero = (frozen[j] | frozen[j + 1] | (rigl & (rigr | dryr | ((q[j + 1] == 0.0) & (h[j + 1] > hrs))))
             | (rigr & (dryl | ((q[j] == 0.0) & (h[j] > hrs)))))
     onlyr = ~zero & rigr
@@ -2304,6 +2322,9 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     fh = np.where(zero, 0.0, 0.5 * (ql + qr) - 0.5 * a * (hr - hl))
     fh = np.where(onlyr, np.maximum(ql, 0.0), fh)
     fh = np.where(onlyl, np.minimum(qr, 0.0), fh)
+    cen = ~zero & ~rigr & ~rigl
+    fh = np.where(cen & exr & (fh < 0.0), 0.0, fh)
+    fh = np.where(cen & exl & (fh > 0.0), 0.0, fh)
     fq = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
     fq = np.where(zero, 0.25 * (bl * hl * hl + br * hr * hr), fq)
     # a moving side that moves away from a rigid face: the face pressure at most its own (F19)

@@ -391,7 +391,14 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "profile", "s": [0.0, 0.25, 0.75, 1.0], "h": [0.0, 1.0, 1.0, 0.0]},
                    "effects": {"curvature": True, "earth_pressure": "active-passive", "drag": 0.0,
-                               "variable_friction": {"front_deg": 0.0, "rear_deg": 15.0}}}, 16)}
+                               "variable_friction": {"front_deg": 0.0, "rear_deg": 15.0}}}, 16),
+               # wall8 (session 8): an output inside the step from the state the march then found at rest; the
+               # next call classified that state again, differently (the frozen cells' rested flags), and
+               # stopped there: the output after the stop time showed motion (KT 20 cells: stop 9.1995, u =
+               # -6e-4 at t = 9.24); the march now takes the step it decided (advance, ST_KEEP): stop 9.2706
+               "wall-profile-cap-output-stop": (_case(
+                   {"type": "profile", "s": [0.0, 5.0, 9.0, 12.0], "zeta_deg": [45.0, 45.0, -16.0, -16.0]},
+                   15.016, 31.0, ("cap", 0.0, 0.5, 0.375), "active-passive", eps=0.3, curvature=True), 20)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -404,14 +411,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "0.18 / 6.0e-2 at 8 / 12 / 20 / 24). What is left is not the wall's: the same cap off the wall rises by "
         "4.9e-2 at 16 cells (the rear margin cells fill while the frictionless rear slows, t = 5.4-6.2; the "
         "same with limiter='mc': 3.5e-2 at the wall, 4.1e-2 off it)"),
-    ("eulerian-kt", "wall-frictionless-rear-cap"): (
-        "stress_findings.md F29 (session 6, open; the F23 family; wall8 addendum): KT on the same scene, with the "
-        "wall rules: 1.8e-2 of the released at 16 cells (> 0.2/16), 3.3e-2 / 3.8e-2 at 8 / 12; 20 and 24 cells "
-        "pass (4.6e-3, 1.2e-4); without them 3.4e-2 at 16 (9.2e-2 / 8.3e-2 / 1.0e-2 / 3.9e-3 at 8 / 12 / 20 / "
-        "24). Most of what is left rises from t = 5.2 on in a spurious stationary state: the frictionless rear "
-        "cells 0-1 move at u ~0.02-0.026 into the held (and flowed) cell 2, whose face to them takes F33's central "
-        "flux; its diffusion out of the held cell balances the advection into it, so no mass moves while u stays "
-        "(4.0e-6 of the 6.0e-6 rise); the same cap off the wall passes (5.2e-3)"),
     ("eulerian", "arc-pressureless-rear-unheld"): (
         "stress_findings.md F31 (session 6, open; f31b addendum): NT, no earth pressure, a cap whose rear lies on "
         "the arc steeper than delta (28.4 > 27 deg): the rear slides into the held front part and piles up in a "

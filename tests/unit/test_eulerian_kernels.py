@@ -817,3 +817,27 @@ def test_wall_rules_exact_for_a_linear_pile_and_twins(lim, flowed):
         hw, he = K.hfaces_np(h, lim, thr, wall=True)
         assert he[g - 1] == hw[g] and hw[g] >= 0.0
     assert min(acted.values()) > 0, acted
+
+
+def test_march_does_not_depend_on_an_output_inside_the_last_step():
+    """advance (ST_KEEP): a call that ends inside a step (an output) leaves the step it decided to the next
+    call, which takes it without classifying the state again. Classified again, the state gave another
+    result (the frozen cells' rested flags are set before the step): on this scene (fuzz regression
+    wall-profile-cap-output-stop, KT 20 cells) an output at t = 9.24 made the march stop at 9.1995, after
+    that output had shown motion; without the output it stops at 9.2706. Both now stop at the same time,
+    with the same final state."""
+    from tests.stress.test_fuzz import REGRESSIONS
+    data, cells = REGRESSIONS["wall-profile-cap-output-stop"]
+    setup = fv.build(sh.scene_from_dict(data, source="<test>"), cells, fv.Options(scheme="kt"))
+    ends = []
+    for outputs in ([9.12, 9.5], [9.12, 9.24, 9.36, 9.5]):
+        m = fv.March(setup)
+        for t in outputs:
+            m.advance_to(t)
+            if m.stop_time is None:
+                h, q = m.physical()
+                assert np.any(q != 0.0)
+        ends.append((m.stop_time, m.steps, m.h.copy()))
+    assert ends[0][0] is not None and ends[0][0] > 9.24
+    assert ends[0][0] == ends[1][0] and ends[0][1] == ends[1][1]
+    assert np.array_equal(ends[0][2], ends[1][2])
