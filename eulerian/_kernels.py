@@ -1003,7 +1003,11 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
                 # the speed |u| + c that does not vanish at rest, moved the volume of a pile at its
                 # static threshold: fuzz arc-threshold-cap, 8x the energy rise, F31), and a cell held
                 # because it was dry at the step's start that the first stage wetted (an advancing front
-                # in the second stage, as before).
+                # in the second stage, as before). The central mass flux of that face is clipped at 0
+                # where it would leave the held side (F29, wall8): a held cell has no velocity, so what
+                # leaves it is diffusion against the stream. Unclipped, the diffusion out of a held cell
+                # balanced the advection of a slow frictionless rear into it (fuzz wall-frictionless-rear-
+                # cap, KT 16 cells: u ~0.02 for ever with no mass flux, the volume moved upslope).
                 dryl = hl <= hd and h[j] <= hd
                 dryr = hr <= hd and h[i] <= hd
                 # (an isolated held cell inside a moving region is no static region: not rigid)
