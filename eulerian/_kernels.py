@@ -1423,14 +1423,19 @@ def _kt_pair(code, h, q, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi,
     sub-cell wedge holds its volume at the inner face: the volume leaves, the momentum of the gravity
     source of the whole start mass stays, q1/h1 is large). When ``a2 dt > KT_CFL_MAX dx`` the step is
     rejected and retried with ``dt = cfl dx / a2`` (Clawpack's rule), at most ``KT_MAX_REJECT`` times.
-    Returns (dt, out1, out2, bad1, bad2, clipped1, clipped2, rejections); dt below
-    ``A_COLLAPSE cfl dx`` only on a collapse (then the stages' results are incomplete)."""
+    Returns (dt, out1, out2, bad1, bad2, clipped1, clipped2, rejections); a dt it chose (``dt < 0`` given,
+    or a retry) below ``A_COLLAPSE cfl dx`` only on a collapse (then the stages' results are incomplete); a
+    dt given that short (an output just after the march's time) is run in full."""
     dx = par[P_DX]
     tries = 0
+    chosen = dt < 0.0
     while True:
         dt, out1, bad1, cl1, _ = kt_stage(code, h, q, h1, q1, frozen, held, flowed, ulo, uhi, lo, hi, dt, geo, par,
                                           w, w[8], w[9], rear, front, n)
-        if dt < A_COLLAPSE * par[P_CFL] * dx:
+        if (chosen or tries > 0) and dt < A_COLLAPSE * par[P_CFL] * dx:
+            # (a dt the caller gives may be that short: an output just after the march's time, whose copy of
+            # the step must run both stages; returned here, the copy combined the first stage with a stale
+            # second one, wall8)
             return dt, out1, 0.0, bad1, -1, cl1, 0.0, tries
         fill_ghosts(h1, q1, n, par[P_OUTLET] != 0.0)
         _, out2, bad2, cl2, a2 = kt_stage(code, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi, dt, geo,

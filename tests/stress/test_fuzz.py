@@ -398,7 +398,15 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                # -6e-4 at t = 9.24); the march now takes the step it decided (advance, ST_KEEP): stop 9.2706
                "wall-profile-cap-output-stop": (_case(
                    {"type": "profile", "s": [0.0, 5.0, 9.0, 12.0], "zeta_deg": [45.0, 45.0, -16.0, -16.0]},
-                   15.016, 31.0, ("cap", 0.0, 0.5, 0.375), "active-passive", eps=0.3, curvature=True), 20)}
+                   15.016, 31.0, ("cap", 0.0, 0.5, 0.375), "active-passive", eps=0.3, curvature=True), 20),
+               # wall8 (session 8): the march reached t = 9.47999998, 2.2e-8 before an output (KT 16 cells); the
+               # output's copy of the step was given dt = 2.2e-8 < A_COLLAPSE cfl dx, which _kt_pair took for a
+               # collapse and returned after the first stage, and the copy combined it with a stale second stage:
+               # mass + mass_out off by 4.1e-4 at that output only. A dt the caller gives is now run in full
+               "wall-profile-cap-short-output": (_case(
+                   {"type": "profile", "s": [0.0, 4.961243755299613, 5.461243755299613, 10.586243755299613],
+                    "zeta_deg": [44.75789789903384, 44.75789789903384, 0.0, 0.0]}, 6.082, 24.328,
+                   ("cap", 0.0, 1.638671875, 0.75), "off", eps=0.3, curvature=True, drag=0.002), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.

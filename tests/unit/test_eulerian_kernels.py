@@ -841,3 +841,26 @@ def test_march_does_not_depend_on_an_output_inside_the_last_step():
     assert ends[0][0] is not None and ends[0][0] > 9.24
     assert ends[0][0] == ends[1][0] and ends[0][1] == ends[1][1]
     assert np.array_equal(ends[0][2], ends[1][2])
+
+
+@pytest.mark.parametrize("scheme", ["kt", "nt"])
+def test_output_just_after_the_march_time(scheme):
+    """An output a tiny interval after the march's time (below A_COLLAPSE cfl dx; fuzz regression
+    wall-profile-cap-short-output: 2.2e-8): its copy of the step runs in full (_kt_pair took a given dt that
+    short for a collapse and returned after the first stage, and the copy combined it with a stale second
+    stage: 4.1e-4 of mass lost in that output). The output is the state to within the tiny step, mass with
+    what left conserved."""
+    setup = fv.build(sh.load_scene("pluss87"), 40, fv.Options(scheme=scheme))
+    m = fv.March(setup)
+    m.advance_to(1.3)
+    tm = m.t_march
+    assert 1.0 < tm < 1.3
+    g, n = K.G, setup.n
+    h0 = m.h[g:g + n].copy()
+    m = fv.March(setup)               # the same march (its steps do not depend on the output times)
+    m.advance_to(tm + 1e-9 * setup.dx)
+    assert m.t_march == tm
+    h, q = m.physical()
+    assert m.ready == 1
+    assert np.max(np.abs(h - h0)) < 1e-6
+    assert abs(h.sum() * setup.dx + m.mass_out - m.mass0) < 1e-12 * m.mass0
