@@ -59,14 +59,16 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
 * The wall at xi = 0 (:func:`eulerian._kernels._wall_slope`, ``_wall_wedge``; stress_findings.md F29):
   the ghosts mirror h, whose even image has a kink at the wall wherever ``h_xi != 0`` there, so the
   limiter makes the wall cell flat. Where h rises away from the wall that cell holds its volume too
-  close to the wall: NT's projection onto the staggered grid and back moved volume into it, upslope,
-  whatever the velocity (9/64 of ``h_xi dx^2`` per pair for a linear h), and the wall face carried
-  ``beta h_0^2/2`` against a cap's margin on it (F23). There, and only there, the wall cell takes its
-  inner difference (``<= 2 h_0``: wall face >= 0) and its image the mirrored slope (even across the
-  wall: no mass flux), a partly filled wall cell the margin wedge, and NT's first staggered cell its
-  inner difference (``<= 2x`` the one across the staggered wall cell). A linear h at the wall is
-  reconstructed exactly, and NT's round trip moves none of it. Where h falls away from the wall
-  (behind a shock reflected there) the wall cell stays flat (a one-sided slope would overshoot).
+  close to the wall: KT's diffusion at its inner face moved volume into it, upslope, and the wall
+  face carried ``beta h_0^2/2`` against a cap's margin on it (F23). There, and only there, KT's
+  reconstruction and the static test of the held cells (both schemes) give the wall cell its inner
+  difference (``<= 2 h_0``: wall face >= 0) and its image the mirrored slope (even across the wall:
+  no mass flux), a partly filled wall cell the margin wedge. A linear h at the wall is reconstructed
+  exactly. Where h falls away from the wall (behind a shock reflected there) the wall cell stays flat
+  (a one-sided slope would overshoot). NT's projection keeps the flat wall cell (it moves 9/64 of
+  ``h_xi dx^2`` per pair into it for a linear h): the same rules there, with the first staggered
+  cell's, let rears leave the wall that NT held, and NT's coarse meshes then roughened the piles where
+  they turn back (a fuzz failure; F29 wall8 addendum).
 * Positivity: the reconstructions keep the face thicknesses between neighbouring cell values (and
   >= 0), so h >= 0 under the CFL condition (any round-off negative is clipped and its volume
   reported in ``info["mass_clipped"]``). Velocity ``u = q/h`` where ``h >= h_dry`` and ``2 h q/(h^2 + h_dry^2)``

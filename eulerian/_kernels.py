@@ -203,46 +203,32 @@ def _hslope(h, i, lim, thr):
 
 
 @_kernel
-def _wall_slope(h, k, s, stag, thr):
+def _wall_slope(h, k, s, thr):
     """The slope of cell k next to the wall at xi = 0, given ``s``, its slope by :func:`_hslope` (the
-    slope of every other cell, returned unchanged).
+    slope of every other cell, returned unchanged). KT's reconstruction and the static test of
+    :func:`held_cells` (both schemes); NT's projection does not take it (see below).
 
     The wall mirrors h (even) and q (odd) across xi = 0 (:func:`fill_ghosts`). The even image has a
     kink at the wall wherever ``h_xi != 0`` there, as a margin has: a difference taken across the wall
     measures neither side's slope, and the limiter, comparing it with the inner one, flattens the
-    wall cell (its slope is 0 whatever the profile). Where h rises away from the wall that
-    flattened cell holds its volume too close to the wall, and the NT pair's projection onto the
-    staggered grid and back moves volume from the next cell into it, upslope, whatever the velocity
-    (9/64 of ``h_xi dx^2`` per pair for a linear h; stress_findings.md F23, F29), and KT's
-    diffusion at the face between them does the same, weaker. So, where h rises away from the wall
-    (and only there; where it falls, e.g. behind a shock reflected at the wall, the limiter keeps
-    the wall cell flat: a one-sided slope would overshoot the wall face above both averages):
+    wall cell (its slope is 0 whatever the profile). Where h rises away from the wall that flattened
+    cell holds its volume too close to the wall: KT's diffusion at the face to the next cell moves
+    volume into it, upslope, and the wall face carries ``beta h_0^2/2`` against a cap's margin on it
+    (stress_findings.md F23, F29). So, where h rises away from the wall (and only there; where it
+    falls, e.g. behind a shock reflected at the wall, the limiter keeps the wall cell flat: a
+    one-sided slope would overshoot the wall face above both averages), the wall cell G takes its
+    inner difference ``b = h_1 - h_0 > 0`` bounded by ``2 h_0`` (the wall face value >= 0: the wet/dry
+    margin cell's rule of :func:`_hslope`), and its mirror image G-1 the opposite slope (so the
+    reconstruction stays even across the wall: no mass flux through it). Exact for a linear h at the
+    wall (a margin on it or not). A wall cell thinner than ``thr`` keeps the rules of :func:`_hslope`.
 
-    - base grid (``stag`` False), the wall cell G takes its inner difference ``b = h_1 - h_0 > 0``
-      bounded by ``2 h_0`` (the wall face value >= 0: the wet/dry margin cell's rule of
-      :func:`_hslope`), and its mirror image G-1 the opposite slope (so the reconstruction stays even
-      across the wall: no mass flux through it);
-    - staggered grid of NT (``stag`` True; its cell G-1 is centred on the wall, symmetric, slope 0),
-      the cell G next to the wall cell takes its inner difference ``b = h_{G+1} - h_G > 0`` bounded by
-      twice the difference ``a = h_G - h_{G-1} > 0`` across the wall cell (the rule of the cell next
-      to a margin cell; its face value stays >= that of the wall cell), its image G-2 the opposite.
-
-    Both are exact for a linear h at the wall (a margin on it or not): the NT pair of a linear pile
-    at rest moves no volume (the limiter's slopes moved 9/64 of ``h_xi dx^2`` into the wall cell, the
-    base rule alone 1/32). Cells thinner than ``thr`` (outside the pile) keep the rules of
-    :func:`_hslope` (the wedge of a margin cell among them): the wall cell and, on the staggered grid,
-    the cell on the wall must both be inside the pile.
+    NT's projection onto the staggered grid and back moves 9/64 of ``h_xi dx^2`` per pair into the
+    flat wall cell of a linear h (with this rule and the same rule for the first staggered cell: none).
+    Those rules were tried (session 6, branch f29; session 8, wall8) and are not taken: they let a rear
+    leave the wall that NT held there, and NT's coarse meshes then roughen the pile where it turns back
+    (fuzz: 19 sign changes of the second difference at 16 cells, stress_findings.md F29 wall8 addendum).
     """
-    if stag:
-        if k == G or k == G - 2:
-            hv = h[G - 1]
-            h1 = h[G]
-            a = h1 - hv
-            b = h[G + 1] - h1
-            if hv > thr and h1 > thr and a > 0.0 and b > 0.0:
-                r = b if b < 2.0 * a else 2.0 * a
-                return r if k == G else -r
-    elif k == G or k == G - 1:
+    if k == G or k == G - 1:
         h0 = h[G]
         b = h[G + 1] - h0
         if h0 > thr and b > 0.0:
@@ -262,9 +248,10 @@ def _wall_wedge(h, k, s1, thr):
     and lies inside the wall cell: the wall face is outside the pile, as the outside face of a margin
     cell is. The wall cell then holds the wedge of :func:`_wedge` (side -1: outside towards the wall;
     h 0 at the wall face, ``sqrt(2 h_0 s)`` at the inner one) and its image the mirrored wedge (side
-    +1). The mirror's flat wall cell fed such a cell from the next one through the central diffusion
-    (KT) and the projection (NT) while all of it moved away from the wall: a film that crept downslope
-    for ever without draining, its volume moved upslope (stress_findings.md F29)."""
+    +1). The mirror's flat wall cell fed such a cell from the next one through KT's central diffusion
+    while all of it moved away from the wall: a film that crept downslope for ever without draining,
+    its volume moved upslope (stress_findings.md F29). KT and :func:`held_cells` only (see
+    :func:`_wall_slope`)."""
     if k == G or k == G - 1:
         h0 = h[G]
         if h0 > thr and h[G + 1] > h0 and h[G + 1] > thr and h[G + 2] > thr:
@@ -627,10 +614,10 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
         else:
             bm = _beta(code, 0.0, geo[3, i - 1], par)
             b0 = _beta(code, 0.0, geo[3, i], par)
-            sn = _wall_slope(h, i - 2, _hslope(h, i - 2, lim, hf), False, hf)
-            sm = _wall_slope(h, i - 1, _hslope(h, i - 1, lim, hf), False, hf)
-            s0 = _wall_slope(h, i, _hslope(h, i, lim, hf), False, hf)
-            sp = _wall_slope(h, i + 1, _hslope(h, i + 1, lim, hf), False, hf)
+            sn = _wall_slope(h, i - 2, _hslope(h, i - 2, lim, hf), hf)
+            sm = _wall_slope(h, i - 1, _hslope(h, i - 1, lim, hf), hf)
+            s0 = _wall_slope(h, i, _hslope(h, i, lim, hf), hf)
+            sp = _wall_slope(h, i + 1, _hslope(h, i + 1, lim, hf), hf)
             hEm = _faces5(h[i - 3], h[i - 2], h[i - 1], h[i], h[i + 1], sn, sm, s0, hf)[1]
             hW0, hE0 = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], sm, s0, sp, hf)
             if i <= G + 1:
@@ -638,7 +625,7 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
                 hEm = _wall_faces(h, i - 1, _hslope(h, G + 1, lim, hf), hf, 0.0, hEm)[1]
                 hW0, hE0 = _wall_faces(h, i, _hslope(h, G + 1, lim, hf), hf, hW0, hE0)
         bp = _beta(code, 0.0, geo[3, i + 1], par)
-        sq = _wall_slope(h, i + 2, _hslope(h, i + 2, lim, hf), False, hf)
+        sq = _wall_slope(h, i + 2, _hslope(h, i + 2, lim, hf), hf)
         hWp, hEp = _faces5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], s0, sp, sq, hf)
         if i + 1 <= G:
             hWp, hEp = _wall_faces(h, i + 1, _hslope(h, G + 1, lim, hf), hf, hWp, hEp)
@@ -908,8 +895,8 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     u_0 = _vel(h[a0], q[a0], hd)
     uc[a0 - 1] = u_m
     uc[a0] = u_0
-    s_m = _wall_slope(h, a0 - 1, _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf), False, hf)
-    s_0 = _wall_slope(h, a0, _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf), False, hf)
+    s_m = _wall_slope(h, a0 - 1, _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf), hf)
+    s_0 = _wall_slope(h, a0, _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf), hf)
     pr = (code // 10000) % 10
     eps = par[P_EPS]
     kact = par[P_KACT]
@@ -925,7 +912,7 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
         uc[i + 1] = u_p
         s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], lim, hf)
         if i < G:
-            s_p = _wall_slope(h, i + 1, s_p, False, hf)   # the wall cell and its image
+            s_p = _wall_slope(h, i + 1, s_p, hf)   # the wall cell and its image
         # limited reconstruction of h and of the velocity (face velocities stay within the
         # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
         # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
@@ -1264,9 +1251,6 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
         # cell that has not (F31, see the docstring); a staggered cell has flowed with either base cell
         fk = flowed[k] if off == 0 else (flowed[k] or flowed[k + 1])
         sr[k] = _slope5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], lim if fk else 4, hf)
-        if k <= G:
-            # the cells next to the wall (base grid: off == 0; staggered: off == -1)
-            sr[k] = _wall_slope(h, k, sr[k], off != 0, hf)
         if pr == 2:
             if par[P_KSLOPE] == 0.0:
                 du = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
@@ -1281,12 +1265,6 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
         # (F' = A(U) U'), so no slope is clipped at an extremum of q or F that h and u do not have
         # (the wet/dry margin rule: margin slopes and sub-cell wedges, see _nt_margin)
         shk, hck, wedge = _nt_margin5(h[k - 2], h[k - 1], h[k], h[k + 1], h[k + 2], sr[k - 1], sr[k], sr[k + 1], hf)
-        if off == 0 and k <= G:
-            # the wall cell's wedge and its image on the base grid (_wall_wedge)
-            wside, wsl = _wall_wedge(h, k, sr[G + 1], hf)
-            if wside != 0:
-                shk, hck = _wedge_halves(h[k], wsl, wside)
-                wedge = True
         suk = _limit(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim)
         if wedge:
             suk = 0.0   # the velocity is uniform in a wedge (no momentum without volume in its halves)
@@ -1984,28 +1962,20 @@ def wedge_np(h, lim, thr, sl=None):
     return side, s
 
 
-def wall_np(h, sl, side, s, lim, thr, grid="base"):
+def wall_np(h, sl, side, s, lim, thr):
     """Twin of :func:`_wall_slope` and :func:`_wall_wedge` (arrays with the wall at xi = 0 between the
     ghost G-1 and the cell G, ghosts filled): the slopes ``sl`` and the wedges ``(side, s)`` of
-    :func:`hslope_np` / :func:`wedge_np` with those of the cells next to the wall replaced (copies).
-    ``grid``: "base" or "stag" (NT's staggered grid: only the slopes)."""
+    :func:`hslope_np` / :func:`wedge_np` with those of the wall cell and its image replaced (copies)."""
     sl = np.array(sl, dtype=float)
     side = np.array(side)
     s = np.array(s, dtype=float)
-    if grid == "stag":
-        a = h[G] - h[G - 1]
-        b = h[G + 1] - h[G]
-        if h[G - 1] > thr and h[G] > thr and a > 0.0 and b > 0.0:
-            r = b if b < 2.0 * a else 2.0 * a
-            sl[G], sl[G - 2] = r, -r
-        return sl, side, s
     h0 = h[G]
     b = h[G + 1] - h0
     if h0 > thr and b > 0.0:
         r = b if b < 2.0 * h0 else 2.0 * h0
+        sw = sl[G + 1]
         sl[G], sl[G - 1] = r, -r
         if h[G + 1] > thr and h[G + 2] > thr:
-            sw = sl[G + 1]
             if sw > 0.0 and h0 < 0.5 * sw:
                 side[G], side[G - 1] = -1, 1
                 s[G], s[G - 1] = sw, sw
@@ -2026,16 +1996,13 @@ def hfaces_np(h, lim, thr, wall=False):
     return hw, he
 
 
-def nt_margin_np(h, lim, thr, sl=None, wall=None):
+def nt_margin_np(h, lim, thr, sl=None):
     """Twin of :func:`_nt_margin` for every cell; returns (slope, centre value, wedge?). ``sl``: as in
-    :func:`wedge_np`. ``wall``: None, or "base" / "stag" for the wall rules of :func:`wall_np` on that
-    grid (as :func:`nt_half`)."""
+    :func:`wedge_np`."""
     h = np.asarray(h, dtype=float)
     if sl is None:
         sl = hslope_np(h, lim, thr)
     side, s = wedge_np(h, lim, thr, sl)
-    if wall is not None:
-        sl, side, s = wall_np(h, sl, side, s, lim, thr, wall)
     w = side != 0
     top = np.sqrt(2.0 * h * s * w)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -2399,7 +2366,7 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
         if off != 0:
             fk[:-1] = fk[:-1] | fk[1:]   # a staggered cell has flowed with either base cell
     sl_h = np.where(fk, hslope_np(h, lim, par[P_HFRONT]), hslope_np(h, 4, par[P_HFRONT]))
-    sl_all, hc_all, wd_all = nt_margin_np(h, lim, par[P_HFRONT], sl_h, wall="base" if off == 0 else "stag")
+    sl_all, hc_all, wd_all = nt_margin_np(h, lim, par[P_HFRONT], sl_h)
     shk, hck, wedge = sl_all[k], hc_all[k], wd_all[k]
     suk = np.where(wedge, 0.0, limit_np(uc[k] - uc[k - 1], uc[k + 1] - uc[k], lim))
     sh[k] = shk

@@ -382,9 +382,9 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "chute-box-deposit-alternation": (_case(
                    _chute(56.0, 3.0, 1.0), 18.0, 36.0, ("box", 0.0, 1.0, 1.0), "isotropic", eps=0.05,
                    curvature=True), 16),
-               # F29 addendum (session 6, branch f29): the wall rules let this rear leave the wall, and NT then
-               # roughened the pile on the counter-slope (17 sign changes at 16 cells, main <= 3); with the F31
-               # slopes 15 (<= 16), alternation 4 (wall8 addendum): a guard on the wall rules
+               # F29 addendum (session 6, branch f29): the wall rules in NT's projection let this rear leave the
+               # wall, and NT then roughened the pile on the counter-slope (17 sign changes at 16 cells, main <= 3;
+               # 15 with the F31 slopes, session 8); NT does not take them (wall8), KT does: a guard
                "wall-rules-valley-profile": ({
                    "name": "fuzz-profile-profile", "units": "dimensionless", "scales": {"eps": 0.01},
                    "bed": {"type": "profile", "s": [0.0, 4.0, 5.0, 9.0], "zeta_deg": [28.0, 28.0, -16.0, -16.0]},
@@ -413,12 +413,12 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian", "wall-frictionless-rear-cap"): (
         "stress_findings.md F29 (session 6, open; the F23 family; wall8 addendum): a cap whose rear margin is at "
-        "the wall, variable friction 0 deg at the rear: with the wall rules (the wall cell's inner slope where h "
-        "rises away from the wall) the energy rises by 3.6e-2 of the 5.1e-4 released at 16 cells (> 0.2/16), 0.50 "
-        "/ 0.26 at 8 / 12; 20 and 24 cells pass (9.7e-3, 6.1e-3); without them 0.21 at 16 cells (4.9 / 0.18 / "
-        "0.18 / 6.0e-2 at 8 / 12 / 20 / 24). What is left is not the wall's: the same cap off the wall rises by "
-        "4.9e-2 at 16 cells (the rear margin cells fill while the frictionless rear slows, t = 5.4-6.2; the "
-        "same with limiter='mc': 3.5e-2 at the wall, 4.1e-2 off it)"),
+        "the wall, variable friction 0 deg at the rear: the energy rises by 0.21 of the 2.5e-4 released at 16 "
+        "cells (> 0.2/16); 4.9 / 0.18 / 0.18 / 6.0e-2 at 8 / 12 / 20 / 24 cells. NT's projection moves volume into "
+        "the wall cell, flat by the mirror (9/64 h_xi dx^2 per pair for a linear h). With the wall rules in NT's "
+        "projection too (tried, not taken: they make NT roughen piles at coarse meshes where they turn back, a new "
+        "fuzz failure) 3.6e-2 at 16 cells, 20 and 24 pass; the rest is not the wall's: the same cap off the wall "
+        "rises by 4.9e-2 at 16 cells (its rear margin cells fill while the frictionless rear slows)"),
     ("eulerian", "arc-pressureless-rear-unheld"): (
         "stress_findings.md F31 (session 6, open; f31b addendum): NT, no earth pressure, a cap whose rear lies on "
         "the arc steeper than delta (28.4 > 27 deg): the rear slides into the held front part and piles up in a "

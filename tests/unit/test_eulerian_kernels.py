@@ -735,48 +735,31 @@ def test_nt_projection_of_a_parabolic_flank(flowed):
         np.testing.assert_allclose(T[11:17], d2 / 8.0, rtol=1e-9)    # faces 11 | 12 ... 16 | 17: the front
 
 
-def _nt_pair_np(setup, h, q, dt, flowed=True):
-    """Both NT half steps of the twins (base -> staggered -> base), and the kernels' (hB, the base state).
-    ``flowed``: every cell has flowed (the run's limiter) or none has (MC, F31)."""
+def _kt_stage_both(setup, h, q, held=None, flowed=None):
+    """One KT stage of the kernel and of its twin (no cell frozen): (h1 kernel, h1 twin, faces of the kernel)."""
     n, N = setup.n, h.size
     frozen = np.zeros(N, dtype=np.bool_)
-    fl = np.full(N, flowed)
-    out = []
-    for impl in ("np", "kernel"):
-        hs, qs = np.zeros(N), np.zeros(N)
-        jlo, jhi = K.G - 1, K.G + n - 1
-        if impl == "np":
-            hs, qs = K.nt_half_np(setup.code, h, q, frozen, False, jlo, jhi, 0, dt, 3.0, setup.geo, setup.geos,
-                                  setup.par, 1.0, 2.5, fl)[:2]
-        else:
-            w = np.zeros((18, N))
-            K.nt_half(setup.code, h, q, hs, qs, frozen, fl, False, jlo, jhi, 0, dt, 3.0, setup.geo, setup.geos,
-                      setup.par, w, np.zeros(N), np.zeros(N), np.zeros(N), 1.0, 2.5)
-        K.fill_ghosts_stag(hs, qs, n, True)
-        lo, hi = K.G, K.G + n - 2
-        if impl == "np":
-            h1 = K.nt_half_np(setup.code, hs, qs, frozen, False, lo, hi, -1, dt, 3.0, setup.geos, setup.geo,
-                              setup.par, 1.0, 2.5, fl)[0]
-        else:
-            h1 = np.zeros(N)
-            w = np.zeros((18, N))
-            K.nt_half(setup.code, hs, qs, h1, np.zeros(N), frozen, fl, False, lo, hi, -1, dt, 3.0, setup.geos,
-                      setup.geo, setup.par, w, np.zeros(N), np.zeros(N), np.zeros(N), 1.0, 2.5)
-        out.append((hs, h1))
-    return out
+    held = np.zeros(N, dtype=np.bool_) if held is None else held
+    flowed = np.zeros(N, dtype=np.bool_) if flowed is None else flowed
+    lo, hi = K.G, K.G + n - 1
+    h1, q1 = h.copy(), q.copy()
+    w = np.zeros((18, N))
+    K.kt_stage(setup.code, h, q, h1, q1, frozen, held, flowed, lo, hi, lo, hi, -1.0, setup.geo, setup.par, w,
+               np.zeros(N), np.zeros(N), 1.0, 2.5, n)
+    h1n = K.kt_stage_np(setup.code, h, q, frozen, -1.0, setup.geo, setup.par, n, 1.0, 2.5, held=held,
+                        flowed=flowed)[0]
+    return h1, h1n, (w[1].copy(), w[0].copy())
 
 
-@pytest.mark.parametrize("flowed", [True, False])
 @pytest.mark.parametrize("lim", range(4))
-def test_wall_rules_exact_for_a_linear_pile_and_twins(lim, flowed):
-    """F29: where h rises away from the wall the wall cell takes its inner slope (the mirror made it flat), the
-    first staggered cell its inner one (not clipped by the difference across the staggered wall cell), and a
-    wall cell holding less than half its neighbour's slope the margin wedge (_wall_slope, _wall_wedge). For a
-    linear h at the wall, h(0) = H >= 0, a state at rest: KT's face values are exact (the wall face h(0), even
-    across the wall), and the NT projection onto the staggered grid and back (dt = 0) moves no volume (the
-    limiter's flat wall cell moved 9/64 of h_xi dx^2 into it). The twins agree, on both grids, also with a thin
-    wall cell (the wedge) and with h falling away from the wall (where the rules do not act)."""
-    setup = fv.build(_scene("isotropic"), 20, fv.Options(scheme="nt", limiter=LIMITERS[lim]))
+def test_wall_rules_exact_for_a_linear_pile_and_twins(lim):
+    """F29: where h rises away from the wall the wall cell takes its inner slope (the mirror made it flat) and a
+    wall cell holding less than half its neighbour's slope the margin wedge (_wall_slope, _wall_wedge; KT's
+    reconstruction and held_cells). For a linear h at the wall, h(0) = H >= 0: the face values are exact (the
+    wall face h(0), even across the wall: no mass flux through it), in the twin and in the kernel's KT stage.
+    The twins agree on random states, also with a thin wall cell (the wedge) and with h falling away from the
+    wall (where the rules do not act)."""
+    setup = fv.build(_scene("isotropic"), 20, fv.Options(scheme="kt", limiter=LIMITERS[lim]))
     g, n, N = K.G, setup.n, setup.h0.size
     dx = setup.dx
     thr = setup.par[K.P_HFRONT]
@@ -790,9 +773,10 @@ def test_wall_rules_exact_for_a_linear_pile_and_twins(lim, flowed):
         np.testing.assert_allclose(hw[g:g + 4], H + 2.0 * (x[g:g + 4] - 0.5 * dx), rtol=1e-13, atol=1e-15)
         np.testing.assert_allclose(he[g:g + 4], H + 2.0 * (x[g:g + 4] + 0.5 * dx), rtol=1e-13, atol=1e-15)
         assert he[g - 1] == hw[g]
-        (hs_np, h1_np), (hs_k, h1_k) = _nt_pair_np(setup, h, q, 0.0, flowed)
-        np.testing.assert_allclose(h1_np[g:g + 8], h[g:g + 8], rtol=1e-13, atol=1e-15)
-        np.testing.assert_array_equal(h1_k[g:g + n - 1], h1_np[g:g + n - 1])
+        h1, h1n, (kw, ke) = _kt_stage_both(setup, h, q)
+        np.testing.assert_allclose(kw[g:g + 4], hw[g:g + 4], rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(ke[g - 1:g + 4], he[g - 1:g + 4], rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(h1[g:g + n], h1n[g:g + n], rtol=1e-13, atol=1e-15)
     rng = np.random.default_rng(29)
     acted = {"slope": 0, "wedge": 0, "flat": 0}
     for _ in range(40):
@@ -809,11 +793,12 @@ def test_wall_rules_exact_for_a_linear_pile_and_twins(lim, flowed):
         q = h * rng.normal(0.2, 0.4, N)
         K.fill_ghosts(h, q, n, True)
         side = K._wall_wedge(h, g, K.hslope_np(h, lim, thr)[g + 1], thr)[0]
-        s0 = K._wall_slope(h, g, 0.0, False, thr)
+        s0 = K._wall_slope(h, g, 0.0, thr)
         acted["wedge" if side else ("slope" if s0 != 0.0 else "flat")] += 1
-        (hs_np, h1_np), (hs_k, h1_k) = _nt_pair_np(setup, h, q, 0.2 * dx, flowed)
-        np.testing.assert_allclose(hs_k[g - 1:g + n], hs_np[g - 1:g + n], rtol=1e-13, atol=1e-15)
-        np.testing.assert_allclose(h1_k[g:g + n - 1], h1_np[g:g + n - 1], rtol=1e-13, atol=1e-15)
+        held = rng.random(N) < 0.3
+        flowed = rng.random(N) < 0.7
+        h1, h1n, _ = _kt_stage_both(setup, h, q, held, flowed)
+        np.testing.assert_allclose(h1[g:g + n], h1n[g:g + n], rtol=1e-13, atol=1e-15)
         hw, he = K.hfaces_np(h, lim, thr, wall=True)
         assert he[g - 1] == hw[g] and hw[g] >= 0.0
     assert min(acted.values()) > 0, acted
