@@ -237,9 +237,7 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   volume with it and feels the central pressure, as in the static test. One exception, the layer of a
   captured stopping shock (F33): a held cell that has flowed is not rigid at its face to a wet neighbour
   (thicker than ``h_rest``) that has flowed and moves into it; that face takes the central flux ("flowed":
-  once faster than the speed friction removes in one step, the stopping criterion's flag), its mass flux
-  clipped at 0 where it would leave the held cell (what leaves a cell without velocity is diffusion: a
-  slow frictionless rear moving into a held cell kept u != 0 with no mass flux, F29). A rigid face
+  once faster than the speed friction removes in one step, the stopping criterion's flag). A rigid face
   there gave the held cell all that arrived until the neighbour stopped in turn, and switched its face
   flux at the hold: the shock's phase relative to the grid was locked into the deposit as an odd-even
   staircase. Where either cell has not flowed (a creeping pile at its static threshold, a dry cell

@@ -990,18 +990,14 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
                 # the speed |u| + c that does not vanish at rest, moved the volume of a pile at its
                 # static threshold: fuzz arc-threshold-cap, 8x the energy rise, F31), and a cell held
                 # because it was dry at the step's start that the first stage wetted (an advancing front
-                # in the second stage, as before). The central mass flux of that face is clipped at 0
-                # where it would leave the held side (F29, wall8): a held cell has no velocity, so what
-                # leaves it is diffusion against the stream. Unclipped, the diffusion out of a held cell
-                # balanced the advection of a slow frictionless rear into it (fuzz wall-frictionless-rear-
-                # cap, KT 16 cells: u ~0.02 for ever with no mass flux, the volume moved upslope).
+                # in the second stage, as before).
                 dryl = hl <= hd and h[j] <= hd
                 dryr = hr <= hd and h[i] <= hd
                 # (an isolated held cell inside a moving region is no static region: not rigid)
-                exl = held[j] and not dryl and (held[j - 1] or held[i])
-                exr = held[i] and not dryr and (held[j] or held[i + 1])
-                rigl = exl and not (q[i] < 0.0 and h[i] > hrs and flowed[i] and flowed[j])
-                rigr = exr and not (q[j] > 0.0 and h[j] > hrs and flowed[j] and flowed[i])
+                rigl = held[j] and not dryl and (held[j - 1] or held[i]) and not (
+                    q[i] < 0.0 and h[i] > hrs and flowed[i] and flowed[j])
+                rigr = held[i] and not dryr and (held[j] or held[i + 1]) and not (
+                    q[j] > 0.0 and h[j] > hrs and flowed[j] and flowed[i])
                 if (frozen[j] or frozen[i] or (rigl and (rigr or dryr or (q[i] == 0.0 and h[i] > hrs)))
                         or (rigr and (dryl or (q[j] == 0.0 and h[j] > hrs)))):
                     fh[j] = 0.0
@@ -1016,13 +1012,7 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
                     hp = h[i] if (qr >= 0.0 and h[i] < hr) else hr
                     fq[j] = fh[j] * ur + 0.5 * br * hp * hp
                 else:
-                    fc = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
-                    # a shock-layer face carries no volume out of its held side
-                    if exr and fc < 0.0:
-                        fc = 0.0
-                    elif exl and fc > 0.0:
-                        fc = 0.0
-                    fh[j] = fc
+                    fh[j] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
                     fq[j] = (0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr)
                              - 0.5 * a * (qr - ql))
         hl = he
@@ -2287,10 +2277,8 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     hrs = par[P_HREST]
     # (a held side that has flowed is not rigid at a face to a wet neighbour that has flowed and moves into
     # it: a stopping shock's layer, F33)
-    exl = held[j] & ~dryl & nb[j]
-    exr = held[j + 1] & ~dryr & nb[j + 1]
-    rigl = exl & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs) & flowed[j + 1] & flowed[j])
-    rigr = exr & ~((q[j] > 0.0) & (h[j] > hrs) & flowed[j] & flowed[j + 1])
+    rigl = held[j] & ~dryl & nb[j] & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs) & flowed[j + 1] & flowed[j])
+    rigr = held[j + 1] & ~dryr & nb[j + 1] & ~((q[j] > 0.0) & (h[j] > hrs) & flowed[j] & flowed[j + 1])
     zero = (frozen[j] | frozen[j + 1] | (rigl & (rigr | dryr | ((q[j + 1] == 0.0) & (h[j + 1] > hrs))))
             | (rigr & (dryl | ((q[j] == 0.0) & (h[j] > hrs)))))
     onlyr = ~zero & rigr
@@ -2298,9 +2286,6 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     fh = np.where(zero, 0.0, 0.5 * (ql + qr) - 0.5 * a * (hr - hl))
     fh = np.where(onlyr, np.maximum(ql, 0.0), fh)
     fh = np.where(onlyl, np.minimum(qr, 0.0), fh)
-    cen = ~zero & ~rigr & ~rigl
-    fh = np.where(cen & exr & (fh < 0.0), 0.0, fh)
-    fh = np.where(cen & exl & (fh > 0.0), 0.0, fh)
     fq = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
     fq = np.where(zero, 0.25 * (bl * hl * hl + br * hr * hr), fq)
     # a moving side that moves away from a rigid face: the face pressure at most its own (F19)

@@ -419,6 +419,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "projection too (tried, not taken: they make NT roughen piles at coarse meshes where they turn back, a new "
         "fuzz failure) 3.6e-2 at 16 cells, 20 and 24 pass; the rest is not the wall's: the same cap off the wall "
         "rises by 4.9e-2 at 16 cells (its rear margin cells fill while the frictionless rear slows)"),
+    ("eulerian-kt", "wall-frictionless-rear-cap"): (
+        "stress_findings.md F29 (session 6, open; the F23 family; wall8 addendum): KT on the same scene, with the "
+        "wall rules: 1.8e-2 of the released at 16 cells (> 0.2/16), 3.3e-2 / 3.8e-2 at 8 / 12; 20-32 cells pass "
+        "(4.6e-3, 1.2e-4, 0); before them 3.4e-2 at 16 (9.2e-2 / 8.3e-2 / 1.0e-2 / 3.9e-3 at 8 / 12 / 20 / 24). "
+        "Most of what is left rises from t = 5.2 on in a spurious stationary state: the frictionless rear cells 0-1 "
+        "move at u ~0.02-0.026 into the held (and flowed) cell 2, whose face to them takes F33's central flux; its "
+        "diffusion out of the held cell balances the advection into it, so no mass moves while u stays (4.0e-6 of "
+        "the 6.0e-6 rise). Clipping that face's mass flux at 0 passes here (9.8e-3) but fails the slow "
+        "drag_thin_margins KT 400 rest test (with the wall rules) and can itself leave u != 0 with no mass flux"),
     ("eulerian", "arc-pressureless-rear-unheld"): (
         "stress_findings.md F31 (session 6, open; f31b addendum): NT, no earth pressure, a cap whose rear lies on "
         "the arc steeper than delta (28.4 > 27 deg): the rear slides into the held front part and piles up in a "
