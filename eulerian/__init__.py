@@ -61,7 +61,7 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   limiter makes the wall cell flat. Where h rises away from the wall that cell holds its volume too
   close to the wall: KT's diffusion at its inner face moved volume into it, upslope, and the wall
   face carried ``beta h_0^2/2`` against a cap's margin on it (F23). There, and only there, KT's
-  reconstruction and the static test of the held cells (both schemes) give the wall cell its inner
+  reconstruction and its static test of the held cells give the wall cell its inner
   difference (``<= 2 h_0``: wall face >= 0) and its image the mirrored slope (even across the wall:
   no mass flux), a partly filled wall cell the margin wedge. A linear h at the wall is reconstructed
   exactly. Where h falls away from the wall (behind a shock reflected there) the wall cell stays flat

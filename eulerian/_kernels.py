@@ -206,7 +206,7 @@ def _hslope(h, i, lim, thr):
 def _wall_slope(h, k, s, thr):
     """The slope of cell k next to the wall at xi = 0, given ``s``, its slope by :func:`_hslope` (the
     slope of every other cell, returned unchanged). KT's reconstruction and the static test of
-    :func:`held_cells` (both schemes); NT's projection does not take it (see below).
+    :func:`held_cells` for KT; NT (projection and static test) does not take it (see below).
 
     The wall mirrors h (even) and q (odd) across xi = 0 (:func:`fill_ghosts`). The even image has a
     kink at the wall wherever ``h_xi != 0`` there, as a margin has: a difference taken across the wall
@@ -576,8 +576,11 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
     front, not a static region). A run that fails any of these is left unheld as a whole. The case
     it was made for (F23): a cap against the wall on the static threshold, whose wall cell (flat by the
     mirror, the wall face carrying ``beta h_0^2/2``) was driven beyond its friction while the block of
-    three cells held; since F29's wall rules (:func:`_wall_slope`) that cell is held on its own. Steps
-    in a pile's thickness still make such blocks (tests/unit: a random-walk box on its threshold).
+    three cells held; with F29's wall rules (:func:`_wall_slope`, KT only: the static drive is KT's
+    reconstruction) that cell is held on its own; NT's reconstruction keeps the flat wall cell, and so
+    does its static test (with the rules there, pluss87 NT's front at 100 cells moved by 1.5e-3 and the
+    runout ladder's increments lost their order). Steps in a pile's thickness still make such blocks
+    (tests/unit: a random-walk box on its threshold).
     The chains are looked for between the first and last cell the pairs left unheld (no extra scan).
     Every held wet cell must also be in static equilibrium across its faces (:func:`_faces_hold`).
     ``dsv``, ``rsv``: work arrays for the drives and resistances of the cells at rest.
@@ -587,6 +590,8 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
     dx = par[P_DX]
     hd = par[P_HDRY]
     hf = par[P_HFRONT]
+    # the wall rules (KT's reconstruction) act where the wall cell is thicker than wt: never for NT
+    wt = hf if (code // 1000000) % 10 == 0 else math.inf
     last = -10          # the last cell whose neighbourhood was reconstructed (its values are reused)
     hW0 = hE0 = hWp = hEp = 0.0
     bm = b0 = bp = 0.0
@@ -614,21 +619,21 @@ def held_cells(code, h, q, rested, held, geo, geos, par, i0, i1, rear, front, n,
         else:
             bm = _beta(code, 0.0, geo[3, i - 1], par)
             b0 = _beta(code, 0.0, geo[3, i], par)
-            sn = _wall_slope(h, i - 2, _hslope(h, i - 2, lim, hf), hf)
-            sm = _wall_slope(h, i - 1, _hslope(h, i - 1, lim, hf), hf)
-            s0 = _wall_slope(h, i, _hslope(h, i, lim, hf), hf)
-            sp = _wall_slope(h, i + 1, _hslope(h, i + 1, lim, hf), hf)
+            sn = _wall_slope(h, i - 2, _hslope(h, i - 2, lim, hf), wt)
+            sm = _wall_slope(h, i - 1, _hslope(h, i - 1, lim, hf), wt)
+            s0 = _wall_slope(h, i, _hslope(h, i, lim, hf), wt)
+            sp = _wall_slope(h, i + 1, _hslope(h, i + 1, lim, hf), wt)
             hEm = _faces5(h[i - 3], h[i - 2], h[i - 1], h[i], h[i + 1], sn, sm, s0, hf)[1]
             hW0, hE0 = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], sm, s0, sp, hf)
             if i <= G + 1:
                 # the wall cell's wedge and its image (_wall_wedge)
-                hEm = _wall_faces(h, i - 1, _hslope(h, G + 1, lim, hf), hf, 0.0, hEm)[1]
-                hW0, hE0 = _wall_faces(h, i, _hslope(h, G + 1, lim, hf), hf, hW0, hE0)
+                hEm = _wall_faces(h, i - 1, _hslope(h, G + 1, lim, hf), wt, 0.0, hEm)[1]
+                hW0, hE0 = _wall_faces(h, i, _hslope(h, G + 1, lim, hf), wt, hW0, hE0)
         bp = _beta(code, 0.0, geo[3, i + 1], par)
-        sq = _wall_slope(h, i + 2, _hslope(h, i + 2, lim, hf), hf)
+        sq = _wall_slope(h, i + 2, _hslope(h, i + 2, lim, hf), wt)
         hWp, hEp = _faces5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], s0, sp, sq, hf)
         if i + 1 <= G:
-            hWp, hEp = _wall_faces(h, i + 1, _hslope(h, G + 1, lim, hf), hf, hWp, hEp)
+            hWp, hEp = _wall_faces(h, i + 1, _hslope(h, G + 1, lim, hf), wt, hWp, hEp)
         last = i
         pl = 0.25 * (bm * hEm * hEm + b0 * hW0 * hW0)
         pr = 0.25 * (b0 * hE0 * hE0 + bp * hWp * hWp)
@@ -2100,7 +2105,7 @@ def held_cells_np(code, h, q, rested, geo, par, rear, front, geos=None, chain=Tr
     dx = par[P_DX]
     N = h.size
     i = np.arange(G, N - G)
-    hW, hE = hfaces_np(h, lim, par[P_HFRONT], wall=True)
+    hW, hE = hfaces_np(h, lim, par[P_HFRONT], wall=(code // 1000000) % 10 == 0)
     b = beta_np(code, np.zeros(N), geo[3], par)
     pl = 0.25 * (b[i - 1] * hE[i - 1] ** 2 + b[i] * hW[i] ** 2)
     pr = 0.25 * (b[i] * hE[i] ** 2 + b[i + 1] * hW[i + 1] ** 2)

@@ -406,7 +406,12 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "wall-profile-cap-short-output": (_case(
                    {"type": "profile", "s": [0.0, 4.961243755299613, 5.461243755299613, 10.586243755299613],
                     "zeta_deg": [44.75789789903384, 44.75789789903384, 0.0, 0.0]}, 6.082, 24.328,
-                   ("cap", 0.0, 1.638671875, 0.75), "off", eps=0.3, curvature=True, drag=0.002), 16)}
+                   ("cap", 0.0, 1.638671875, 0.75), "off", eps=0.3, curvature=True, drag=0.002), 16),
+               # wall8 (session 8, NT campaign seed 96, the same on main): F29's cap without earth pressure and
+               # with 3.75 deg of rear friction
+               "wall-pressureless-rear-cap": (_case(
+                   {"type": "plane", "slope_deg": 5.0, "length": 6.0}, 0.0, 15.0, ("cap", 0.0, 1.0, 1.0), "off",
+                   variable_friction={"front_deg": 15.0, "rear_deg": 3.75}), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -428,6 +433,14 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "diffusion out of the held cell balances the advection into it, so no mass moves while u stays (4.0e-6 of "
         "the 6.0e-6 rise). Clipping that face's mass flux at 0 passes here (9.8e-3) but fails the slow "
         "drag_thin_margins KT 400 rest test (with the wall rules) and can itself leave u != 0 with no mass flux"),
+    ("eulerian", "wall-pressureless-rear-cap"): (
+        "stress_findings.md F29 wall8 addendum (session 8, open, the same on main): F29's cap without earth "
+        "pressure, rear friction 3.75 deg (found by an NT campaign, seed 96, after 507 examples): the pile hardly "
+        "moves (4.1e-7 released at 16 cells) and the energy rises 2.1e2 times that at 16 cells, 25 times at 20, "
+        "0.135 of the 3.6e-5 released at 24; the Lagrangian forms end in a SolverError (a tangled mesh)"),
+    ("eulerian-kt", "wall-pressureless-rear-cap"): (
+        "stress_findings.md F29 wall8 addendum (session 8, open): KT on the same scene: 0.108 of the 2.0e-4 "
+        "released at 16 cells (main 0.103); 20 and 24 cells pass (main: 24 fails, 3.1e-2)"),
     ("eulerian", "arc-pressureless-rear-unheld"): (
         "stress_findings.md F31 (session 6, open; f31b addendum): NT, no earth pressure, a cap whose rear lies on "
         "the arc steeper than delta (28.4 > 27 deg): the rear slides into the held front part and piles up in a "

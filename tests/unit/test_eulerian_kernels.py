@@ -286,26 +286,34 @@ def test_wall_cell_of_the_threshold_cap_is_held_on_its_own():
     """F23, F29: the cap's rear margin on the wall. The mirror made the wall cell flat (the wall face carrying
     beta h0^2/2 although the cap's h is 0 there), which drove it beyond its friction; F23's chain rule then held
     it with the block of the first three cells. With the wall rules (_wall_slope: the wall cell's inner slope
-    where h rises away from the wall) it is held on its own, as the same cap's rear margin cell away from the
-    wall is, without chains; and neither scheme takes a step."""
-    setup, h, q, rear, front = _wall_threshold_cap_state()
-    g, n, N = K.G, setup.n, h.size
-    rested = np.zeros(N, dtype=np.bool_)
-    alone = K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear, front, setup.geos, chain=False)
-    assert alone[g:g + n].all()
-    held = np.zeros(N, dtype=np.bool_)
-    K.held_cells(setup.code, h, q, rested, held, setup.geo, setup.geos, setup.par, g, g + n - 1, rear, front, n,
-                 np.zeros(N), np.zeros(N))
-    assert held[g:g + n].all()
+    where h rises away from the wall; KT's reconstruction and its static test) it is held on its own, as the
+    same cap's rear margin cell away from the wall is, without chains. NT keeps the flat wall cell (its
+    projection does not take the rules, nor does its static test): there the chain holds it, as before. Neither
+    scheme takes a step."""
+    for scheme in ("kt", "nt"):
+        setup, h, q, rear, front = _wall_threshold_cap_state(scheme)
+        g, n, N = K.G, setup.n, h.size
+        rested = np.zeros(N, dtype=np.bool_)
+        alone = K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear, front, setup.geos,
+                                chain=False)
+        if scheme == "kt":
+            assert alone[g:g + n].all()
+        else:
+            assert np.nonzero(~alone[g:g + n])[0].tolist() == [0]
+        held = np.zeros(N, dtype=np.bool_)
+        K.held_cells(setup.code, h, q, rested, held, setup.geo, setup.geos, setup.par, g, g + n - 1, rear, front,
+                     n, np.zeros(N), np.zeros(N))
+        assert held[g:g + n].all()
+        assert np.array_equal(held[g:g + n], K.held_cells_np(setup.code, h, q, rested, setup.geo, setup.par, rear,
+                                                             front, setup.geos)[g:g + n])
+        m = fv.March(fv.build(setup.scene, 16, fv.Options(scheme=scheme)))
+        m.advance_to(1.0)
+        assert m.at_rest and m.steps == 0 and m.stop_time == 0.0
     # the wall cell's west face: the cap (h = 2 xi - 2 xi^2) continued linearly from inside, 2/3 * 2 dx^2 off its
     # h(0) = 0 (the mirror's flat cell put h0 = 0.06 there); even across the wall (its image's east face)
     hw, he = K.hfaces_np(h, 0, setup.par[K.P_HFRONT], wall=True)
     dx = setup.par[K.P_DX]
     assert hw[g] == pytest.approx(4.0 / 3.0 * dx * dx, rel=1e-9) and he[g - 1] == hw[g]
-    for scheme in ("nt", "kt"):
-        m = fv.March(fv.build(setup.scene, 16, fv.Options(scheme=scheme)))
-        m.advance_to(1.0)
-        assert m.at_rest and m.steps == 0 and m.stop_time == 0.0
 
 
 def _random_block_state(setup, rng):
