@@ -369,6 +369,11 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "plane-cap-spread-wiggle": (_case(
                    _plane_bed(5.0), 0.0, 15.0, ("cap", 0.0, 1.5, 0.5), "active-passive", eps=1.0,
                    variable_friction={"front_deg": 0.0, "rear_deg": 7.5}), 16),
+               "arc-near-threshold-cap": (_case(
+                   {"type": "arc", "slope_deg": 38.0, "a": 0.109375, "length": 8.0}, 30.938, 33.0,
+                   ("cap", 1.3125, 1.0, 1.0), "isotropic"), 18),
+               "chute-cap-runout-wiggle": (_case(
+                   _chute(20.0, 3.0, 1.0), 7.5, 15.0, ("cap", 0.9, 2.0, 1.0), "active-passive", eps=0.3), 16),
                "plane-box-drag-head": (_case(
                    _plane_bed(28.0), 0.0, 15.0, ("box", 0.0, 2.0, 1.0), "active-passive", drag=0.01,
                    variable_friction={"front_deg": 0.0, "rear_deg": 0.0}), 16),
@@ -500,6 +505,30 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "32 / 48 cells, the same with any shock viscosity (0-2: a spreading flow); with pressure_form='paper' "
         "4 / 5 / 5 / 5 / 5 / 3 / 2 (passes, on the bound), the paper form the same; NT and KT pass. Found by a "
         "lagrangian-dissipative campaign on lag8 (seed 84, 405 examples)"),
+    ("eulerian", "arc-near-threshold-cap"): (
+        "stress_findings.md F31 family (open, not diagnosed; session-8 closing note): a cap on the arc just inside "
+        "its static threshold (delta 30.9 deg, isotropic, eps 0.01; the continuum static margin 1.02e-3, just "
+        "above the fuzz's 1e-3 for 'nothing may move'): NT moves it (max |u| 7.4e-4, h changes by 2.9e-3) and "
+        "its energy rises by 5.7e-6, 2.0e4 times the 2.8e-10 released at 18 cells (1.1e4 / 7.7e3 times at 12 / "
+        "24; 16, 20, 32 pass). The same on da88eae. Found by an NT campaign on main (session 8, seed 111, after "
+        "~600 examples): NT's first random failure since session 7's 5,000 clean examples"),
+    ("eulerian-kt", "arc-near-threshold-cap"): (
+        "the same scene (session 8, not diagnosed): KT keeps u = 0 but h changes by 1.5e-2 at 18 cells (a held "
+        "pile changed shape: the F31 diffusion of a pile at rest; kt8b's gate does not stop it, max |u| 1.3e-2 "
+        "there)"),
+    ("lagrangian", "arc-near-threshold-cap"): (
+        "the same scene (session 8, not diagnosed): the paper form moves the held pile (max |u| 1.0e-4, h "
+        "changes by 6.9e-4 at 18 cells): the discrete margin gradient exceeds friction where the continuum "
+        "static margin is 1.02e-3"),
+    ("lagrangian-dissipative", "arc-near-threshold-cap"): (
+        "the same scene (session 8, not diagnosed): the dissipative form as the paper form (max |u| 9.9e-5, h "
+        "changes by 6.9e-4 at 18 cells)"),
+    ("lagrangian", "chute-cap-runout-wiggle"): (
+        "stress_findings.md F34 (open; session-8 closing note): the Lagrangian paper form, a cap on the 20 deg "
+        "chute (delta 7.5, active-passive, eps 0.3): alternation 6 at 12 and 16 cells (4 / 6 / 6 / 4 / 4 / 4 / 3 "
+        "at 8 / 12 / 16 / 20 / 24 / 32 / 48), the same on da88eae; the dissipative form 3 / 4 / 4 / 3 / 2 / 2 / 2 "
+        "(on da88eae 6 at 20 cells: fixed by the energy pressure and the shock viscosity), NT 2-3, KT 2-3. "
+        "Found by a lagrangian campaign on main (session 8, seed 112, after ~300 examples)"),
     ("lagrangian", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a frictionless box on the "
         "28 deg plane, eps 0.01, drag 0.01 (c/eps = 1): at t = 11.76 the whole pile stretches (u rises "
