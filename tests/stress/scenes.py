@@ -144,13 +144,19 @@ def constant_k(scene: sh.Scene) -> sh.Scene:
     return scene.with_changes({"effects": {"earth_pressure": "isotropic"}}, name=scene.name + "+isotropic")
 
 
-def static_margin(scene: sh.Scene, n: int = 20001) -> float:
+def static_margin(scene: sh.Scene, n: int = 20001, pressure: tuple[float, ...] = (1.0,)) -> float:
     """Smallest margin of static friction over the released pile, for both K_act and K_pass:
     ``min(tan delta cos zeta - |sin zeta - eps K cos zeta h0_xi|)``; positive means every point is held
     at rest (NOTES.md, "Where u = 0 the Coulomb term is set-valued"). K is the scene's: K_act and K_pass
     of the material, 1 with isotropic pressure, 0 with earth pressure off (session 6: the material's K
     were taken whatever the effects said, so a pressureless cap whose rear lies on a slope steeper than
-    delta counted as held, and the fuzz asserted that it did not move)."""
+    delta counted as held, and the fuzz asserted that it did not move).
+
+    ``pressure`` scales the earth-pressure gradient; the margin is the smallest over the scales given.
+    ``pressure=(0.0, 1.0)`` asks whether the pile is held whatever fraction of its pressure gradient a mesh
+    sees: the drive is convex in the scale, so the two ends bound every scale between them (session 9: a
+    cell that straddles a margin sees only part of the gradient there, so a pile that only its pressure
+    holds need not be held on a coarse mesh; ``arc-near-threshold-cap`` in test_fuzz.py)."""
     rel, bed, mat = scene.release, scene.bed, scene.material
     xi = np.linspace(rel.rear, rel.front, n)[1:-1]
     hx = np.gradient(rel.thickness(xi), xi)
@@ -158,7 +164,7 @@ def static_margin(scene: sh.Scene, n: int = 20001) -> float:
     ep = sh.find_effect(sh.build_effects(scene), sh.EarthPressure)
     ks = (ep.k_act, ep.k_pass) if ep is not None else (0.0,)
     worst = math.inf
-    for K in ks:
+    for K in {lam * k for k in ks for lam in pressure}:
         drive = np.abs(np.sin(z) - scene.eps * K * np.cos(z) * hx)
         worst = min(worst, float(np.min(math.tan(mat.delta) * np.cos(z) - drive)))
     return worst

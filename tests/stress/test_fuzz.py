@@ -154,9 +154,13 @@ def fuzz_one(solver: str, data: dict, cells: int, options: dict | None = None, e
     inv.check_oscillation(res, OSC_CHANGES, label, max_alternation=OSC_ALTERNATION, rel=OSC_REL,
                           per_wet=OSC_PER_WET)
     if (scene.release.shape != "box" and "variable_friction" not in data["effects"]
-            and S.static_margin(scene) > 1e-3):
+            and S.static_margin(scene, pressure=(0.0, 1.0)) > 1e-3):
         # static friction holds every point of a continuous release (for K_act and K_pass; a box's edges
-        # are jumps, never held): nothing may move
+        # are jumps, never held), with its pressure gradient and without it: nothing may move. (Session 9:
+        # with the gradient only, a pile that its pressure holds at the rear was asserted held; a mesh cell
+        # that straddles the margin sees part of that gradient, and arc-near-threshold-cap moved in all four
+        # configurations at 12 / 18 cells. The Lagrangian forms converge to rest there: h changes by 3.8e-3 /
+        # 1.3e-3 / 6.9e-4 / 2.8e-4 / 0 at 12 / 16 / 18 / 20 / 24 cells, the energy never rises.)
         assert np.all(np.asarray(res.u) == 0.0), f"{label}: a pile held by static friction moved"
         assert np.array_equal(np.asarray(res.h)[-1], np.asarray(res.h)[0]), f"{label}: a held pile changed shape"
     status = "ok"
@@ -372,6 +376,11 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "arc-near-threshold-cap": (_case(
                    {"type": "arc", "slope_deg": 38.0, "a": 0.109375, "length": 8.0}, 30.938, 33.0,
                    ("cap", 1.3125, 1.0, 1.0), "isotropic"), 18),
+               # session 9: KT passes the 18-cell case since the fuzz asks "held" only of a pile held with
+               # and without its pressure gradient, but not 8-14 cells
+               "arc-near-threshold-cap-12": (_case(
+                   {"type": "arc", "slope_deg": 38.0, "a": 0.109375, "length": 8.0}, 30.938, 33.0,
+                   ("cap", 1.3125, 1.0, 1.0), "isotropic"), 12),
                "chute-cap-runout-wiggle": (_case(
                    _chute(20.0, 3.0, 1.0), 7.5, 15.0, ("cap", 0.9, 2.0, 1.0), "active-passive", eps=0.3), 16),
                "plane-box-drag-head": (_case(
@@ -506,23 +515,24 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "4 / 5 / 5 / 5 / 5 / 3 / 2 (passes, on the bound), the paper form the same; NT and KT pass. Found by a "
         "lagrangian-dissipative campaign on lag8 (seed 84, 405 examples)"),
     ("eulerian", "arc-near-threshold-cap"): (
-        "stress_findings.md F31 family (open, not diagnosed; session-8 closing note): a cap on the arc just inside "
-        "its static threshold (delta 30.9 deg, isotropic, eps 0.01; the continuum static margin 1.02e-3, just "
-        "above the fuzz's 1e-3 for 'nothing may move'): NT moves it (max |u| 7.4e-4, h changes by 2.9e-3) and "
-        "its energy rises by 5.7e-6, 2.0e4 times the 2.8e-10 released at 18 cells (1.1e4 / 7.7e3 times at 12 / "
-        "24; 16, 20, 32 pass). The same on da88eae. Found by an NT campaign on main (session 8, seed 111, after "
-        "~600 examples): NT's first random failure since session 7's 5,000 clean examples"),
-    ("eulerian-kt", "arc-near-threshold-cap"): (
-        "the same scene (session 8, not diagnosed): KT keeps u = 0 but h changes by 1.5e-2 at 18 cells (a held "
-        "pile changed shape: the F31 diffusion of a pile at rest; kt8b's gate does not stop it, max |u| 1.3e-2 "
-        "there)"),
-    ("lagrangian", "arc-near-threshold-cap"): (
-        "the same scene (session 8, not diagnosed): the paper form moves the held pile (max |u| 1.0e-4, h "
-        "changes by 6.9e-4 at 18 cells): the discrete margin gradient exceeds friction where the continuum "
-        "static margin is 1.02e-3"),
-    ("lagrangian-dissipative", "arc-near-threshold-cap"): (
-        "the same scene (session 8, not diagnosed): the dissipative form as the paper form (max |u| 9.9e-5, h "
-        "changes by 6.9e-4 at 18 cells)"),
+        "stress_findings.md F31 family (open; session 9 addendum): a cap on the arc just inside its static threshold "
+        "(delta 30.9 deg, isotropic, eps 0.01; its rear is held by its pressure gradient alone: the continuum static "
+        "margin is 1.02e-3 with it and -3.3e-2 without it, so since session 9 the fuzz no longer asserts that "
+        "nothing moves, and KT and both Lagrangian forms pass). NT at 12 / 18 / 24 cells (16, 20, 32 are held): "
+        "the rear margin cell, which sees part of the gradient, slides; NT's projection spreads a film (h 1e-5, "
+        "below h_rest) into the dry cells upslope, where the bed (37 deg) is steeper than delta, so the film slides "
+        "back (u up to 7.6e-2 at 24 cells) and is spread again: the run never rests by t = 12, and the energy "
+        "rises by 5.7e-6, 2.0e4 times the 2.8e-10 released at 18 cells. Found by an NT campaign (session 8, "
+        "seed 111, after ~600 examples)"),
+    ("eulerian", "arc-near-threshold-cap-12"): (
+        "the same scene at 12 cells (session 9): NT's film as at 18 cells (max |u| 1.5e-3; the energy rises by "
+        "1.6e-5, 1.1e4 times the 1.4e-9 released)"),
+    ("eulerian-kt", "arc-near-threshold-cap-12"): (
+        "stress_findings.md F31 family, session 9 addendum (open): KT on the same scene at 12 cells: u is 0 at "
+        "every output, but the steps before it rests (t = 0.13) change h by 1.0e-2 (the rear margin cell sees part "
+        "of the pressure gradient and is not held; not diagnosed further), and "
+        "the energy then rises by 1.87e-6 = 5.1e-2 of the 3.66e-5 released (> 0.2/12; numerical 100 % of the "
+        "budget, friction 0 %). 8, 9, 11, 12, 14 cells fail; 10, 13, 15-24 pass"),
     ("lagrangian", "chute-cap-runout-wiggle"): (
         "stress_findings.md F34 (open; session-8 closing note): the Lagrangian paper form, a cap on the 20 deg "
         "chute (delta 7.5, active-passive, eps 0.3): alternation 6 at 12 and 16 cells (4 / 6 / 6 / 4 / 4 / 4 / 3 "
