@@ -496,8 +496,8 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "alternates over 6 cells at 16 cells; 6 / 6 / 6 / 5 / 5 / 4 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
         "(k_form='node' 6 / 5 / 6 / 6 / 6 / 5 / 3); NT and KT pass. The shock viscosity (session 8, lag8) "
         "passes it (shock_viscosity=0.5: 3 / 4 / 4 / 3 / 3 / 3 / 2) but is not the paper form's default: it "
-        "moves the paper form's deposit rear (pluss87 +0.27 / +0.13 / +0.04 at 100 / 200 / 400 cells), a "
-        "decision (test_shock_viscosity_closes_f34_rear_bores)"),
+        "moves the paper form's deposit rear (pluss87 +0.27 / +0.13 / +0.04 at 100 / 200 / 400 cells); "
+        "decided in session 9: the paper form stays the published scheme (test_shock_viscosity_closes_f34_rear_bores)"),
     ("lagrangian", "profile-cap-rear-bore"): (
         "stress_findings.md F34 addendum (session 8, open): the Lagrangian paper form, a cap on a 20 deg slope "
         "that turns to the flat over one unit, active-passive, eps 0.3, delta 11.25: the front part comes to rest "
