@@ -313,6 +313,8 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "frictionless-chute": (_frictionless_chute(), 16),
                "profile-negative-h": (_profile_plane(), 21),
                "box-slump": (_box_slump(), 18),
+               # session 9: found by running the regression scenes at every resolution of the fuzz (8-24)
+               "box-slump-14": (_box_slump(), 14),
                "valley-outlet": (_valley_outlet(), 16),
                "pressureless-plane-cap": (_pressureless_plane_cap(), 20),
                "pressureless-arc-box": (_pressureless_arc_box(), 16),
@@ -344,6 +346,9 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    0.0, 15.0, ("box", 0.9, 2.0, 1.0), "isotropic", eps=0.05), 16),
                "arc-threshold-cap-rear": (_case(
                    _arc(23.0), 20.0, 20.0, ("cap", 0.5625, 1.0, 0.5), "active-passive"), 16),
+               # session 9: NT fails this scene at 10 cells only (a sweep of 8-24 cells)
+               "arc-threshold-cap-rear-10": (_case(
+                   _arc(23.0), 20.0, 20.0, ("cap", 0.5625, 1.0, 0.5), "active-passive"), 10),
                "held-deposit-staircase": (_case(
                    _chute(21.0, 2.5, 1.0), 19.25, 22.0, ("box", 0.0, 0.5, 0.75), "isotropic", eps=0.5,
                    curvature=True, drag=0.01), 17),
@@ -533,6 +538,19 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "of the pressure gradient and is not held; not diagnosed further), and "
         "the energy then rises by 1.87e-6 = 5.1e-2 of the 3.66e-5 released (> 0.2/12; numerical 100 % of the "
         "budget, friction 0 %). 8, 9, 11, 12, 14 cells fail; 10, 13, 15-24 pass"),
+    ("eulerian-kt", "box-slump-14"): (
+        "session 9 (open; found by a sweep of the regression scenes over 8-24 cells): KT on F19's box slump at "
+        "14 cells, the only resolution of 8-24 that fails (the box is held at once at 10, 12, 13, 16, 20, 24; it "
+        "slumps and passes at 15, 18): the energy rises by 3.36e-5 = 4.3e-2 of the 7.9e-4 released. At the "
+        "slumping front a held cell (h 0.966), a moving one (0.47) and the margin cell (0.06) whose sub-cell "
+        "wedge puts 0.248 at its inner face against the moving neighbour's 0.225: the central diffusion runs "
+        "upslope, and h of the moving cell rises while both move down (t = 1.9-3.4). Clamping the wedge's inner "
+        "face at the neighbour's passes here but fails other scenes (stress_findings.md F31 session-9 addendum)"),
+    ("eulerian-kt", "arc-threshold-cap-rear-10"): (
+        "the F31 family (open): KT fails the scene at 8-24 cells, 10 included (4.97e-2 of the released)"),
+    ("eulerian", "arc-threshold-cap-rear-10"): (
+        "the F31 family (session 9, open; a sweep over 8-24 cells): NT at 10 cells, the only resolution of 8-24 "
+        "where it fails: the energy rises by 3.0e-5 = 3.7e-2 of the 8.2e-4 released (> 0.2/10)"),
     ("lagrangian", "chute-cap-runout-wiggle"): (
         "stress_findings.md F34 (open; session-8 closing note): the Lagrangian paper form, a cap on the 20 deg "
         "chute (delta 7.5, active-passive, eps 0.3): alternation 6 at 12 and 16 cells (4 / 6 / 6 / 4 / 4 / 4 / 3 "
