@@ -16,7 +16,7 @@ __all__ = ["solve"]
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
           viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual",
-          shock_viscosity: float | None = None) -> sh.Result:
+          shock_viscosity: float | None = None, friction_form: str | None = None) -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 
     Parameters
@@ -86,6 +86,16 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         F34's ``chute-cap-rear-bore`` and ``profile-cap-rear-bore``, and moves pluss87's front by 4e-3 at
         400 cells, 2e-4 at 3200), 0 with ``"dissipative_h2"``. Explicit (with its own step limit) in either
         viscosity mode. See :mod:`lagrangian.moving_mesh`, Shock viscosity (stress_findings.md F34).
+    friction_form : {None, "node", "dual"}
+        The basal (Coulomb) friction at the boundaries. ``"node"``: ``-R sgn(u_j)`` at the boundary with the
+        stopping rule (the boundary's dual cell moves as one). ``"dual"``: the same wherever u has one sign
+        on the boundary's dual cell; where it changes sign inside it (u linear in each interior cell), the
+        mean kinetic friction of the dual cell's material, weighted by the shares of its lumped mass: at a
+        stagnation point of a spreading pile the friction of the two halves moving apart cancels instead of
+        holding the whole dual cell at rest. Its power stays <= 0. None (the default): ``"dual"`` with
+        ``"dissipative"``, ``"node"`` otherwise (``moving_mesh.FRICTION_FORM_DEFAULTS``; the paper's scheme
+        is unchanged). See :mod:`lagrangian.moving_mesh`, Friction of the dual cell (stress_findings.md F34,
+        session-9 addendum).
 
     Returns
     -------
@@ -93,7 +103,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``x`` cell centres, ``h`` cell thicknesses, ``u`` the mean of each cell's two boundary velocities;
         ``front``/``rear`` the end boundaries; ``mass`` the total volume; ``stop_time`` the rest time (or
         None); ``info`` with ``steps``, ``dt_min``/``dt_max``/``dt_mean``, ``mu``, ``cfl``, ``viscosity``,
-        ``viscosity_form``, ``pressure_form``, ``k_form``, ``shock_viscosity``,
+        ``viscosity_form``, ``pressure_form``, ``k_form``, ``shock_viscosity``, ``friction_form``,
         ``reason``, ``effects``, the boundary positions and velocities at every output (``edges``,
         ``u_edges``, shape (n_t, cells + 1)) and at the last one (``xi_boundaries``, ``u_boundaries``),
         and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time); where the run
@@ -114,4 +124,5 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     """
     return moving_mesh.solve(scene, cells, t_end=t_end, output_times=output_times, mu=mu, cfl=cfl,
                              viscosity=viscosity, progress=progress, viscosity_form=viscosity_form,
-                             pressure_form=pressure_form, k_form=k_form, shock_viscosity=shock_viscosity)
+                             pressure_form=pressure_form, k_form=k_form, shock_viscosity=shock_viscosity,
+                             friction_form=friction_form)

@@ -15,8 +15,9 @@ Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`):
                                                           ``form`` :data:`PRESSURE_PAPER` or
                                                           :data:`PRESSURE_ENERGY`, ``kf`` :data:`K_NODE`
                                                           or :data:`K_DUAL` (below)
-``coulomb``   None | ``(mu,)``                           constant tan delta
-``variable``  None | ``(mu_f, mu_r)``                    Eq. (20) over the current pile
+``coulomb``   None | ``(mu, ff)``                        constant tan delta; ``ff`` the friction form
+                                                          :data:`FRICTION_NODE` or :data:`FRICTION_DUAL`
+``variable``  None | ``(mu_f, mu_r, ff)``                Eq. (20) over the current pile; ``ff`` as above
 ``curvature`` None | ``(s, lam_kappa_segments, cum)``    curvature load lambda kappa u^2, lambda kappa
                                                           averaged over each boundary's dual cell
                                                           (``cum`` = its integral at the break points)
@@ -47,6 +48,13 @@ where the boundary flows through its dual cell, ``u_j^2 > (xi_{j+1} - xi_{j-1}) 
 node K elsewhere; ``k_form="dual"`` of :func:`lagrangian.solve`, stress_findings.md F34). The margins take
 the margin cell's K in both.
 
+The friction form (last entry of ``coulomb`` / ``variable``) is :data:`FRICTION_NODE` (0.0: Coulomb's
+friction at the boundary, ``-R sgn(u_j)``, with the stopping rule: the boundary's dual cell moves as one)
+or :data:`FRICTION_DUAL` (1.0: where u changes sign inside the dual cell of an interior boundary, the
+mass-weighted mean of the kinetic friction over the dual cell, u linear in each interior cell; elsewhere
+the same as ``FRICTION_NODE``: :func:`dual_friction_sign_np`, ``friction_form="dual"`` of
+:func:`lagrangian.solve`, stress_findings.md F34 session-9 addendum).
+
 The ``shock`` term (``shock_viscosity`` of :func:`lagrangian.solve`, stress_findings.md F34) is a pressure
 ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` in every cell (the margin cells too), 0 where a cell extends;
 boundary j gets ``-(q_j - q_{j-1}) / M_j`` over its lumped mass (:func:`shock_accel_np`). The forces
@@ -71,6 +79,7 @@ from savage_hutter import physics
 
 __all__ = [
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL",
+    "FRICTION_NODE", "FRICTION_DUAL", "NO_SIGN_CHANGE", "dual_friction_sign_np",
     "nodal_masses_np",
     "viscous_accel_np", "shock_pressures_np", "shock_accel_np",
     "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "INVISCID", "MOVED", "FLOWED", "ENDGAME_UPDATES",
@@ -100,6 +109,12 @@ PRESSURE_ENERGY = 1.0
 # K at the interior boundaries (fifth entry of the ``pressure`` tuple)
 K_NODE = 0.0
 K_DUAL = 1.0
+
+# friction forms (last entry of the ``coulomb`` / ``variable`` tuples)
+FRICTION_NODE = 0.0
+FRICTION_DUAL = 1.0
+#: :func:`dual_friction_sign_np`'s value where u does not change sign inside the dual cell (Coulomb's rule)
+NO_SIGN_CHANGE = 2.0
 
 # status codes returned by :func:`advance`
 REACHED = 0     # t reached t_target exactly
@@ -328,6 +343,96 @@ def shock_accel_np(u, h, mass, cq):
     return np.where(mj > 0.0, (flux[1:] - flux[:-1]) / np.where(mj > 0.0, mj, 1.0), 0.0)
 
 
+@njit(cache=True, inline="always")
+def _half_cell_sign(uj, m):
+    """The mean of sgn(u) over the half of a cell next to a boundary with velocity ``uj``, u linear from ``uj``
+    at the boundary to ``m`` at the cell's centre: ``(uj + m) / (|uj| + |m|)`` (sgn where the two agree);
+    ``NO_SIGN_CHANGE`` where both are 0 (the half at rest)."""
+    den = abs(uj) + abs(m)
+    if den == 0.0:
+        return NO_SIGN_CHANGE
+    return (uj + m) / den
+
+
+@njit(cache=True, inline="always")
+def _dual_friction_sign(u, mass, j, n):
+    """``FRICTION_DUAL`` at interior boundary j: the mean of sgn(u) over its dual cell, weighted by the
+    shares of its lumped mass, where u changes sign inside the dual cell; ``NO_SIGN_CHANGE`` elsewhere.
+
+    u is linear in each cell (its strain is uniform); the half-cells in the two margin cells move with the
+    boundary (the margin cell is read as a wedge, and with its unequal weights the mean would not keep the
+    friction's power <= 0). u changes sign inside the dual cell where ``u_j != 0`` and a half-cell's centre
+    velocity has the other sign, or where ``u_j == 0`` and the two half-cells move in opposite directions (a
+    stagnation point); a boundary at rest next to a resting half-cell, or between two half-cells moving the
+    same way, keeps Coulomb's rule (static friction). See :func:`dual_friction_sign_np`."""
+    uj = u[j]
+    gl = NO_SIGN_CHANGE
+    gr = NO_SIGN_CHANGE
+    if j >= 2:  # the half of cell j-1 next to j (an interior cell)
+        gl = _half_cell_sign(uj, 0.5 * (u[j - 1] + uj))
+    if j <= n - 2:  # the half of cell j next to j
+        gr = _half_cell_sign(uj, 0.5 * (uj + u[j + 1]))
+    if uj == 0.0:
+        if gl == NO_SIGN_CHANGE or gr == NO_SIGN_CHANGE or gl * gr >= 0.0:
+            return NO_SIGN_CHANGE
+    else:
+        su = 1.0 if uj > 0.0 else -1.0
+        if gl == NO_SIGN_CHANGE:
+            gl = su
+        if gr == NO_SIGN_CHANGE:
+            gr = su
+        if gl == su and gr == su:
+            return NO_SIGN_CHANGE
+    wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
+    wr = 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j]
+    return (wl * gl + wr * gr) / (wl + wr)
+
+
+def dual_friction_sign_np(u, mass):
+    """Twin of ``_dual_friction_sign`` at every boundary (``NO_SIGN_CHANGE`` at the margins and wherever u
+    does not change sign inside the dual cell).
+
+    ``friction_form="dual"``: Coulomb's friction ``-R sgn(u)`` averaged over boundary j's dual cell (the
+    centre of the cell behind to the centre of the cell ahead) with the weights of its lumped mass, u
+    linear in each interior cell (from ``u_j`` at the boundary to ``m = (u_j + u_k) / 2`` at the centre: the
+    half's mean sign is ``(u_j + m) / (|u_j| + |m|)``), the halves in the margin cells moving with u_j.
+    Where u has one sign on the dual cell this is sgn(u_j), Coulomb's rule at the boundary (which keeps
+    its stopping rule); it differs where u changes sign inside it, and the boundary then feels the mean
+    kinetic friction of the material of its dual cell (``-R s_j``, no stopping rule for it): at a
+    stagnation point of a spreading pile (u_j = 0 between half-cells moving apart) the friction of the two
+    halves cancels instead of holding the whole dual cell at rest. Power: each interior cell i gives
+    ``w (u_i g_i + u_{i+1} g_{i+1}) >= 0`` (both halves share the centre velocity m and the weight w, and
+    ``|g| <= 1``, so the half moving with m outweighs the other), hence ``sum_j M_j u_j s_j >= 0``: the
+    friction's power ``-sum_j M_j R_j u_j s_j`` stays <= 0 where R is the same on the two halves."""
+    u = np.asarray(u, dtype=float)
+    n = u.size - 1
+    out = np.full(n + 1, NO_SIGN_CHANGE)
+    if n < 3:
+        return out
+    j = np.arange(1, n)
+    uj = u[1:n]
+    ml = 0.5 * (u[:n - 1] + uj)
+    mr = 0.5 * (uj + u[2:])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gl = np.where(np.abs(uj) + np.abs(ml) > 0.0, (uj + ml) / (np.abs(uj) + np.abs(ml)), NO_SIGN_CHANGE)
+        gr = np.where(np.abs(uj) + np.abs(mr) > 0.0, (uj + mr) / (np.abs(uj) + np.abs(mr)), NO_SIGN_CHANGE)
+    gl = np.where(j >= 2, gl, NO_SIGN_CHANGE)
+    gr = np.where(j <= n - 2, gr, NO_SIGN_CHANGE)
+    su = np.sign(uj)
+    moving = uj != 0.0
+    gl_m = np.where(gl == NO_SIGN_CHANGE, su, gl)
+    gr_m = np.where(gr == NO_SIGN_CHANGE, su, gr)
+    change_moving = moving & ~((gl_m == su) & (gr_m == su))
+    change_rest = ~moving & (gl != NO_SIGN_CHANGE) & (gr != NO_SIGN_CHANGE) & (gl * gr < 0.0)
+    wl = 0.5 * mass[:n - 1]
+    wr = 0.5 * mass[1:]
+    wl[0] = 0.75 * mass[0]
+    wr[-1] = 0.75 * mass[-1]
+    s = (wl * np.where(moving, gl_m, gl) + wr * np.where(moving, gr_m, gr)) / (wl + wr)
+    out[1:n] = np.where(change_moving | change_rest, s, NO_SIGN_CHANGE)
+    return out
+
+
 @njit(cache=True)
 def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
                 a, r, cz):
@@ -437,6 +542,16 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
         if variable is not None:  # Eq. (20) with x0, g from the current rear and front
             mu = _variable_mu(x, rear, front, variable[0], variable[1])
         rj = _basal_resistance(u[j], zeta, lk, mu)
+        ff = FRICTION_NODE
+        if coulomb is not None:
+            ff = coulomb[1]
+        if variable is not None:
+            ff = variable[2]
+        if ff == FRICTION_DUAL and 0 < j < n:
+            sj = _dual_friction_sign(u, mass, j, n)
+            if sj != NO_SIGN_CHANGE:  # u changes sign inside the dual cell: its mean kinetic friction
+                aj -= rj * sj
+                rj = 0.0
         if drag is not None:
             if j == 0:
                 hn = h[0]
@@ -506,6 +621,12 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
     else:
         mu = np.full(n + 1, coulomb[0])
     r = _v_basal(u, zeta, lk, mu)
+    ff = coulomb[1] if coulomb is not None else variable[2]
+    if ff == FRICTION_DUAL:
+        s = dual_friction_sign_np(u, mass)
+        dual = s != NO_SIGN_CHANGE
+        a = np.where(dual, a - r * s, a)
+        r = np.where(dual, 0.0, r)
     if drag is not None:
         hn = np.empty(n + 1)
         hn[0] = h[0]

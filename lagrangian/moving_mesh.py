@@ -371,6 +371,10 @@ PRESSURE_FORMS = {"paper": K.PRESSURE_PAPER, "energy": K.PRESSURE_ENERGY}
 K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL}
 #: the shock viscosity c_q of each viscosity form when ``shock_viscosity`` is None (Shock viscosity)
 SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 0.5, "dissipative_h2": 0.0}
+#: the friction forms and their kernel codes (Friction of the dual cell)
+FRICTION_FORMS = {"node": K.FRICTION_NODE, "dual": K.FRICTION_DUAL}
+#: the friction form of each viscosity form when ``friction_form`` is None (Friction of the dual cell)
+FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "dual", "dissipative_h2": "node"}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 
@@ -406,6 +410,10 @@ class Options:
         c_q of the quadratic viscosity in compression, ``q_i = c_q h_i min(du_i, 0)^2`` per cell (>= 0;
         0 switches it off; **Shock viscosity**). None: the viscosity form's default,
         :data:`SHOCK_VISCOSITY_DEFAULTS` (the attribute then holds that number).
+    friction_form : str or None
+        ``"node"`` (Coulomb's friction at the boundary, the dual cell moving as one) or ``"dual"`` (the mean
+        kinetic friction of the dual cell where u changes sign inside it; **Friction of the dual cell**).
+        None: the viscosity form's default, :data:`FRICTION_FORM_DEFAULTS` (the attribute then holds it).
     """
 
     mu: float = 0.02
@@ -415,6 +423,7 @@ class Options:
     pressure_form: str = "paper"
     k_form: str = "dual"
     shock_viscosity: float | None = None
+    friction_form: str | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.mu, bool) or not (isinstance(self.mu, (int, float)) and math.isfinite(self.mu)
@@ -437,6 +446,10 @@ class Options:
             object.__setattr__(self, "shock_viscosity", cq)
         if isinstance(cq, bool) or not (isinstance(cq, (int, float)) and math.isfinite(cq) and cq >= 0.0):
             raise _option_error("shock_viscosity", f"must be a finite number >= 0, got {cq!r}")
+        if self.friction_form is None:
+            object.__setattr__(self, "friction_form", FRICTION_FORM_DEFAULTS[self.viscosity_form])
+        if self.friction_form not in FRICTION_FORMS:
+            raise _option_error("friction_form", f"must be 'node' or 'dual', got {self.friction_form!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -480,8 +493,9 @@ def build_terms(scene, options: Options, effects: tuple | None = None) -> Terms:
     vf = sh.find_effect(effects, VariableFriction)
     if (cf is None) == (vf is None):
         raise ValueError("the effects must hold exactly one friction law")
-    coulomb = (float(cf.mu),) if cf is not None else None
-    variable = (float(vf.mu_f), float(vf.mu_r)) if vf is not None else None
+    ff = FRICTION_FORMS[options.friction_form]
+    coulomb = (float(cf.mu), ff) if cf is not None else None
+    variable = (float(vf.mu_f), float(vf.mu_r), ff) if vf is not None else None
     curved = (cf or vf).curvature
     if curved:
         seg = np.ascontiguousarray(bed.lam_kappa_segments, dtype=float)
@@ -577,7 +591,7 @@ def default_pressure_form(viscosity_form) -> str:
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
           viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual",
-          shock_viscosity: float | None = None) -> sh.Result:
+          shock_viscosity: float | None = None, friction_form: str | None = None) -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.
@@ -589,7 +603,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     if pressure_form is None:
         pressure_form = default_pressure_form(viscosity_form)
     opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form, k_form,
-                   None if shock_viscosity is None else _number("shock_viscosity", shock_viscosity))
+                   None if shock_viscosity is None else _number("shock_viscosity", shock_viscosity), friction_form)
     if t_end is None and scene.run.t_end is not None:
         t_end = scene.run.t_end
     t_end, output_times = _check_times(t_end, output_times)
@@ -742,6 +756,7 @@ def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate,
         "pressure_form": opts.pressure_form,
         "k_form": opts.k_form,
         "shock_viscosity": opts.shock_viscosity,
+        "friction_form": opts.friction_form,
         "reason": reason,
         "t_limit": t_goal,
         "effects": [e.describe() for e in effects],

@@ -17,13 +17,14 @@ RTOL = 1e-12
 
 
 def _state(scene_name, cells=24, seed=0, changes=None, viscosity="explicit", mu=0.02, moving=True, form="paper",
-           pressure="paper", k_form="node", shock=0.0):
+           pressure="paper", k_form="node", shock=0.0, friction="node"):
     """A perturbed mesh on a scene: non-uniform spacing, velocities of both signs."""
     scene = sh.load_scene(scene_name)
     if changes:
         scene = scene.with_changes(changes)
     terms = mm.build_terms(scene, mm.Options(mu=mu, viscosity=viscosity, viscosity_form=form,
-                                             pressure_form=pressure, k_form=k_form, shock_viscosity=shock))
+                                             pressure_form=pressure, k_form=k_form, shock_viscosity=shock,
+                                             friction_form=friction))
     xi, mass, h, u = mm.initial_mesh(scene, cells)
     rng = np.random.default_rng(seed)
     dx = xi[1] - xi[0]
@@ -54,15 +55,18 @@ CASES = [
     ("pluss87", None, "explicit", "paper", "paper", "dual", 1.0),  # the shock viscosity (F34)
     ("fig7", {"effects": {"drag": 0.02}}, "implicit", "dissipative", "paper", "dual", 2.0),
     ("cap_plane", {"effects": {"earth_pressure": "off"}}, "explicit", "dissipative", "paper", "node", 0.5),
+    ("pluss87", None, "explicit", "dissipative", "energy", "dual", 0.5, "dual"),  # friction of the dual cell
+    ("fig8", None, "implicit", "dissipative", "energy", "dual", 0.5, "dual"),     # ... with variable friction
+    ("fig7", {"effects": {"drag": 0.02}}, "explicit", "paper", "paper", "node", 0.0, "dual"),
 ]
-# (name, changes, viscosity, form, pressure, k_form, shock_viscosity)
-CASES = [c + ("paper", "paper", "node", 0.0)[len(c) - 3:] for c in CASES]
+# (name, changes, viscosity, form, pressure, k_form, shock_viscosity, friction_form)
+CASES = [c + ("paper", "paper", "node", 0.0, "node")[len(c) - 3:] for c in CASES]
 
 
 def _ids(c):
     return (f"{c[0]}-{c[2]}-{c[3]}" + ("-" + "-".join(f"{k}" for k in c[1]["effects"]) if c[1] else "")
             + ("-energy-pressure" if c[4] == "energy" else "") + ("-dual-k" if c[5] == "dual" else "")
-            + (f"-shock{c[6]:g}" if c[6] else ""))
+            + (f"-shock{c[6]:g}" if c[6] else "") + ("-dual-friction" if c[7] == "dual" else ""))
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -84,7 +88,8 @@ def test_terms_follow_the_effects():
 
 
 @pytest.mark.parametrize("bad", [dict(mu=-0.1), dict(cfl=0.0), dict(cfl=1.5), dict(viscosity="crank"),
-                                 dict(viscosity_form="none"), dict(pressure_form="dissipative")])
+                                 dict(viscosity_form="none"), dict(pressure_form="dissipative"),
+                                 dict(friction_form="mean")])
 def test_options_are_checked(bad):
     with pytest.raises(ValueError):
         mm.Options(**bad)
@@ -132,11 +137,13 @@ def test_node_forces_sweep_the_bed_like_the_core():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_node_forces_twin(case):
-    name, changes, visc, form, pressure, kf, cq = case
+    name, changes, visc, form, pressure, kf, cq, ff = case
     scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure,
-                                          k_form=kf, shock=cq)
+                                          k_form=kf, shock=cq, friction=ff)
     n1 = xi.size
     u[4:10] = 0.0  # a resting stretch: the static K applies at boundaries 5 ... 8 where they have moved
+    u[11:14] = (-0.3, 0.0, 0.4)  # a stagnation point at boundary 12 (friction_form="dual": the mean friction)
+    u[15:18] = (0.2, -0.05, 0.3)  # a boundary moving against both neighbours
     u[0:2] = 0.0
     moved = np.ones(n1, np.int8)
     moved[7] = 0
@@ -151,9 +158,9 @@ def test_node_forces_twin(case):
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_stable_dt_twin(case):
-    name, changes, visc, form, pressure, kf, cq = case
+    name, changes, visc, form, pressure, kf, cq, ff = case
     scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure,
-                                          k_form=kf, shock=cq)
+                                          k_form=kf, shock=cq, friction=ff)
     cz = np.cos(scene.bed.zeta(xi))
     dt = K.stable_dt(xi, u, h, mass, cz, terms.pressure, terms.visc, terms.shock, 0.5)
     assert dt == pytest.approx(K.stable_dt_np(xi, u, h, mass, cz, terms.pressure, terms.visc, terms.shock, 0.5), rel=RTOL)
@@ -201,9 +208,9 @@ def test_viscous_solve_twin_and_identities():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_kick_twin(case):
-    name, changes, visc, form, pressure, kf, cq = case
+    name, changes, visc, form, pressure, kf, cq, ff = case
     scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, pressure=pressure,
-                                          k_form=kf, shock=cq)
+                                          k_form=kf, shock=cq, friction=ff)
     a, r, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args())
     n1 = xi.size
     out, cp, dp = np.empty(n1), np.empty(n1), np.empty(n1)
@@ -237,9 +244,9 @@ def test_drift_twin_and_mass_per_cell():
 
 @pytest.mark.parametrize("case", CASES, ids=_ids)
 def test_advance_twin(case):
-    name, changes, visc, form, pressure, kf, cq = case
+    name, changes, visc, form, pressure, kf, cq, ff = case
     scene, terms, xi, mass, h, u = _state(name, cells=16, changes=changes, viscosity=visc, moving=False, form=form,
-                                          pressure=pressure, k_form=kf, shock=cq)
+                                          pressure=pressure, k_form=kf, shock=cq, friction=ff)
     u = u + 0.2  # all moving downslope
     states = []
     for impl in ("numba", "numpy"):
@@ -399,7 +406,7 @@ def test_a_fixed_point_of_the_scheme_is_rest():
     bed_s.flags.writeable = bed_z.flags.writeable = False  # as the terms hold them
     args = [xi, np.full(n + 1, 1e-20), mass, mass / np.diff(xi), np.full(n + 1, K.FLOWED, np.int8), fs,
             np.zeros(3, np.int64), 1.0, 10, True, 0.5, 1e9, bed_s, bed_z,
-            None, (0.0,), None, None, None, (0.02, K.DISSIPATIVE), None, None]
+            None, (0.0, K.FRICTION_NODE), None, None, None, (0.02, K.DISSIPATIVE), None, None]
     st, u, moved, fs = _advance_both(args)
     assert st == K.AT_REST and fs[K.F_U_RESIDUAL] == 1e-20 and fs[K.F_T_REST] == 0.0
     assert fs[K.F_ENDGAME] == 0.0 and fs[K.F_INVISCID] == 0.0
@@ -560,7 +567,8 @@ def test_dissipative_viscosity_conserves_momentum_and_dissipates(name):
                                K.viscous_accel_np(xu, u, mu_, 0.02, K.PAPER)[2:-2], rtol=1e-9)
     # the kernel gives the same at every node (through node_forces with nothing else differing)
     scene = sh.load_scene("cap_plane").with_changes({"effects": {"earth_pressure": "off"}})
-    terms = mm.build_terms(scene, mm.Options(viscosity_form=name, shock_viscosity=0.0))  # the mu term alone
+    terms = mm.build_terms(scene, mm.Options(viscosity_form=name, shock_viscosity=0.0,
+                                             friction_form="node"))  # the mu term alone
     a = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
     K.node_forces(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed, *terms.force_args(), *a)
     a0, _, _ = K.node_forces_np(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed,
@@ -924,3 +932,111 @@ def test_shock_viscosity_defaults_by_viscosity_form_and_info():
         res = lagrangian.solve(scene, 8, t_end=0.2, viscosity_form=form)
         assert res.info["shock_viscosity"] == cq
     assert lagrangian.solve(scene, 8, t_end=0.2, shock_viscosity=2).info["shock_viscosity"] == 2.0
+
+
+# ---------------------------------------------------------------------------------------------------
+# friction of the dual cell (friction_form="dual", stress_findings.md F34 session-9 addendum)
+def _dual_sign_by_quadrature(u, mass, q=4000):
+    """The mean of sgn(u) over each interior boundary's dual cell by a fine midpoint rule: u linear in each
+    interior cell, the halves in the margin cells moving with the boundary, weights the lumped shares."""
+    n = u.size - 1
+    s = np.full(n + 1, np.nan)
+    f = (np.arange(q) + 0.5) / q * 0.5  # positions in the half-cell next to the boundary, in cell lengths
+    for j in range(1, n):
+        wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
+        wr = 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j]
+        gl = np.sign(u[j]) if j == 1 else np.mean(np.sign(u[j] + f * (u[j - 1] - u[j])))
+        gr = np.sign(u[j]) if j == n - 1 else np.mean(np.sign(u[j] + f * (u[j + 1] - u[j])))
+        s[j] = (wl * gl + wr * gr) / (wl + wr)
+    return s
+
+
+def test_dual_friction_is_the_mean_sign_of_the_dual_cell_where_u_changes_sign():
+    rng = np.random.default_rng(11)
+    for trial in range(20):
+        n = int(rng.integers(3, 30))
+        u = rng.standard_normal(n + 1) * 0.3 + rng.uniform(-0.2, 0.2)
+        u[rng.uniform(size=n + 1) < 0.15] = 0.0
+        mass = rng.uniform(0.05, 1.0, n)
+        s = K.dual_friction_sign_np(u, mass)
+        assert s[0] == s[n] == K.NO_SIGN_CHANGE
+        ref = _dual_sign_by_quadrature(u, mass)
+        for j in range(1, n):
+            if s[j] != K.NO_SIGN_CHANGE:
+                assert abs(s[j]) <= 1.0 and s[j] == pytest.approx(ref[j], abs=2e-3)
+            else:  # no sign change inside the dual cell: Coulomb's rule at the boundary
+                assert u[j] == 0.0 or ref[j] == np.sign(u[j])
+        # where u has one sign everywhere nothing changes
+        for sgn in (1.0, -1.0):
+            assert np.all(K.dual_friction_sign_np(sgn * (np.abs(u) + 0.01), mass) == K.NO_SIGN_CHANGE)
+
+
+def test_dual_friction_cases_at_rest_and_at_a_stagnation_point():
+    mass = np.full(6, 0.2)
+    s = K.dual_friction_sign_np(np.array([-0.5, -0.4, -0.2, 0.0, 0.2, 0.4, 0.5]), mass)
+    assert s[3] == 0.0  # a stagnation point between equal halves moving apart: their frictions cancel
+    assert np.all(s[[1, 2, 4, 5]] == K.NO_SIGN_CHANGE)
+    # at rest next to a resting half, or between halves moving the same way: Coulomb's rule (static)
+    assert K.dual_friction_sign_np(np.array([0.0, 0.0, 0.0, 0.0, 0.3, 0.4, 0.5]), mass)[3] == K.NO_SIGN_CHANGE
+    assert K.dual_friction_sign_np(np.array([0.1, 0.2, 0.3, 0.0, 0.3, 0.4, 0.5]), mass)[3] == K.NO_SIGN_CHANGE
+    # a slow boundary against a faster opposite neighbour: part of its dual cell moves the other way
+    u = np.array([0.3, 0.3, -0.6, 0.1, 0.3, 0.4, 0.5])
+    s = K.dual_friction_sign_np(u, mass)
+    m = 0.5 * (u[2] + u[3])  # the centre of cell 2
+    assert s[3] == pytest.approx(0.5 * ((u[3] + m) / (abs(u[3]) + abs(m)) + 1.0), rel=1e-14)
+
+
+def test_dual_friction_power_is_not_positive():
+    """sum_j M_j u_j s_j >= 0 (s = sgn(u_j) where there is no sign change): the friction's power
+    ``-R sum_j M_j u_j s_j`` stays <= 0 (each interior cell's two halves share the centre velocity)."""
+    rng = np.random.default_rng(5)
+    for trial in range(500):
+        n = int(rng.integers(2, 20))
+        u = rng.standard_normal(n + 1) * rng.uniform(0.01, 1.0) + rng.uniform(-0.3, 0.3)
+        u[rng.uniform(size=n + 1) < 0.2] = 0.0
+        mass = rng.uniform(0.01, 1.0, n)
+        s = K.dual_friction_sign_np(u, mass)
+        s = np.where(s == K.NO_SIGN_CHANGE, np.sign(u), s)
+        power = np.sum(K.nodal_masses_np(mass) * u * s)
+        assert power >= -1e-15 * np.sum(K.nodal_masses_np(mass) * np.abs(u)), (u, mass)
+
+
+def test_dual_friction_through_node_forces():
+    """``friction_form="dual"``: the boundaries whose dual cell holds a sign change of u take ``-R s_j`` in
+    the drive and only the drag as resistance (no stopping rule); elsewhere the forces are the node form's,
+    bit for bit; the numba kernel equals its twin."""
+    scene = sh.load_scene("cap_plane").with_changes({"effects": {"drag": 0.02}})
+    xi, mass, h, u = mm.initial_mesh(scene, 12)
+    u = np.array([-0.2, -0.15, -0.1, -0.05, 0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4])
+    moved = np.ones(xi.size, np.int8)
+    out = {}
+    for ff in ("node", "dual"):
+        terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", friction_form=ff))
+        a, r, cz = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
+        K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz)
+        a2, r2, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
+        np.testing.assert_allclose(a, a2, rtol=RTOL, atol=1e-14)
+        np.testing.assert_allclose(r, r2, rtol=RTOL, atol=1e-14)
+        out[ff] = a, r
+    s = K.dual_friction_sign_np(u, mass)
+    dual = s != K.NO_SIGN_CHANGE
+    assert list(np.flatnonzero(dual)) == [4]  # the stagnation point
+    (an, rn), (ad, rd) = out["node"], out["dual"]
+    assert np.all(an[~dual] == ad[~dual]) and np.all(rn[~dual] == rd[~dual])
+    basal = rn[4]  # u_4 = 0: no drag, Coulomb's R
+    assert rd[4] == 0.0 and ad[4] == pytest.approx(an[4] - basal * s[4], rel=1e-14)
+
+
+def test_friction_form_defaults_by_viscosity_form_and_info():
+    """``friction_form=None`` takes the viscosity form's: ``"dual"`` for ``"dissipative"``, ``"node"`` for the
+    paper's scheme and ``"dissipative_h2"``; the terms carry it and ``info["friction_form"]`` records it."""
+    import lagrangian
+    assert mm.FRICTION_FORM_DEFAULTS == {"paper": "node", "dissipative": "dual", "dissipative_h2": "node"}
+    scene = sh.load_scene("cap_plane")
+    fig8 = sh.load_scene("fig8")
+    for form, ff in mm.FRICTION_FORM_DEFAULTS.items():
+        assert mm.Options(viscosity_form=form).friction_form == ff
+        assert mm.build_terms(scene, mm.Options(viscosity_form=form)).coulomb[-1] == mm.FRICTION_FORMS[ff]
+        assert mm.build_terms(fig8, mm.Options(viscosity_form=form)).variable[-1] == mm.FRICTION_FORMS[ff]
+        assert lagrangian.solve(scene, 8, t_end=0.2, viscosity_form=form).info["friction_form"] == ff
+    assert lagrangian.solve(scene, 8, t_end=0.2, friction_form="dual").info["friction_form"] == "dual"
