@@ -148,6 +148,36 @@ Choices the paper leaves open, and why:
   game, against 13.30 / 13.32 / 13.34). On F34's chute and pluss87 (paper form) the gate changes nothing
   measurable (the fronts and rears above hold with it). Figures elsewhere in this docstring that predate
   the option (session 7) are with ``"node"``.
+* **Friction of the dual cell** (``friction_form``; the default, None, is :data:`FRICTION_FORM_DEFAULTS`:
+  ``"dual"`` with ``"dissipative"``, ``"node"`` with the paper's scheme and ``"dissipative_h2"``). Coulomb's
+  friction is a boundary's, ``-R sgn(u_j)`` with the stopping rule (``"node"``): the boundary's dual cell
+  moves, and comes to rest, as one block. Where u changes sign inside the dual cell that is not so: at a
+  stagnation point of a spreading pile (u_j = 0 between half-cells moving apart) the block reading holds
+  the whole dual cell by static friction while the material on its two sides slides apart, and the
+  strains of the two cells beside it jump; as the held region then grows (the rear of a cap spread
+  upslope comes to rest from the stagnation point backwards), it grows by whole dual cells, and each stop
+  and restart leaves a pattern of h that a spreading flow keeps (each cell's h changes by its own strain,
+  the cells lengthen, c/dl and mu/dl^2 fall). ``"dual"``: where u changes sign inside an interior
+  boundary's dual cell, the boundary takes the mean kinetic friction of its dual cell's material,
+  ``-R s_j`` with ``s_j`` the mean of sgn(u) weighted by the shares of the lumped mass, u linear in each
+  interior cell (its strain is uniform, as for K of the dual cell): a half-cell from ``u_j`` to its centre's
+  ``m`` has the mean sign ``(u_j + m) / (|u_j| + |m|)`` (:func:`lagrangian._kernels.dual_friction_sign_np`);
+  that force goes into the drive and only the drag stays with the stopping rule. The half-cells in the
+  margin cells move with the boundary (the wedge reading, and with its weights 1/4, 3/4 the mean could
+  do positive work). Everywhere else, where u has one sign on the dual cell, and at a boundary at rest next
+  to a resting half-cell or between two half-cells moving the same way (static friction), it is the node
+  form bit for bit. Power: each interior cell's two halves share the centre velocity and the weight, so
+  ``sum_j M_j u_j s_j >= 0`` and the friction's power stays <= 0 (unit-tested on random states). It
+  changes only the boundaries whose dual cell holds a sign change of u (one or two per stagnation point),
+  so the limit under refinement is the same. Measured (session 9,
+  stress_findings.md F34 session-9 addendum), the fuzz's alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48
+  cells, ``plane-cap-spread-wiggle`` (dissipative): node 4 / 5 / 6 / 5 / 5 / 3 / 2, dual 2 / 5 / 5 / 5 / 4 /
+  3 / 3 (every invariant at 8-24, 28, 32, 40, 48 cells); with a constant friction of 3.75 deg node 5 / 8 / 7 /
+  6 / 4 / 3 / 2, dual 4 / 4 / 4 / 4 / 3 / 3 / 2. The paper's scheme with ``"dual"``: 3 / 3 / 5 / 5 / 4 / 3 / 4 on
+  the first (and it passes F34's ``profile-cap-rear-bore``); its default stays ``"node"``. pluss87
+  (dissipative, explicit) at 100 / 200 cells: front 11.2633 / 11.2508, rear 7.5706 / 7.5792, stop 8.979 /
+  8.992, steps 2778 / 12716, the same with either (the pile never spreads both ways in one dual cell while
+  it flows). The time step plays no part (the node form's figures are the same with cfl 0.25 and 0.125).
 * **Shock viscosity** (``shock_viscosity``, c_q). A bore narrower than the cells (the viscous width
   ``2 mu / [u]`` of mu = 0.02 is 0.03 where the frictionless rear of F34's ``chute-cap-rear-bore`` slides at
   [u] ~ 1.3 into the slow pile, against cells of 0.13-0.5 at 16 cells) rings: h behind it alternates. The
