@@ -92,7 +92,9 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         on the boundary's dual cell; where it changes sign inside it (u linear in each interior cell), the
         mean kinetic friction of the dual cell's material, weighted by the shares of its lumped mass: at a
         stagnation point of a spreading pile the friction of the two halves moving apart cancels instead of
-        holding the whole dual cell at rest. Its power stays <= 0. None (the default): ``"dual"`` with
+        holding the whole dual cell at rest. Its power stays <= 0. Where the other boundary of a half-cell
+        is no faster than friction stops in one update (a deposit's stopping noise), Coulomb's rule is
+        kept. None (the default): ``"dual"`` with
         ``"dissipative"``, ``"node"`` otherwise (``moving_mesh.FRICTION_FORM_DEFAULTS``; the paper's scheme
         is unchanged). See :mod:`lagrangian.moving_mesh`, Friction of the dual cell (stress_findings.md F34,
         session-9 addendum).

@@ -51,9 +51,11 @@ the margin cell's K in both.
 The friction form (last entry of ``coulomb`` / ``variable``) is :data:`FRICTION_NODE` (0.0: Coulomb's
 friction at the boundary, ``-R sgn(u_j)``, with the stopping rule: the boundary's dual cell moves as one)
 or :data:`FRICTION_DUAL` (1.0: where u changes sign inside the dual cell of an interior boundary, the
-mass-weighted mean of the kinetic friction over the dual cell, u linear in each interior cell; elsewhere
-the same as ``FRICTION_NODE``: :func:`dual_friction_sign_np`, ``friction_form="dual"`` of
-:func:`lagrangian.solve`, stress_findings.md F34 session-9 addendum).
+mass-weighted mean of the kinetic friction over the dual cell, u linear in each interior cell, half-cells
+whose other boundary is slower than ``dt_prev R`` read with the boundary; elsewhere the same as
+``FRICTION_NODE``: :func:`dual_friction_sign_np`, ``friction_form="dual"`` of :func:`lagrangian.solve`,
+stress_findings.md F34 session-9 addendum). :func:`node_forces` takes the previous step ``dt_prev`` for
+that bound (0, the default, reads every half-cell; :func:`advance` passes its own).
 
 The ``shock`` term (``shock_viscosity`` of :func:`lagrangian.solve`, stress_findings.md F34) is a pressure
 ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` in every cell (the margin cells too), 0 where a cell extends;
@@ -344,18 +346,22 @@ def shock_accel_np(u, h, mass, cq):
 
 
 @njit(cache=True, inline="always")
-def _half_cell_sign(uj, m):
-    """The mean of sgn(u) over the half of a cell next to a boundary with velocity ``uj``, u linear from ``uj``
-    at the boundary to ``m`` at the cell's centre: ``(uj + m) / (|uj| + |m|)`` (sgn where the two agree);
-    ``NO_SIGN_CHANGE`` where both are 0 (the half at rest)."""
-    den = abs(uj) + abs(m)
-    if den == 0.0:
+def _half_cell_sign(uj, uk, v_stop):
+    """The mean of sgn(u) over the half of a cell next to a boundary with velocity ``uj`` (the cell's other
+    boundary ``uk``), u linear from ``uj`` at the boundary to ``m = (uj + uk) / 2`` at the cell's centre:
+    ``(uj + m) / (|uj| + |m|)`` (sgn where the two agree); ``NO_SIGN_CHANGE`` where ``|uk| <= v_stop`` (the
+    other boundary no faster than friction stops in one update: the half at rest, or the stopping rule's
+    noise, read with the boundary)."""
+    if abs(uk) <= v_stop:
         return NO_SIGN_CHANGE
-    return (uj + m) / den
+    m = 0.5 * (uj + uk)
+    if m == 0.0 and uj == 0.0:
+        return NO_SIGN_CHANGE
+    return (uj + m) / (abs(uj) + abs(m))
 
 
 @njit(cache=True, inline="always")
-def _dual_friction_sign(u, mass, j, n):
+def _dual_friction_sign(u, mass, j, n, v_stop):
     """``FRICTION_DUAL`` at interior boundary j: the mean of sgn(u) over its dual cell, weighted by the
     shares of its lumped mass, where u changes sign inside the dual cell; ``NO_SIGN_CHANGE`` elsewhere.
 
@@ -364,14 +370,15 @@ def _dual_friction_sign(u, mass, j, n):
     friction's power <= 0). u changes sign inside the dual cell where ``u_j != 0`` and a half-cell's centre
     velocity has the other sign, or where ``u_j == 0`` and the two half-cells move in opposite directions (a
     stagnation point); a boundary at rest next to a resting half-cell, or between two half-cells moving the
-    same way, keeps Coulomb's rule (static friction). See :func:`dual_friction_sign_np`."""
+    same way, keeps Coulomb's rule (static friction). A half-cell whose centre moves no faster than
+    ``v_stop`` (what friction stops in one update) is read with the boundary. See :func:`dual_friction_sign_np`."""
     uj = u[j]
     gl = NO_SIGN_CHANGE
     gr = NO_SIGN_CHANGE
     if j >= 2:  # the half of cell j-1 next to j (an interior cell)
-        gl = _half_cell_sign(uj, 0.5 * (u[j - 1] + uj))
+        gl = _half_cell_sign(uj, u[j - 1], v_stop)
     if j <= n - 2:  # the half of cell j next to j
-        gr = _half_cell_sign(uj, 0.5 * (uj + u[j + 1]))
+        gr = _half_cell_sign(uj, u[j + 1], v_stop)
     if uj == 0.0:
         if gl == NO_SIGN_CHANGE or gr == NO_SIGN_CHANGE or gl * gr >= 0.0:
             return NO_SIGN_CHANGE
@@ -388,7 +395,7 @@ def _dual_friction_sign(u, mass, j, n):
     return (wl * gl + wr * gr) / (wl + wr)
 
 
-def dual_friction_sign_np(u, mass):
+def dual_friction_sign_np(u, mass, v_stop=0.0):
     """Twin of ``_dual_friction_sign`` at every boundary (``NO_SIGN_CHANGE`` at the margins and wherever u
     does not change sign inside the dual cell).
 
@@ -403,7 +410,14 @@ def dual_friction_sign_np(u, mass):
     halves cancels instead of holding the whole dual cell at rest. Power: each interior cell i gives
     ``w (u_i g_i + u_{i+1} g_{i+1}) >= 0`` (both halves share the centre velocity m and the weight w, and
     ``|g| <= 1``, so the half moving with m outweighs the other), hence ``sum_j M_j u_j s_j >= 0``: the
-    friction's power ``-sum_j M_j R_j u_j s_j`` stays <= 0 where R is the same on the two halves."""
+    friction's power ``-sum_j M_j R_j u_j s_j`` stays <= 0 where R is the same on the two halves.
+
+    ``v_stop`` (scalar or per boundary; :func:`node_forces` passes ``dt_prev R_j``, the velocity friction
+    removes in one update): a half-cell whose other boundary moves no faster is read with the boundary (as
+    where it has the boundary's sign, or at rest where u_j = 0). The mean sign's slope in u_j reaches
+    ``4 / |u_k|`` (at u_j = 0), so the mean friction's ``R |ds/du_j|`` would exceed what one explicit update
+    can follow (~ 2 / dtau) where ``|u_k| < dtau R``: there, as in a deposit's stopping phase, where the
+    velocities are the stopping rule's noise, Coulomb's rule with its stopping is kept."""
     u = np.asarray(u, dtype=float)
     n = u.size - 1
     out = np.full(n + 1, NO_SIGN_CHANGE)
@@ -413,9 +427,12 @@ def dual_friction_sign_np(u, mass):
     uj = u[1:n]
     ml = 0.5 * (u[:n - 1] + uj)
     mr = 0.5 * (uj + u[2:])
+    vs = np.broadcast_to(np.asarray(v_stop, dtype=float), (n + 1,))[1:n]
     with np.errstate(divide="ignore", invalid="ignore"):
-        gl = np.where(np.abs(uj) + np.abs(ml) > 0.0, (uj + ml) / (np.abs(uj) + np.abs(ml)), NO_SIGN_CHANGE)
-        gr = np.where(np.abs(uj) + np.abs(mr) > 0.0, (uj + mr) / (np.abs(uj) + np.abs(mr)), NO_SIGN_CHANGE)
+        gl = np.where((np.abs(u[:n - 1]) > vs) & (np.abs(uj) + np.abs(ml) > 0.0),
+                      (uj + ml) / (np.abs(uj) + np.abs(ml)), NO_SIGN_CHANGE)
+        gr = np.where((np.abs(u[2:]) > vs) & (np.abs(uj) + np.abs(mr) > 0.0),
+                      (uj + mr) / (np.abs(uj) + np.abs(mr)), NO_SIGN_CHANGE)
     gl = np.where(j >= 2, gl, NO_SIGN_CHANGE)
     gr = np.where(j <= n - 2, gr, NO_SIGN_CHANGE)
     su = np.sign(uj)
@@ -435,7 +452,7 @@ def dual_friction_sign_np(u, mass):
 
 @njit(cache=True)
 def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
-                a, r, cz):
+                a, r, cz, dt_prev=0.0):
     """Eq. (11) at every boundary: driving acceleration ``a``, resistance magnitude ``r``, and ``cz`` = cos zeta.
 
     ``moved[j]`` is nonzero once boundary j has moved (MOVED, or FLOWED once faster than friction
@@ -548,7 +565,7 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
         if variable is not None:
             ff = variable[2]
         if ff == FRICTION_DUAL and 0 < j < n:
-            sj = _dual_friction_sign(u, mass, j, n)
+            sj = _dual_friction_sign(u, mass, j, n, dt_prev * rj)
             if sj != NO_SIGN_CHANGE:  # u changes sign inside the dual cell: its mean kinetic friction
                 aj -= rj * sj
                 rj = 0.0
@@ -570,7 +587,8 @@ _v_drag = np.vectorize(physics.drag_resistance, otypes=[float])
 _v_variable_mu = np.vectorize(physics.variable_mu, otypes=[float])
 
 
-def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock):
+def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
+                   dt_prev=0.0):
     """Numpy twin of :func:`node_forces`; returns ``(a, r, cz)``."""
     n = xi.size - 1
     zeta = np.interp(xi, bed_s, bed_z)
@@ -623,7 +641,7 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
     r = _v_basal(u, zeta, lk, mu)
     ff = coulomb[1] if coulomb is not None else variable[2]
     if ff == FRICTION_DUAL:
-        s = dual_friction_sign_np(u, mass)
+        s = dual_friction_sign_np(u, mass, dt_prev * r)
         dual = s != NO_SIGN_CHANGE
         a = np.where(dual, a - r * s, a)
         r = np.where(dual, 0.0, r)
@@ -893,7 +911,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             fstate[F_DT_PREV] = dt_prev
             return REACHED
         node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock, a, r,
-                    cz)
+                    cz, dt_prev)
         dt = stable_dt(xi, u, h, mass, cz, pressure, visc, shock, cfl)
         if not (dt > 0.0 and dt < np.inf):
             fstate[F_T] = t
@@ -1023,7 +1041,7 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             fstate[F_DT_PREV] = dt_prev
             return REACHED
         a, r, cz = node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc,
-                                  shock)
+                                  shock, dt_prev)
         dt = stable_dt_np(xi, u, h, mass, cz, pressure, visc, shock, cfl)
         if not (0.0 < dt < np.inf):
             fstate[F_T] = t

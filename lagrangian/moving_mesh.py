@@ -153,31 +153,37 @@ Choices the paper leaves open, and why:
   friction is a boundary's, ``-R sgn(u_j)`` with the stopping rule (``"node"``): the boundary's dual cell
   moves, and comes to rest, as one block. Where u changes sign inside the dual cell that is not so: at a
   stagnation point of a spreading pile (u_j = 0 between half-cells moving apart) the block reading holds
-  the whole dual cell by static friction while the material on its two sides slides apart, and the
-  strains of the two cells beside it jump; as the held region then grows (the rear of a cap spread
-  upslope comes to rest from the stagnation point backwards), it grows by whole dual cells, and each stop
-  and restart leaves a pattern of h that a spreading flow keeps (each cell's h changes by its own strain,
-  the cells lengthen, c/dl and mu/dl^2 fall). ``"dual"``: where u changes sign inside an interior
-  boundary's dual cell, the boundary takes the mean kinetic friction of its dual cell's material,
-  ``-R s_j`` with ``s_j`` the mean of sgn(u) weighted by the shares of the lumped mass, u linear in each
-  interior cell (its strain is uniform, as for K of the dual cell): a half-cell from ``u_j`` to its centre's
-  ``m`` has the mean sign ``(u_j + m) / (|u_j| + |m|)`` (:func:`lagrangian._kernels.dual_friction_sign_np`);
-  that force goes into the drive and only the drag stays with the stopping rule. The half-cells in the
-  margin cells move with the boundary (the wedge reading, and with its weights 1/4, 3/4 the mean could
-  do positive work). Everywhere else, where u has one sign on the dual cell, and at a boundary at rest next
-  to a resting half-cell or between two half-cells moving the same way (static friction), it is the node
-  form bit for bit. Power: each interior cell's two halves share the centre velocity and the weight, so
-  ``sum_j M_j u_j s_j >= 0`` and the friction's power stays <= 0 (unit-tested on random states). It
-  changes only the boundaries whose dual cell holds a sign change of u (one or two per stagnation point),
-  so the limit under refinement is the same. Measured (session 9,
-  stress_findings.md F34 session-9 addendum), the fuzz's alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48
-  cells, ``plane-cap-spread-wiggle`` (dissipative): node 4 / 5 / 6 / 5 / 5 / 3 / 2, dual 2 / 5 / 5 / 5 / 4 /
-  3 / 3 (every invariant at 8-24, 28, 32, 40, 48 cells); with a constant friction of 3.75 deg node 5 / 8 / 7 /
-  6 / 4 / 3 / 2, dual 4 / 4 / 4 / 4 / 3 / 3 / 2. The paper's scheme with ``"dual"``: 3 / 3 / 5 / 5 / 4 / 3 / 4 on
-  the first (and it passes F34's ``profile-cap-rear-bore``); its default stays ``"node"``. pluss87
-  (dissipative, explicit) at 100 / 200 cells: front 11.2633 / 11.2508, rear 7.5706 / 7.5792, stop 8.979 /
-  8.992, steps 2778 / 12716, the same with either (the pile never spreads both ways in one dual cell while
-  it flows). The time step plays no part (the node form's figures are the same with cfl 0.25 and 0.125).
+  the whole dual cell by static friction while the material on its two sides slides apart (in the
+  continuum only the point is at rest and the kinetic frictions of the two sides cancel), the strains of
+  the two cells beside it jump, and the pattern of h this leaves stays in a spreading flow (each cell's h
+  changes by its own strain, the cells lengthen, c/dl and mu/dl^2 fall). ``"dual"``: where u changes sign
+  inside an interior boundary's dual cell, the boundary takes the mean kinetic friction of its dual cell's
+  material, ``-R s_j`` with ``s_j`` the mean of sgn(u) weighted by the shares of the lumped mass, u linear in
+  each interior cell (its strain is uniform, as for K of the dual cell): a half-cell from ``u_j`` to its
+  centre's ``m`` has the mean sign ``(u_j + m) / (|u_j| + |m|)`` (:func:`lagrangian._kernels.dual_friction_sign_np`);
+  that force goes into the drive and only the drag stays with the stopping rule. Everywhere else it is the
+  node form bit for bit: where u has one sign on the dual cell, at a boundary at rest next to a resting
+  half-cell or between two half-cells moving the same way (static friction), and where the half-cell's other
+  boundary is no faster than friction stops in one update, ``|u_k| <= dt_prev R_j`` (that half is read
+  with the boundary). That bound is the explicit update's: the mean sign's slope in u_j reaches
+  ``4 / |u_k|``, so ``R |ds/du_j|`` exceeds ~2 / dtau below it; there, as in a deposit's stopping phase,
+  whose velocities are the stopping rule's noise, Coulomb's rule and its stopping hold. (Without it the
+  deposit's creep changed: pluss87 implicit, dissipative, rear at 400 / 800 / 1600 cells 7.5809 / 7.5863 /
+  7.5884 -> 7.5734 / 7.5552 / 7.5535, the stop at 400 cells 9.65 -> 10.05.) The half-cells in the margin
+  cells move with the boundary (the wedge reading; with its weights 1/4, 3/4 the mean could do positive
+  work). Power: each interior cell's two halves share the centre velocity and the weight, so
+  ``sum_j M_j u_j s_j >= 0`` and the friction's power stays <= 0 (unit-tested on random states). It changes
+  only the boundaries whose dual cell holds a sign change of u (one or two per stagnation point), so the
+  limit under refinement is the same. Measured (session 9, stress_findings.md F34 session-9 addendum), the
+  fuzz's alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: ``plane-cap-spread-wiggle`` with a constant
+  friction of 3.75 deg, dissipative: node 5 / 8 / 7 / 6 / 4 / 3 / 2 (failing at 10-18 and 20 cells), dual
+  4 / 4 / 4 / 4 / 4 / 3 / 2 (every invariant at 8-24, 28, 32, 40, 48 cells); the regression itself (variable
+  friction): node 4 / 5 / 6 / 5 / 5 / 3 / 2 (failing at 9, 16, 17), dual 2 / 5 / 6 / 5 / 4 / 3 / 2 (failing
+  at 16: the held region that grows by whole dual cells, open). The paper's scheme with ``"dual"``: 3 / 3 /
+  5 / 5 / 5 / 3 / 2 and 4 / 6 / 4 / 4 / 4 / 2 / 2; its default stays ``"node"``. pluss87 (dissipative) is the
+  same bit for bit with either: explicit, 100 / 200 cells, front 11.2633 / 11.2508, rear 7.5706 / 7.5792,
+  stop 8.979 / 8.992, steps 2778 / 12716; implicit, 400 cells, 11.2338 / 7.5809 / 9.647 / 8507 steps. The
+  time step plays no part in the mechanism (the node form's figures are the same with cfl 0.25 and 0.125).
 * **Shock viscosity** (``shock_viscosity``, c_q). A bore narrower than the cells (the viscous width
   ``2 mu / [u]`` of mu = 0.02 is 0.03 where the frictionless rear of F34's ``chute-cap-rear-bore`` slides at
   [u] ~ 1.3 into the slow pile, against cells of 0.13-0.5 at 16 cells) rings: h behind it alternates. The
@@ -676,7 +682,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         if dt_half == 0.0:
             return u.copy()
         a, r, cz, out, cp, dp = work
-        K.node_forces(xi, u, h, mass, moved, bed_s, bed_z, *terms.force_args(), a, r, cz)
+        K.node_forces(xi, u, h, mass, moved, bed_s, bed_z, *terms.force_args(), a, r, cz, fstate[K.F_DT_PREV])
         K.kick(xi, u, mass, a, r, dt_half, terms.implicit, out, cp, dp)
         K.bound_margins(out, h, cz, terms.pressure)
         return out.copy()

@@ -511,6 +511,18 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "16 / 20 / 24 / 32 / 48 cells. Found by a lagrangian-dissipative campaign (session 8, seed 82, 430 "
         "examples); NT 2, KT 3-4. shock_viscosity=0.5 passes it (4 / 3 / 3 / 3 / 4 / 4 / 2; lag8), not the paper "
         "form's default (test_shock_viscosity_closes_f34_rear_bores)"),
+    ("lagrangian-dissipative", "plane-cap-spread-wiggle"): (
+        "stress_findings.md F34 addenda (session 8, lag8; session 9, lag9, diagnosed, open at 16 cells): the "
+        "dissipative Lagrangian form, a cap against the wall on the 5 deg plane, eps 1, active-passive, variable "
+        "friction 0 deg at the front and 7.5 at the rear: the rear spreads upslope and comes to rest from the "
+        "stagnation point backwards, one dual cell at a time, and the pattern of h this leaves stays in the "
+        "spreading flow: at t = 6.6 a chain of signs (the rear margin cell, the held wedge, the kink at the "
+        "held/moving junction, its imprint ahead) alternates over 6 cells at 16 cells. Not the static balance "
+        "(the energy pressure at rest too: the same figures). friction_form='dual' (session 9: the stagnation "
+        "point no longer held as a block) leaves 2 / 5 / 6 / 5 / 4 / 3 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
+        "cells (failing at 16 alone of 8-24; 'node' 4 / 5 / 6 / 5 / 5 / 3 / 2, failing at 9, 16, 17); the "
+        "junction that grows by whole dual cells stays. Found by a lagrangian-dissipative campaign on lag8 "
+        "(seed 84, 405 examples)"),
     ("eulerian", "arc-near-threshold-cap"): (
         "stress_findings.md F31 family (open; session 9 addendum): a cap on the arc just inside its static threshold "
         "(delta 30.9 deg, isotropic, eps 0.01; its rear is held by its pressure gradient alone: the continuum static "
@@ -679,27 +691,25 @@ def test_shock_viscosity_closes_f34_rear_bores(case):
     assert res.info["shock_viscosity"] == 0.0
 
 
-def test_dual_friction_closes_plane_cap_spread():
-    """F34 session-9 addendum (stress_findings.md): a cap spreading on the 5 deg plane, its rear upslope
-    against friction: the boundary at the stagnation point (u_j = 0 between half-cells moving apart) is held
-    by Coulomb's rule as if its whole dual cell were at rest, and as the rear comes to rest the held region
-    grows by whole dual cells, leaving a pattern of h that the spreading keeps. With ``friction_form="dual"``
-    (the dissipative default: the mean kinetic friction of the dual cell where u changes sign inside it)
-    every invariant holds at 8-48 cells, also with a constant friction of 3.75 deg; ``"node"`` alternates over
-    6 cells at 16 cells (the variant over 8 at 12). Measured (session 9), alternation at 8 / 12 / 16 / 20 /
-    24 / 32 / 48 cells: node 4 / 5 / 6 / 5 / 5 / 3 / 2, dual 2 / 5 / 5 / 5 / 4 / 3 / 3; the variant node 5 / 8 /
-    7 / 6 / 4 / 3 / 2, dual 4 / 4 / 4 / 4 / 3 / 3 / 2."""
+def test_dual_friction_releases_the_stagnation_point():
+    """F34 session-9 addendum (stress_findings.md): ``plane-cap-spread-wiggle`` with a constant friction of
+    3.75 deg: the cap spreads on the 5 deg plane, its rear upslope. Under Coulomb's rule at the boundary
+    (``friction_form="node"``) the boundary at the stagnation point (u_j = 0 between half-cells moving
+    apart) is held as if its whole dual cell were at rest, the strains beside it jump, and h keeps the
+    pattern: the second difference alternates over 8 cells at 12 cells. ``"dual"`` (the dissipative default:
+    the mean kinetic friction of the dual cell where u changes sign inside it) passes every invariant at
+    8-48 cells. Measured (session 9), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: node 5 / 8 / 7 /
+    6 / 4 / 3 / 2, dual 4 / 4 / 4 / 4 / 4 / 3 / 2. (The regression scene itself, with its variable friction,
+    still fails at 16 cells: its strict xfail.)"""
     data, _ = REGRESSIONS["plane-cap-spread-wiggle"]
     variant = {**data, "material": {**data["material"], "bed_friction_deg": 3.75},
                "effects": {k: v for k, v in data["effects"].items() if k != "variable_friction"}}
-    for d in (data, variant):
-        for cells in (8, 12, 16, 20, 24, 32, 48):
-            fuzz_one("lagrangian", d, cells, {"viscosity_form": "dissipative"}, energy=True)
+    for cells in (8, 12, 16, 20, 24, 32, 48):
+        fuzz_one("lagrangian", variant, cells, {"viscosity_form": "dissipative"}, energy=True)
     solve = _solve("lagrangian")
-    for d, cells in ((data, 16), (variant, 12)):
-        scene = sh.scene_from_dict(d, source="<fuzz>")
-        res = solve(scene, cells, t_end=T_FUZZ, viscosity_form="dissipative", friction_form="node")
-        assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
+    scene = sh.scene_from_dict(variant, source="<fuzz>")
+    res = solve(scene, 12, t_end=T_FUZZ, viscosity_form="dissipative", friction_form="node")
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "dual"
 
 

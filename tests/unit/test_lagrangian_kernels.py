@@ -986,6 +986,27 @@ def test_dual_friction_cases_at_rest_and_at_a_stagnation_point():
     assert s[3] == pytest.approx(0.5 * ((u[3] + m) / (abs(u[3]) + abs(m)) + 1.0), rel=1e-14)
 
 
+def test_dual_friction_reads_halves_slower_than_one_update_with_the_boundary():
+    """``v_stop`` (``dt_prev R``: what friction stops in one update): a half-cell whose other boundary is no
+    faster is read with the boundary; the mean sign's slope ``4 / |u_k|`` would be too steep for one
+    explicit update there (a deposit's stopping noise), and Coulomb's rule with its stopping is kept."""
+    mass = np.full(6, 0.2)
+    u = np.array([-0.5, -0.4, -0.2, 0.0, 0.01, 0.4, 0.5])
+    assert K.dual_friction_sign_np(u, mass, 0.005)[3] == pytest.approx(0.0)  # both halves count
+    assert K.dual_friction_sign_np(u, mass, 0.02)[3] == K.NO_SIGN_CHANGE  # the right half is read as at rest
+    u = np.array([0.3, 0.3, -0.004, 0.001, 0.3, 0.4, 0.5])
+    assert K.dual_friction_sign_np(u, mass, 0.001)[3] != K.NO_SIGN_CHANGE
+    assert K.dual_friction_sign_np(u, mass, 0.01)[3] == K.NO_SIGN_CHANGE  # the slow neighbour moves with it
+    vs = np.full(7, 0.01)
+    vs[3] = 0.001  # per boundary
+    assert K.dual_friction_sign_np(u, mass, vs)[3] != K.NO_SIGN_CHANGE
+    # the slope that sets the bound: d s / d u_j at u_j = 0 is (w_k / W) 4 / |u_k|
+    uk, eps_ = 0.02, 1e-9
+    s0 = K.dual_friction_sign_np(np.array([0.0, 0.0, -0.3, -eps_, uk, 0.0, 0.0]), mass)[3]
+    s1 = K.dual_friction_sign_np(np.array([0.0, 0.0, -0.3, -2 * eps_, uk, 0.0, 0.0]), mass)[3]
+    assert (s0 - s1) / eps_ == pytest.approx(0.5 * 4.0 / uk, rel=1e-5)
+
+
 def test_dual_friction_power_is_not_positive():
     """sum_j M_j u_j s_j >= 0 (s = sgn(u_j) where there is no sign change): the friction's power
     ``-R sum_j M_j u_j s_j`` stays <= 0 (each interior cell's two halves share the centre velocity)."""
@@ -1017,7 +1038,16 @@ def test_dual_friction_through_node_forces():
         a2, r2, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
         np.testing.assert_allclose(a, a2, rtol=RTOL, atol=1e-14)
         np.testing.assert_allclose(r, r2, rtol=RTOL, atol=1e-14)
-        out[ff] = a, r
+        out[ff] = a.copy(), r.copy()
+        # with the previous step: halves whose other boundary is slower than dt_prev R are read as Coulomb's
+        for dtp in (0.1, 2.0):
+            K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz, dtp)
+            a3, r3, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), dtp)
+            np.testing.assert_allclose(a, a3, rtol=RTOL, atol=1e-14)
+            np.testing.assert_allclose(r, r3, rtol=RTOL, atol=1e-14)
+            if ff == "dual" and dtp == 2.0:  # 2 R > 0.05 = |u_k| at the stagnation point: Coulomb's rule
+                an = out["node"]
+                assert np.all(a == an[0]) and np.all(r == an[1])
     s = K.dual_friction_sign_np(u, mass)
     dual = s != K.NO_SIGN_CHANGE
     assert list(np.flatnonzero(dual)) == [4]  # the stagnation point
