@@ -378,6 +378,13 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "plane-cap-spread-wiggle": (_case(
                    _plane_bed(5.0), 0.0, 15.0, ("cap", 0.0, 1.5, 0.5), "active-passive", eps=1.0,
                    variable_friction={"front_deg": 0.0, "rear_deg": 7.5}), 16),
+               # session 9: the same scene at 9 cells (a sweep over 8-24 cells: the paper form fails there), and
+               # lag9's variant with a constant friction of 3.75 deg (test_dual_friction_releases_the_stagnation_point)
+               "plane-cap-spread-wiggle-9": (_case(
+                   _plane_bed(5.0), 0.0, 15.0, ("cap", 0.0, 1.5, 0.5), "active-passive", eps=1.0,
+                   variable_friction={"front_deg": 0.0, "rear_deg": 7.5}), 9),
+               "plane-cap-spread-375": (_case(
+                   _plane_bed(5.0), 3.75, 15.0, ("cap", 0.0, 1.5, 0.5), "active-passive", eps=1.0), 12),
                "arc-near-threshold-cap": (_case(
                    {"type": "arc", "slope_deg": 38.0, "a": 0.109375, "length": 8.0}, 30.938, 33.0,
                    ("cap", 1.3125, 1.0, 1.0), "isotropic"), 18),
@@ -555,6 +562,17 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian", "arc-threshold-cap-rear-10"): (
         "the F31 family (session 9, open; a sweep over 8-24 cells): NT at 10 cells, the only resolution of 8-24 "
         "where it fails: the energy rises by 3.0e-5 = 3.7e-2 of the 8.2e-4 released (> 0.2/10)"),
+    ("lagrangian", "plane-cap-spread-wiggle-9"): (
+        "stress_findings.md F34 session-9 addendum (open): the paper form on plane-cap-spread-wiggle at 9 cells, "
+        "the only resolution of 8-24 where it fails (alternation 6 at t = 4.44); Coulomb's rule at the "
+        "stagnation point of the spreading cap (friction_form='node', the paper form's), as in the next case"),
+    ("lagrangian", "plane-cap-spread-375"): (
+        "stress_findings.md F34 session-9 addendum (lag9, open for the paper form): the spreading cap with a "
+        "constant friction of 3.75 deg: Coulomb's rule holds the boundary at the stagnation point as if its "
+        "whole dual cell were at rest, the strains beside it jump and h keeps the pattern: alternation 8 at 12 "
+        "cells; the paper form fails at 9-21 cells. The dissipative form's friction_form='dual' (the mean kinetic "
+        "friction of the dual cell where u changes sign inside it) passes at 8-48, NT and KT at 8-24; the paper "
+        "form keeps the published rule"),
     ("lagrangian", "chute-cap-runout-wiggle"): (
         "stress_findings.md F34 (open; session-8 closing note): the Lagrangian paper form, a cap on the 20 deg "
         "chute (delta 7.5, active-passive, eps 0.3): alternation 6 at 12 and 16 cells (4 / 6 / 6 / 4 / 4 / 4 / 3 "
