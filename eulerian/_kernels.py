@@ -229,12 +229,20 @@ def _wall_slope(h, k, s, thr):
     (fuzz: 19 sign changes of the second difference at 16 cells, stress_findings.md F29 wall8 addendum).
     """
     if k == G or k == G - 1:
-        h0 = h[G]
-        b = h[G + 1] - h0
-        if h0 > thr and b > 0.0:
-            r = b if b < 2.0 * h0 else 2.0 * h0
+        rises, r = _wall_rule(h[G], h[G + 1], thr)
+        if rises:
             return r if k == G else -r
     return s
+
+
+@_kernel
+def _wall_rule(h0, h1, thr):
+    """The rule of :func:`_wall_slope` from the thicknesses h0, h1 of the wall cell G and the next one
+    (scalars, for :func:`_kt_recon`): (whether it applies, the wall cell's slope)."""
+    b = h1 - h0
+    if h0 > thr and b > 0.0:
+        return True, (b if b < 2.0 * h0 else 2.0 * h0)
+    return False, 0.0
 
 
 @_kernel
@@ -253,11 +261,16 @@ def _wall_wedge(h, k, s1, thr):
     its volume moved upslope (stress_findings.md F29). KT and :func:`held_cells` only (see
     :func:`_wall_slope`)."""
     if k == G or k == G - 1:
-        h0 = h[G]
-        if h0 > thr and h[G + 1] > h0 and h[G + 1] > thr and h[G + 2] > thr:
-            if s1 > 0.0 and h0 < 0.5 * s1:
-                return (-1 if k == G else 1), s1
+        if _wall_wedged(h[G], h[G + 1], h[G + 2], s1, thr):
+            return (-1 if k == G else 1), s1
     return 0, 0.0
+
+
+@_kernel
+def _wall_wedged(h0, h1, h2, s1, thr):
+    """Whether the wall cell holds the wedge of :func:`_wall_wedge`, from the thicknesses h0, h1, h2 of the
+    cells G, G+1, G+2 and the slope s1 of G+1 (scalars, for :func:`_kt_recon`)."""
+    return h0 > thr and h1 > h0 and h1 > thr and h2 > thr and s1 > 0.0 and h0 < 0.5 * s1
 
 
 @_kernel
@@ -861,12 +874,22 @@ def frozen_cells(held, frozen, i0, i1, n):
 
 
 @_kernel
-def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim):
+def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim, wall=True):
     """The reconstruction and the fluxes of :func:`kt_stage`: faces of h, u, beta and the wave speeds
     sqrt(beta h) of cells [a0, a1] into the rows of ``w``, the fluxes of the faces between them into
     ``w[5]`` (h) and ``w[6]`` (hu), in one pass (each face as soon as both its cells are reconstructed).
-    Returns the largest wave speed over the faces [m0, m1]. ``lim`` is passed as a literal: one
-    compile per limiter.
+    Returns the largest wave speed over the faces [m0, m1] of [a0, a1]. ``lim`` is passed as a literal:
+    one compile per limiter. ``wall``: with KT's wall rules (:func:`_wall_slope`, :func:`_wall_wedge`),
+    which change the slopes of the wall cell G and its image G-1, and so the faces of the cells G-1 .. G+1
+    (G+1's through its margin rule); ``wall=False`` is right only for a span that starts at ``a0 >= G + 2``.
+    :func:`kt_stage` takes the cells up to G+2 in a call of their own with the rules (``wall=True``) and
+    the rest of the span, from G+2 on, in the hot call without them (``wall=False``): the cell G+2 is
+    reconstructed by both, the same way, the face G+3/2 is the first call's, and the span's largest wave
+    speed the larger of the two: bit for bit the one loop with the rules in it. Both literals: eight
+    compiles (the limiter literal in the wall call too: with a run-time limiter the function is too
+    large for numba's reference-count pruning, which then leaves ~40 NRT calls in it, ~0.25 us per
+    call). Measured (perf9, 400 cells, one stage): the rules inside the one loop made the stage 0.8 us
+    (15 %) slower, 0.25 us of it the unpruned NRT calls; split, the stage is as fast as before the rules.
 
     K (Eq. 13) by the sign of the velocity difference (``k_slope``), with one KT rule for a deposit
     coming to rest: a compression (du < -dumin) selects K_pass only where the cell or one of its
@@ -900,8 +923,30 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     u_0 = _vel(h[a0], q[a0], hd)
     uc[a0 - 1] = u_m
     uc[a0] = u_0
-    s_m = _wall_slope(h, a0 - 1, _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf), hf)
-    s_0 = _wall_slope(h, a0, _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf), hf)
+    s_m = _slope5(h[a0 - 3], h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], lim, hf)
+    s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf)
+    # the wall rules (wall: the span starts at a0 <= G + 1; kt_stage's wall call), decided once: the slopes
+    # of the wall cell and its image, +-rw where h rises away from the wall (_wall_slope), and the wall
+    # cell's wedge (_wall_wedge) with its inner face value tw; from scalars (calls that take the array h
+    # made this function too large for numba's reference-count pruning: ~40 NRT calls per call)
+    wr = False
+    rw = 0.0
+    wedge = False
+    tw = 0.0
+    if wall and a0 <= G + 1:
+        wr, rw = _wall_rule(h[G], h[G + 1], hf)
+        if wr:
+            s1 = _slope5(h[G - 1], h[G], h[G + 1], h[G + 2], h[G + 3], lim, hf)
+            if _wall_wedged(h[G], h[G + 1], h[G + 2], s1, hf):
+                wedge = True
+                tw = math.sqrt(2.0 * h[G] * s1)
+            if a0 == G:
+                s_m = -rw
+                s_0 = rw
+            elif a0 == G + 1:
+                s_m = rw
+            else:
+                s_0 = -rw
     pr = (code // 10000) % 10
     eps = par[P_EPS]
     kact = par[P_KACT]
@@ -916,14 +961,19 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
         u_p = _vel(h[i + 1], q[i + 1], hd)
         uc[i + 1] = u_p
         s_p = _slope5(h[i - 1], h[i], h[i + 1], h[i + 2], h[i + 3], lim, hf)
-        if i < G:
-            s_p = _wall_slope(h, i + 1, s_p, hf)   # the wall cell and its image
+        if wr and i < G:
+            s_p = rw   # the wall cell's (i + 1 = G: a0 >= G - 1)
         # limited reconstruction of h and of the velocity (face velocities stay within the
         # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
         # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
         hw, he = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], s_m, s_0, s_p, hf)
-        if i <= G:
-            hw, he = _wall_faces(h, i, _hslope(h, G + 1, lim, hf), hf, hw, he)   # the wall cell's wedge and its image
+        if wedge and i <= G:
+            if i < G:
+                hw = tw
+                he = 0.0
+            else:
+                hw = 0.0
+                he = tw
         hW[i] = hw
         hE[i] = he
         su = _limit(u_0 - u_m, u_p - u_0, lim)
@@ -1085,15 +1135,32 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     m1 = min(shi, a1 - 1)
     # the reconstruction and the fluxes (one pass), compiled once per limiter (the literal argument:
     # the limiter's branches are constants there; the limiter is the one digit of the code that
-    # matters for speed)
-    if lim == 0:
-        amax = _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, 0)
-    elif lim == 1:
-        amax = _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, 1)
-    elif lim == 2:
-        amax = _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, 2)
-    else:
-        amax = _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, 3)
+    # matters for speed). The cells up to G+2 (the wall rules act on them) in a call of their own, with
+    # the rules; the hot call, from G+2 on, has none: a short extra call instead of the rules' tests in
+    # the hot loop, which slowed each cell (see _kt_recon)
+    amax = 0.0
+    b0 = a0
+    if a0 <= G + 1:
+        b0 = min(a1, G + 2)
+        if lim == 0:
+            amax = _kt_recon(code, h, q, held, flowed, frozen, a0, b0, m0, m1, geo, par, w, 0, True)
+        elif lim == 1:
+            amax = _kt_recon(code, h, q, held, flowed, frozen, a0, b0, m0, m1, geo, par, w, 1, True)
+        elif lim == 2:
+            amax = _kt_recon(code, h, q, held, flowed, frozen, a0, b0, m0, m1, geo, par, w, 2, True)
+        else:
+            amax = _kt_recon(code, h, q, held, flowed, frozen, a0, b0, m0, m1, geo, par, w, 3, True)
+    if b0 < a1 or a0 > G + 1:
+        if lim == 0:
+            am = _kt_recon(code, h, q, held, flowed, frozen, b0, a1, m0, m1, geo, par, w, 0, False)
+        elif lim == 1:
+            am = _kt_recon(code, h, q, held, flowed, frozen, b0, a1, m0, m1, geo, par, w, 1, False)
+        elif lim == 2:
+            am = _kt_recon(code, h, q, held, flowed, frozen, b0, a1, m0, m1, geo, par, w, 2, False)
+        else:
+            am = _kt_recon(code, h, q, held, flowed, frozen, b0, a1, m0, m1, geo, par, w, 3, False)
+        if am > amax:
+            amax = am
     if amax < par[P_AFLOOR]:
         amax = par[P_AFLOOR]
     if dt < 0.0:

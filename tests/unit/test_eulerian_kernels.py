@@ -549,7 +549,9 @@ def test_unsigned_index_rewrite_is_bit_identical(limiter):
     w = np.zeros((18, N))
     K._kt_recon(setup.code, h, q, held, flowed, frozen, lo - 1, hi + 1, lo + 1, hi - 3, setup.geo, setup.par, w,
                 K.LIMITERS[limiter])
-    assert any("Literal" not in str(sig[-1]) for sig in K._kt_recon.signatures)
+    # (sig[13]: the limiter; the wall rules on, by default, over the whole span: kt_stage's two calls
+    # together, the wall cells' and the hot one's, give the same bits)
+    assert any("Literal" not in str(sig[13]) for sig in K._kt_recon.signatures)
     rows = [0, 1, 2, 3, 4, 5, 6, 7, 12, 13]
     assert np.array_equal(w[rows], res[0][-1][rows]) and np.count_nonzero(w[rows]) > 0
 
