@@ -1121,13 +1121,11 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     bg = code % 10
     dx = par[P_DX]
     hd = par[P_HDRY]
-    hE = w[0]
-    hW = w[1]
-    bt = w[4]
-    fh = w[5]
-    fq = w[6]
-    uc = w[7]
-    dr = w[14]
+    # the rows of w are indexed as w[row, i], not through views (hE = w[0], ...): this function calls
+    # _kt_recon, and a function with calls keeps its reference counts (numba's pruning gives up), so
+    # each view cost two atomic updates per stage; seven views were ~0.1 us of a stage (perf9). Rows:
+    # 0 hE, 1 hW, 4 beta, 5 mass flux, 6 momentum flux, 7 cell velocities (_kt_recon), 14 the
+    # positivity factors
     a0 = lo - 1
     a1 = hi + 1
     # dt < 0: the largest wave speed over the faces [m0, m1] of the non-frozen span, taken in _kt_recon
@@ -1176,21 +1174,21 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     for i in range(lo, hi + 1):
         th = 1.0
         if not frozen[i]:
-            o = lam * (max(fh[i], 0.0) + max(-fh[i - 1], 0.0))
+            o = lam * (max(w[5, i], 0.0) + max(-w[5, i - 1], 0.0))
             if o > h[i]:
                 th = h[i] / o * (1.0 - 1e-12)
                 scaled = True
-        dr[i] = th
+        w[14, i] = th
     for i in range(a0, a1 if scaled else a0):
         th = 1.0
-        if fh[i] > 0.0 and lo <= i <= hi:
-            th = dr[i]
-        elif fh[i] < 0.0 and lo <= i + 1 <= hi:
-            th = dr[i + 1]
+        if w[5, i] > 0.0 and lo <= i <= hi:
+            th = w[14, i]
+        elif w[5, i] < 0.0 and lo <= i + 1 <= hi:
+            th = w[14, i + 1]
         if th < 1.0:
-            pf = 0.25 * (bt[i] * hE[i] * hE[i] + bt[i + 1] * hW[i + 1] * hW[i + 1])
-            fh[i] *= th
-            fq[i] = pf + th * (fq[i] - pf)
+            pf = 0.25 * (w[4, i] * w[0, i] * w[0, i] + w[4, i + 1] * w[1, i + 1] * w[1, i + 1])
+            w[5, i] *= th
+            w[6, i] = pf + th * (w[6, i] - pf)
     bad = -1
     clipped = 0.0
     hrs = par[P_HREST]
@@ -1203,18 +1201,18 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
             h1[i] = h[i]
             q1[i] = q[i]
             continue
-        hn = h[i] - lam * (fh[i] - fh[i - 1])
+        hn = h[i] - lam * (w[5, i] - w[5, i - 1])
         if hn < 0.0:
             clipped -= hn
             hn = 0.0
-        drive = -(fq[i] - fq[i - 1]) / dx + h[i] * geo[2, i]
+        drive = -(w[6, i] - w[6, i - 1]) / dx + h[i] * geo[2, i]
         if bg == 1:
-            drive += 0.5 * h[i] * h[i] * (bt[i + 1] - bt[i - 1]) / (2.0 * dx)
+            drive += 0.5 * h[i] * h[i] * (w[4, i + 1] - w[4, i - 1]) / (2.0 * dx)
         # resistance at the stage's start state (explicit, so that SSP-RK2 stays second order)
         if plain_r:
             r = h[i] * geo[5, i]
         else:
-            r = h[i] * _resist(code, uc[i], h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
+            r = h[i] * _resist(code, w[7, i], h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
         rsave[i] = r
         if held[i] and q[i] == 0.0 and h[i] > hd and (abs(drive) <= r or not (
                 (q[i - 1] != 0.0 and h[i - 1] > hrs) or (q[i + 1] != 0.0 and h[i + 1] > hrs))):
@@ -1237,7 +1235,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
         q1[i] = qn
     out = 0.0
     if hi == G + n - 1:
-        out = dt * fh[hi]
+        out = dt * w[5, hi]
     return dt, out, bad, clipped, amax
 
 
@@ -1575,6 +1573,15 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
     status = REACHED
     ready = 0
     fst[ST_OUTPART] = 0.0
+    # the rows of w the KT march and the classification pass on, as views taken once per call (a view
+    # taken in the loop costs two atomic reference-count updates per step: the calls there keep numba
+    # from pruning them)
+    ds1 = w[8]
+    rs1 = w[9]
+    ds2 = w[10]
+    rs2 = w[11]
+    dsv = w[15]
+    rsv = w[16]
     if ist[ST_INIT] == 0:
         # the first call: classify every cell
         for i in range(h.size):
@@ -1607,7 +1614,7 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             # (1) held and frozen near the previous window (elsewhere nothing changed: still frozen)
             c0 = max(g0, ist[ST_LO] - 4)
             c1 = min(g1, ist[ST_HI] + 4)
-            held_cells(code, h, q, rested, held, geo, geos, par, c0, c1, rear, front, n, w[15], w[16])
+            held_cells(code, h, q, rested, held, geo, geos, par, c0, c1, rear, front, n, dsv, rsv)
             for k in range(G):
                 # the ghosts are held as the cells they mirror (wall) or copy (outflow), and have flowed as
                 # they have (KT's shock-layer faces, F33: at the wall both sides of the face then take the
@@ -1718,13 +1725,13 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                 h1[i] = h[i]
                 q1[i] = q[i]
             dt, out1, bad1, cl1, _ = kt_stage(code, h, q, h1, q1, frozen, held, flowed, ulo, uhi, lo, hi, -1.0, geo,
-                                              par, w, w[8], w[9], rear, front, n)
+                                              par, w, ds1, rs1, rear, front, n)
             if dt < A_COLLAPSE * par[P_CFL] * par[P_DX]:
                 status = DT_COLLAPSE
                 break
             fill_ghosts(h1, q1, n, par[P_OUTLET] != 0.0)
             _, out2, bad2, cl2, a2 = kt_stage(code, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi, dt, geo,
-                                              par, w, w[10], w[11], rear, front, n)
+                                              par, w, ds2, rs2, rear, front, n)
             if a2 * dt > KT_CFL_MAX * par[P_DX] and bad1 < 0 and bad2 < 0:
                 # the second stage beyond the CFL condition (F21, :func:`_kt_pair`): the step is rejected and
                 # retried with cfl dx / a2 (a rare path, out of line: the common step's code stays as it was)
@@ -1755,10 +1762,10 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
                 # Heun: h = (h + h2)/2; momentum: the stopping rule applied to the whole step with the
                 # averaged drive and resistance (the same as (q + q2)/2 while the sign holds; exactly 0
                 # where friction stops the cell, which averaging would only halve)
-                d1 = w[8]
-                r1 = w[9]
-                d2 = w[10]
-                r2 = w[11]
+                d1 = ds1
+                r1 = rs1
+                d2 = ds2
+                r2 = rs2
                 for i in range(ulo, uhi + 1):
                     if frozen[i]:
                         continue
