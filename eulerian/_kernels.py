@@ -886,10 +886,11 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     the rest of the span, from G+2 on, in the hot call without them (``wall=False``): the cell G+2 is
     reconstructed by both, the same way, the face G+3/2 is the first call's, and the span's largest wave
     speed the larger of the two: bit for bit the one loop with the rules in it. Both literals: eight
-    compiles (the limiter literal in the wall call too: with a run-time limiter the function is too
-    large for numba's reference-count pruning, which then leaves ~40 NRT calls in it, ~0.25 us per
-    call). Measured (perf9, 400 cells, one stage): the rules inside the one loop made the stage 0.8 us
-    (15 %) slower, 0.25 us of it the unpruned NRT calls; split, the stage is as fast as before the rules.
+    compiles (the limiter literal in the wall call too: with a run-time limiter numba's reference-count
+    pruning fails on the function, ~40 NRT calls are left in it, ~0.25 us per call; it gives up on large
+    functions and on any call to a kernel that is not inlined). Measured (perf9, 400 cells, one stage):
+    the rules inside the one loop made the stage 0.8 us (15 %) slower, 0.25 us of it those NRT calls;
+    split, the stage is as fast as before the rules.
 
     K (Eq. 13) by the sign of the velocity difference (``k_slope``), with one KT rule for a deposit
     coming to rest: a compression (du < -dumin) selects K_pass only where the cell or one of its
@@ -927,8 +928,9 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     s_0 = _slope5(h[a0 - 2], h[a0 - 1], h[a0], h[a0 + 1], h[a0 + 2], lim, hf)
     # the wall rules (wall: the span starts at a0 <= G + 1; kt_stage's wall call), decided once: the slopes
     # of the wall cell and its image, +-rw where h rises away from the wall (_wall_slope), and the wall
-    # cell's wedge (_wall_wedge) with its inner face value tw; from scalars (calls that take the array h
-    # made this function too large for numba's reference-count pruning: ~40 NRT calls per call)
+    # cell's wedge (_wall_wedge) with its inner face value tw; from scalars (with the rules computed here
+    # through _wall_slope, _wall_wedge and _hslope numba's reference-count pruning failed on this
+    # function: ~40 NRT calls per call; in the hot loop any test of them slowed every cell)
     wr = False
     rw = 0.0
     wedge = False
