@@ -377,6 +377,10 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                # (test_dual_friction_releases_the_stagnation_point)
                "plane-cap-spread-375": (_case(
                    _plane_bed(5.0), 3.75, 15.0, ("cap", 0.0, 1.5, 0.5), "active-passive", eps=1.0), 16),
+               # session 9: a lagrangian-dissipative campaign (seed 901, after 653 examples) on main 4a64026
+               "arc-cap-rest-wiggle": (_case(
+                   {"type": "arc", "slope_deg": 26.0, "a": 0.125, "length": 8.0}, 14.5, 29.0,
+                   ("cap", 0.0, 1.5, 1.0), "active-passive", eps=0.3), 17),
                "arc-near-threshold-cap": (_case(
                    {"type": "arc", "slope_deg": 38.0, "a": 0.109375, "length": 8.0}, 30.938, 33.0,
                    ("cap", 1.3125, 1.0, 1.0), "isotropic"), 18),
@@ -534,6 +538,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "cells (8 at 12); the paper form fails at 9-21 cells. The dissipative form's friction_form='dual' (the mean kinetic "
         "friction of the dual cell where u changes sign inside it) passes at 8-48, NT and KT at 8-24; the paper "
         "form keeps the published rule"),
+    ("lagrangian-dissipative", "arc-cap-rest-wiggle"): (
+        "session 9 (open, not diagnosed; found by a lagrangian-dissipative campaign, seed 901, after 653 "
+        "examples): a cap against the wall on the 26 deg arc, delta 14.5 deg, eps 0.3, active-passive: at "
+        "t = 11.4 the second difference of h alternates over 6 cells at 17 cells (16, 18-24 pass). It passes "
+        "with pressure_form='paper', fails the same with shock_viscosity=0 and with friction_form='node' (so not "
+        "session 9's friction form); k_form='node' moves the failure to 22 cells. The paper form, NT and KT "
+        "pass at 16-24"),
     ("lagrangian", "chute-cap-runout-wiggle"): (
         "stress_findings.md F34 (open; session-8 closing note): the Lagrangian paper form, a cap on the 20 deg "
         "chute (delta 7.5, active-passive, eps 0.3): alternation 6 at 12 and 16 cells (4 / 6 / 6 / 4 / 4 / 4 / 3 "
