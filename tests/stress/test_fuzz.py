@@ -381,6 +381,10 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "arc-cap-rest-wiggle": (_case(
                    {"type": "arc", "slope_deg": 26.0, "a": 0.125, "length": 8.0}, 14.5, 29.0,
                    ("cap", 0.0, 1.5, 1.0), "active-passive", eps=0.3), 17),
+               # session 9: a lagrangian-dissipative campaign (seed 905, after 275 examples) on main 4a64026
+               "arc-cap-valley-wiggle": (_case(
+                   {"type": "arc", "slope_deg": 38.0, "a": 0.140625, "length": 10.0}, 10.0, 20.0,
+                   ("cap", 0.0, 2.0, 1.0), "active-passive", eps=0.3, drag=0.002), 16),
                "arc-near-threshold-cap": (_case(
                    {"type": "arc", "slope_deg": 38.0, "a": 0.109375, "length": 8.0}, 30.938, 33.0,
                    ("cap", 1.3125, 1.0, 1.0), "isotropic"), 18),
@@ -545,6 +549,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "with pressure_form='paper', fails the same with shock_viscosity=0 and with friction_form='node' (so not "
         "session 9's friction form); k_form='node' moves the failure to 22 cells. The paper form, NT and KT "
         "pass at 16-24"),
+    ("lagrangian-dissipative", "arc-cap-valley-wiggle"): (
+        "session 9 (open, not diagnosed; a lagrangian-dissipative campaign, seed 905, after 275 examples): a cap "
+        "against the wall on the 38 deg arc (level at xi = 7.1, rising beyond), delta 10 deg, eps 0.3, "
+        "active-passive, drag 0.002: at t = 11.52 the second difference of h alternates over 6 cells at 16 cells; "
+        "16 and 19 of 16-24 fail, the same with friction_form='node'; with pressure_form='paper' 21, 22, 24 fail. "
+        "The paper form, NT and KT pass at 16-24. With arc-cap-rest-wiggle a late-time wiggle of the dissipative "
+        "form on the arc"),
     ("lagrangian", "chute-cap-runout-wiggle"): (
         "stress_findings.md F34 (open; session-8 closing note): the Lagrangian paper form, a cap on the 20 deg "
         "chute (delta 7.5, active-passive, eps 0.3): alternation 6 at 12 and 16 cells (4 / 6 / 6 / 4 / 4 / 4 / 3 "
