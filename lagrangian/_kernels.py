@@ -345,7 +345,7 @@ def shock_accel_np(u, h, mass, cq):
     return np.where(mj > 0.0, (flux[1:] - flux[:-1]) / np.where(mj > 0.0, mj, 1.0), 0.0)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _half_cell_sign(uj, uk, v_stop):
     """The mean of sgn(u) over the half of a cell next to a boundary with velocity ``uj`` (the cell's other
     boundary ``uk``), u linear from ``uj`` at the boundary to ``m = (uj + uk) / 2`` at the cell's centre:
@@ -360,7 +360,7 @@ def _half_cell_sign(uj, uk, v_stop):
     return (uj + m) / (abs(uj) + abs(m))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _dual_friction_sign(u, mass, j, n, v_stop):
     """``FRICTION_DUAL`` at interior boundary j: the mean of sgn(u) over its dual cell, weighted by the
     shares of its lumped mass, where u changes sign inside the dual cell; ``NO_SIGN_CHANGE`` elsewhere.
@@ -966,8 +966,9 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             # every boundary: the viscosity vanishes, K is set-valued wherever a boundary has moved)?
             for j in range(n + 1):
                 cp[j] = 0.0
+            # (dt_prev passed, as 0.0, the default: an omitted argument is another signature, another compile)
             node_forces(xi, cp, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc,
-                        shock, a, r, cz)
+                        shock, a, r, cz, 0.0)
             held = True
             for j in range(n + 1):
                 if not (abs(a[j]) <= r[j] and abs(u[j]) <= dtau * r[j]):
