@@ -1,12 +1,13 @@
 """Run the fuzz regression scenes at every resolution of the fuzz's range, for one configuration.
 
-    python -m tests.stress.sweep eulerian-kt            # every scene, 8-24 cells
+    python -m tests.stress.sweep eulerian-kt            # every scene, 16-24 cells (the fuzz's range)
     python -m tests.stress.sweep lagrangian box-slump,arc-threshold-cap --cells 8-32
 
 Each regression scene in :data:`tests.stress.test_fuzz.REGRESSIONS` is kept at the one resolution at
 which a campaign found it. The fuzz itself draws the resolution from ``MIN_CELLS``-24, so a scene that
-passes at its own resolution can fail at another (session 9: KT's ``box-slump`` at 14 cells, NT's
-``arc-threshold-cap-rear`` at 10). This runs :func:`tests.stress.test_fuzz.fuzz_one`, with every
+passes at its own resolution can fail at another. (Below ``MIN_CELLS``, with ``--cells``, the energy bound
+is not the suite's calibrated one: session 9 found KT's ``box-slump`` failing at 14 cells and NT's
+``arc-threshold-cap-rear`` at 10, and recorded neither.) This runs :func:`tests.stress.test_fuzz.fuzz_one`, with every
 invariant, at each resolution and prints one line per scene: ``XFAIL`` where the scene is a known bug of
 the configuration, whether its own resolution passes, and the resolutions that fail. It is a tool for
 finding regression cases, not a test (the known-bug scenes fail at many resolutions). The exit status is
@@ -24,10 +25,7 @@ from tests.stress import test_fuzz as F
 
 def sweep(cid: str, cases=None, cells=range(F.MIN_CELLS, 25), out=sys.stdout) -> list[tuple[str, list[int]]]:
     """Returns [(case, failing resolutions)] for the scenes outside KNOWN_BUGS that fail somewhere."""
-    configs = {c[0]: c for c in F.FUZZ_CONFIGS}
-    if cid not in configs:
-        raise SystemExit(f"sweep: unknown configuration {cid!r}; one of {', '.join(configs)}")
-    _, solver, options, energy = configs[cid]
+    _, solver, options, energy = {c[0]: c for c in F.FUZZ_CONFIGS}[cid]
     new = []
     for case in cases or list(F.REGRESSIONS):
         data, own = F.REGRESSIONS[case]
@@ -53,6 +51,10 @@ def main(argv=None) -> int:
     p.add_argument("cases", nargs="?", default=None, help="comma-separated regression scenes (default: all)")
     p.add_argument("--cells", default=f"{F.MIN_CELLS}-24", help="a range lo-hi or a list a,b,c (default: %(default)s)")
     a = p.parse_args(argv)
+    configs = [c[0] for c in F.FUZZ_CONFIGS]
+    if a.config not in configs:
+        print(f"sweep: unknown configuration {a.config!r}; one of {', '.join(configs)}", file=sys.stderr)
+        return 2
     if "-" in a.cells:
         lo, hi = (int(v) for v in a.cells.split("-"))
         cells = range(lo, hi + 1)
