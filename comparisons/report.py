@@ -187,6 +187,42 @@ def _summary(rep: dict) -> list[str]:
     return out
 
 
+def _health_lines(rep: dict, sl: dict, se: dict) -> list[str]:
+    """The health table of the two finest runs (savage_hutter.diagnostics.health), with its concerns."""
+    hl, he = sl.get("health"), se.get("health")
+    if not hl and not he:
+        return []
+    out = ["Health of the finest runs (the stress suite's measures, savage_hutter.diagnostics; "
+           "'concerns' lists what exceeds its bounds)"]
+
+    def cell(h, fn):
+        if not h or "finite" not in h:
+            return "-"
+        return fn(h) if h["finite"] else "not finite"
+
+    rows = [["", "Lagrangian", "Eulerian"]]
+    rows.append(["mass + outflow, relative error"] + [cell(h, lambda h: f"{h['mass_error']:.1e}") for h in (hl, he)])
+    rows.append(["least thickness h"] + [cell(h, lambda h: f"{h['min_h']:.3g}") for h in (hl, he)])
+    rows.append(["energy: largest rise / released"]
+                + [cell(h, lambda h: f"{h['energy_rise']:.2e} " + (
+                    f"(K constant: bound {h['energy_bound']:.1e})" if h["constant_k"]
+                    else "(K switches, Eq. 13: shown, not judged)")) for h in (hl, he)])
+    rows.append(["second difference of h: sign changes, longest alternation"]
+                + [cell(h, lambda h: f"{h['sign_changes']}, {h['alternation']}"
+                        + (f" (at {_time(rep, h['alternation_t'])})" if h.get("alternation_t") is not None else ""))
+                   for h in (hl, he)])
+    rows.append(["at rest with u exactly 0; deposit held by friction"]
+                + [cell(h, lambda h: ("yes" if h["at_rest"] else "no") + (
+                    "" if h.get("equilibrium_excess") is None else
+                    ("; held" if h["equilibrium_excess"] <= 1e-12 else
+                     f"; NOT held at {_pos(rep, h['equilibrium_xi'])}"))) for h in (hl, he)])
+    rows.append(["concerns"] + [("none" if h.get("ok") else "; ".join(h.get("concerns", []))) if h else "-"
+                                for h in (hl, he)])
+    out.extend(_table(rows))
+    out.append("")
+    return out
+
+
 def render(rep: dict) -> str:
     """The readable terminal report."""
     sc = rep["scene"]
@@ -231,6 +267,7 @@ def render(rep: dict) -> str:
     rows.append(["wall time"] + [f"{s['seconds']:.2f} s" for s in (sl, se)])
     L.extend(_table(rows))
     add("")
+    L.extend(_health_lines(rep, sl, se))
 
     if rep.get("paper"):
         add("Beside the paper's observations (HSN89, experiment 88: 2000 g on the 50 deg chute)")

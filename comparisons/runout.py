@@ -50,6 +50,7 @@ from types import MappingProxyType
 import numpy as np
 
 import savage_hutter as sh
+from savage_hutter import diagnostics
 
 from . import ladder
 from .mass_audit import AuditOptions, cell_averages, profile
@@ -216,6 +217,7 @@ class Run:
     wall: float = 0.0  # wall seconds in the worker, including the call
     t_final: float | None = None  # the last output time (the end of a run not at rest)
     quantiles: dict | None = None  # deposit quantiles of the last output (see deposit_quantiles)
+    health: dict | None = None  # savage_hutter.diagnostics.health of the result (the stress suite's measures)
 
     @property
     def ok(self) -> bool:
@@ -236,10 +238,17 @@ def peak_front_speed(t, front) -> float | None:
 
 
 def _truncate_at_rest(res: sh.Result) -> sh.Result:
-    """Drop output times after the stop time (they repeat the rest state)."""
+    """Drop the output times after the first one at or after the stop time (they repeat the rest state).
+
+    The first output at or after the stop time is kept: it is the state at rest (an output just before the
+    stop time still moves)."""
     if res.stop_time is None:
         return res
-    keep = np.asarray(res.t) <= res.stop_time * (1 + 1e-12) + 1e-12
+    t = np.asarray(res.t)
+    keep = t <= res.stop_time * (1 + 1e-12) + 1e-12
+    after = np.flatnonzero(~keep)
+    if after.size:
+        keep[after[0]] = True
     if keep.all() or keep.sum() < 2:
         return res
     return sh.Result(t=res.t[keep], x=res.x[keep], h=res.h[keep], u=res.u[keep], front=res.front[keep],
@@ -295,16 +304,26 @@ def execute(scene_data: dict, scene_source: str, task: Task, limit: float | None
                    wall=secs)
     finally:
         _disarm_wall_limit(alarm)
+    health = _health(scene, res)  # on the whole result (its info rows are per output time)
     res = _truncate_at_rest(res)
     status = "at rest" if res.stop_time is not None else "not at rest"
     run = Run(task, status, float(res.seconds), float(res.front[-1]), float(res.rear[-1]),
               None if res.stop_time is None else float(res.stop_time), peak_front_speed(res.t, res.front),
               wall=time.perf_counter() - wall0, t_final=float(res.t[-1]),
-              quantiles=deposit_quantiles(res))
+              quantiles=deposit_quantiles(res), health=health)
     if task.keep:
         res.info = {k: v for k, v in res.info.items() if not isinstance(v, np.ndarray) or v.size < 100_000}
         run.result = res
     return run
+
+
+def _health(scene, res) -> dict | None:
+    """The result's health (finite, h >= 0, mass, energy, grid-scale oscillation, rest), as a dict; a
+    failure of the measurement itself is reported in it, not raised."""
+    try:
+        return diagnostics.health(res, scene).as_dict()
+    except Exception as exc:  # noqa: BLE001 - a report, not a verdict on the run
+        return {"concerns": [f"the health measures failed: {type(exc).__name__}: {exc}"], "ok": False}
 
 
 def warm_up(scene_data: dict, scene_source: str, combos: tuple) -> None:
@@ -419,7 +438,8 @@ def runout_zone_start(bed) -> float | None:
 
 
 def run_warnings(scene, run: Run) -> list[str]:
-    """What is suspicious about a run that ended: mass beyond the ends of the bed."""
+    """What is suspicious about a run that ended: mass beyond the ends of the bed, not at rest, and the
+    concerns of its health (:func:`savage_hutter.diagnostics.health`: the stress suite's bounds)."""
     out = []
     if run.ok and (run.front is None or not math.isfinite(run.front)):
         out.append("no mass left on the bed at the end of the run (it left the lower end)")
@@ -429,6 +449,8 @@ def run_warnings(scene, run: Run) -> list[str]:
         out.append(f"rear above the top of the bed (xi = {run.rear:.4g})")
     if run.status == "not at rest" and run.t_final is not None:
         out.append(f"not at rest at the end of the run, t = {run.t_final:.4g}")
+    if run.health:
+        out.extend(run.health.get("concerns", []))
     return out
 
 
@@ -438,7 +460,8 @@ def run_summary(scene, run: Run) -> dict:
     out = {"cells": run.task.cells, "options": dict(run.task.options), "status": run.status,
            "front": run.front, "rear": run.rear, "length": length, "stop_time": run.stop_time,
            "peak_front_speed": run.peak_front_speed, "seconds": run.seconds, "error": run.error,
-           "warnings": run_warnings(scene, run), "t_final": run.t_final, "quantiles": run.quantiles}
+           "warnings": run_warnings(scene, run), "t_final": run.t_final, "quantiles": run.quantiles,
+           "health": run.health}
     out["si"] = None if not scene.scales.has_si else {
         "front_m": _si(scene, "xi", run.front), "rear_m": _si(scene, "xi", run.rear),
         "quantiles_m": None if not run.quantiles else {k: _si(scene, "xi", v) for k, v in run.quantiles.items()},

@@ -15,7 +15,7 @@ from .exact import DamBreak, ParabolicCap
 from .physics import (basal_resistance, coulomb_update, coulomb_update_array, drag_resistance,
                       earth_pressure, select_k, variable_mu)
 from .result import Result
-from . import energy, similarity  # noqa: E402  (mechanical energy; Eqs. 14-19)
+from . import diagnostics, energy, similarity  # noqa: E402  (health of a result; mechanical energy; Eqs. 14-19)
 from .scene import (EffectsConfig, Material, Release, Run, Scales, Scene, bundled_scenes, load_scene,
                     scene_from_dict)
 
@@ -31,6 +31,7 @@ __all__ = [
     "Result",
     "EffectsConfig", "Material", "Release", "Run", "Scales", "Scene", "bundled_scenes", "load_scene",
     "scene_from_dict",
+    "diagnostics",
     "energy",
     "similarity",
 ]

@@ -35,6 +35,9 @@ from typing import Callable
 import numpy as np
 
 import savage_hutter as sh
+from savage_hutter import diagnostics
+from savage_hutter.diagnostics import (constant_k, energy_rise, equilibrium_excess, oscillation,  # noqa: F401
+                                      wet_cells)
 from savage_hutter.energy import cell_widths, energy_budget
 
 __all__ = ["InvariantError", "Figures", "check", "check_finite", "check_nonnegative", "check_mass",
@@ -42,9 +45,9 @@ __all__ = ["InvariantError", "Figures", "check", "check_finite", "check_nonnegat
            "check_oscillation", "wet_cells", "mean_velocity", "equilibrium_excess", "check_equilibrium", "constant_k", "MASS_RTOL", "OSC_REL", "MAX_ALTERNATION"]
 
 #: Relative mass error allowed: round-off of the sums over many steps (measured figures in test_stress).
-MASS_RTOL = 1e-11
+MASS_RTOL = diagnostics.MASS_RTOL
 #: Second differences smaller than this fraction of the peak thickness do not count as a sign.
-OSC_REL = 1e-6
+OSC_REL = diagnostics.OSC_REL
 #: Longest run of consecutive cells whose second differences alternate in sign.
 MAX_ALTERNATION = 3
 
@@ -88,11 +91,6 @@ def _fail(label: str, what: str) -> None:
     raise InvariantError(f"{label}: {what}")
 
 
-def constant_k(scene) -> bool:
-    """True when K does not depend on the flow (isotropic, delta = phi, or no earth pressure)."""
-    ep = sh.find_effect(sh.build_effects(scene), sh.EarthPressure)
-    return ep is None or ep.constant_k
-
 
 # ------------------------------------------------------------------------------------------- checks
 def check_finite(res, label: str = "") -> None:
@@ -135,20 +133,6 @@ def check_mass(res, scene, label: str = "", rtol: float = MASS_RTOL) -> float:
             _fail(label, f"sum(h * widths) = {s:.12g} but mass = {res.mass[k]:.12g} at t = {res.t[k]:.4g}")
     return err
 
-
-def energy_rise(res, scene, form: str = "eq3") -> tuple[float, float, str]:
-    """Largest rise of the corrected energy from any output time to a later one, the energy scale it is
-    measured against, and the budget summary line.
-
-    The scale is the energy released (E0 - min E) or, if larger, the peak kinetic energy: a nearly
-    frictionless slide converts potential into kinetic energy while E hardly falls, and its numerical
-    errors are a fraction of what is in motion."""
-    b = energy_budget(res, scene, form)
-    c = b.corrected
-    running_min = np.minimum.accumulate(c)
-    rise = float(np.max(c - running_min))
-    scale = max(float(c[0] - np.min(c)), float(np.max(b.series.kinetic)))
-    return rise, scale, b.summary()
 
 
 def check_energy(res, scene, tol: float, label: str = "", form: str = "eq3") -> tuple[float, str]:
@@ -241,40 +225,6 @@ def check_stays_at_rest(res, solve: Callable, scene, label: str = "", **options)
     return drift, r2
 
 
-def equilibrium_excess(res, scene, k: int = -1, rel: float = 1e-3) -> tuple[float, float]:
-    """How far the state of output ``k`` is from static equilibrium: the largest excess of the driving
-    force over static friction, ``min_{K in [K_act, K_pass]} |sin zeta - eps K cos zeta h_xi| - mu cos
-    zeta``, over the interfaces between consecutive wet cells (h above ``rel`` of the peak). At rest K is
-    set-valued like friction (du/dxi = 0), hence the interval. Returns (excess, where); excess <= 0
-    means every interface is held, as a deposit must be. Independent of how a solver decides "rest"."""
-    x = np.asarray(res.x[k], float)
-    h = np.asarray(res.h[k], float)
-    if h.size < 2 or np.max(h) <= 0.0:
-        return -math.inf, math.nan
-    wet = h > rel * np.max(h)
-    pair = wet[1:] & wet[:-1]
-    if not np.any(pair):
-        return -math.inf, math.nan
-    xm = 0.5 * (x[1:] + x[:-1])[pair]
-    hx = (np.diff(h) / np.diff(x))[pair]
-    z = scene.bed.zeta(xm)
-    eff = sh.build_effects(scene)
-    ep = sh.find_effect(eff, sh.EarthPressure)
-    ka, kp, eps = (ep.k_act, ep.k_pass, ep.eps) if ep is not None else (0.0, 0.0, 0.0)
-    d1 = np.sin(z) - eps * ka * np.cos(z) * hx
-    d2 = np.sin(z) - eps * kp * np.cos(z) * hx
-    lo, hi = np.minimum(d1, d2), np.maximum(d1, d2)
-    drive = np.where((lo <= 0.0) & (hi >= 0.0), 0.0, np.minimum(np.abs(lo), np.abs(hi)))
-    vf = sh.find_effect(eff, sh.VariableFriction)
-    if vf is not None:
-        mu = np.array([sh.variable_mu(float(xx), float(res.rear[k]), float(res.front[k]), vf.mu_f, vf.mu_r)
-                       for xx in xm])
-    else:
-        mu = sh.find_effect(eff, sh.CoulombFriction).mu
-    ex = drive - mu * np.cos(z)
-    i = int(np.argmax(ex))
-    return float(ex[i]), float(xm[i])
-
 
 def check_equilibrium(res, scene, label: str = "", tol: float = 1e-12) -> float:
     """The final state of a run at rest is a static equilibrium (:func:`equilibrium_excess` <= tol)."""
@@ -286,54 +236,6 @@ def check_equilibrium(res, scene, label: str = "", tol: float = 1e-12) -> float:
     return ex
 
 
-def oscillation(x, h, rel: float = OSC_REL) -> tuple[int, int]:
-    """(sign changes, longest alternation) of the second divided difference of h over wet cells.
-
-    Wet cells are those with h above ``rel`` of the peak; within each run of consecutive wet cells the
-    second divided difference, scaled by the local spacing squared (the plain second difference on a
-    uniform grid), is given a sign where its magnitude exceeds ``rel`` times the peak. Returns the
-    number of sign changes summed over the runs, and the longest stretch of consecutive cells whose
-    signs alternate (+ - + ... : a grid-scale oscillation).
-    """
-    x = np.asarray(x, float)
-    h = np.asarray(h, float)
-    hmax = float(np.max(h)) if h.size else 0.0
-    if hmax <= 0.0:
-        return 0, 0
-    wet = h > rel * hmax
-    changes = 0
-    longest = 0
-    i = 0
-    n = h.size
-    while i < n:
-        if not wet[i]:
-            i += 1
-            continue
-        j = i
-        while j < n and wet[j]:
-            j += 1
-        if j - i >= 3:
-            xs, hs = x[i:j], h[i:j]
-            dxl, dxr = np.diff(xs)[:-1], np.diff(xs)[1:]
-            sl = np.diff(hs) / np.diff(xs)
-            dd = 2.0 * (sl[1:] - sl[:-1]) / (dxl + dxr) * (0.5 * (dxl + dxr)) ** 2
-            sig = np.where(np.abs(dd) > rel * hmax, np.sign(dd), 0.0)
-            nz = sig[sig != 0.0]
-            changes += int(np.count_nonzero(nz[1:] != nz[:-1]))
-            # alternation over *consecutive* cells
-            run = 1
-            for a, b in zip(sig[:-1], sig[1:]):
-                run = run + 1 if (a != 0.0 and b == -a) else 1
-                longest = max(longest, run if run > 1 else 0)
-        i = j
-    return changes, longest
-
-
-def wet_cells(h, rel: float = OSC_REL) -> int:
-    """Number of cells with h above ``rel`` of the peak (the cells :func:`oscillation` looks at)."""
-    h = np.asarray(h, float)
-    hmax = float(np.max(h)) if h.size else 0.0
-    return int(np.count_nonzero(h > rel * hmax)) if hmax > 0.0 else 0
 
 
 def check_oscillation(res, bound: int, label: str = "", max_alternation: int = MAX_ALTERNATION,

@@ -24,6 +24,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import savage_hutter as sh
+from savage_hutter.diagnostics import energy_form
 
 from . import invariants as inv
 from . import scenes as S
@@ -144,8 +145,7 @@ def fuzz_one(solver: str, data: dict, cells: int, options: dict | None = None, e
     steps = (res.info or {}).get("steps")
     assert steps is None or steps <= MAX_STEPS, f"{label}: {steps} steps"
     assert abs(res.t[-1] - T_FUZZ) <= 1e-9 * T_FUZZ, f"{label}: the run ended at {res.t[-1]!r}, not at t_end"
-    form = "eq3" if solver == "lagrangian" else (
-        "eq3" if (res.info or {}).get("beta_gradient", "source") == "source" else "conservative")
+    form = energy_form(res)
     if inv.constant_k(scene) and energy:
         inv.check_energy(res, scene, ENERGY_C / cells, label, form)
     elif inv.constant_k(scene):

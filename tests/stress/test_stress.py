@@ -31,6 +31,7 @@ import numpy as np
 import pytest
 
 import savage_hutter as sh
+from savage_hutter import diagnostics
 from savage_hutter.energy import energy_budget, energy_series
 
 from . import invariants as inv
@@ -39,13 +40,13 @@ from . import scenes as S
 pytestmark = pytest.mark.stress
 
 #: Energy tolerance: the corrected energy may rise by at most ENERGY_C / cells of the energy released.
-ENERGY_C = 0.2
+ENERGY_C = diagnostics.ENERGY_C
 #: Relative amplitude (of the peak h) below which a second difference has no sign.
-OSC_AMPLITUDE = 1e-2
+OSC_AMPLITUDE = diagnostics.OSC_AMPLITUDE
 #: Sign changes of the second difference of h allowed at any output time, at any resolution.
-OSC_BOUND = 16
+OSC_BOUND = diagnostics.OSC_BOUND
 #: Longest alternation (+ - + ...) over consecutive cells allowed from 32 cells on.
-OSC_ALTERNATION = 4
+OSC_ALTERNATION = diagnostics.OSC_ALTERNATION
 
 SOLVERS = ("lagrangian", "eulerian")
 #: Solver configurations of the hard-scene tests: each solver at its defaults, the Lagrangian scheme with
@@ -86,14 +87,6 @@ def _solve(name):
     return importlib.import_module(name).solve
 
 
-def _form(solver: str, res=None) -> str:
-    """The momentum form a solver integrates (for the curved-bed remainder of the energy budget)."""
-    if solver == "lagrangian":
-        return "eq3"
-    info = getattr(res, "info", {}) or {}
-    # eulerian: beta_gradient = "source" adds h^2/2 dbeta/dxi back (Eq. 3); "none" is Tai et al.'s form
-    return "eq3" if info.get("beta_gradient", "source") == "source" else "conservative"
-
 
 def _run_checked(solver, scene, cells, *, energy: bool, rest: bool = True, options=None, osc_alt=None):
     """Solve, check every invariant, print the figures; returns (result, figures)."""
@@ -105,7 +98,7 @@ def _run_checked(solver, scene, cells, *, energy: bool, rest: bool = True, optio
     tol = ENERGY_C / cells if energy else None
     # the alternation limit applies where the pile has enough cells for a feature to be wider than one
     alt = OSC_ALTERNATION if (osc_alt is None and cells >= 32) else (osc_alt or 10 ** 9)
-    fig = inv.check(res, scene, solve=solve, options=options, energy_tol=tol, form=_form(solver, res),
+    fig = inv.check(res, scene, solve=solve, options=options, energy_tol=tol, form=diagnostics.energy_form(res),
                     osc_bound=OSC_BOUND, osc_rel=OSC_AMPLITUDE, osc_alternation=alt, rest=rest,
                     max_steps=50_000_000, label=f"{scene.name}: {solver} {options or ''} {cells} cells")
     print(f"\n[stress] {fig.line()}; {wall:.2f} s; budget: {fig.energy_summary}")
@@ -281,7 +274,7 @@ def _energy_rises(name, solver, options, cells=(16, 32, 64, 128)):
     rises = {}
     for n in cells:
         res = solve(scene, n, **options)
-        rise, released, summary = inv.energy_rise(res, scene, _form(solver, res))
+        rise, released, summary = inv.energy_rise(res, scene, diagnostics.energy_form(res))
         rises[n] = rise / released
         print(f"\n[stress] energy {name} {solver} {options} {n}: rise {rises[n]:.2e} (tol {ENERGY_C / n:.1e}); {summary}")
     return rises

@@ -367,3 +367,36 @@ def test_deposit_quantiles_ignore_a_thin_tail_that_moves_the_margin():
     a, b = runout.deposit_quantiles(res), runout.deposit_quantiles(tailed)
     assert abs(b["rear_1pct"] - a["rear_1pct"]) < 0.02
     assert abs(b["median"] - a["median"]) < 0.01
+
+
+def test_truncation_at_rest_keeps_the_first_output_at_rest():
+    """Outputs every 0.1 and a stop at 9.313: the state at 9.4 is the deposit; the one at 9.3 still moves."""
+    scene = sh.load_scene("pluss87")
+    t = np.round(np.arange(0.0, 10.05, 0.1), 10)
+    res = _result(scene, t, np.linspace(11.0, 11.4, t.size), np.linspace(7.0, 7.5, t.size), stop_time=9.313)
+    cut = runout._truncate_at_rest(res)
+    assert cut.t[-1] == pytest.approx(9.4) and cut.t[-2] == pytest.approx(9.3)
+    assert cut.front[-1] == res.front[np.argmin(np.abs(t - 9.4))]
+    exact = runout._truncate_at_rest(_result(scene, t, np.full(t.size, 11.0), np.full(t.size, 7.0), stop_time=9.4))
+    assert exact.t[-1] == pytest.approx(9.5)  # an output at the stop time and the one after it (the same state)
+
+
+def test_execute_measures_the_health_and_its_concerns_become_warnings():
+    scene = sh.load_scene("pluss87")
+    task = runout.Task("ladder", "eulerian", 16, (("scheme", "kt"),), keep=False)
+    run = runout.execute(scene.raw, scene.source, task)
+    assert run.status == "at rest"
+    h = run.health
+    assert h["finite"] and h["at_rest"] and h["ok"] and h["concerns"] == []
+    assert h["mass_error"] < 1e-11 and h["equilibrium_excess"] <= 0.0
+    assert runout.run_warnings(scene, run) == []
+    sick = runout.Run(task, run.status, run.seconds, run.front, run.rear, run.stop_time, run.peak_front_speed,
+                      health={**h, "ok": False, "concerns": ["grid-scale oscillation: made up"]})
+    assert runout.run_warnings(scene, sick) == ["grid-scale oscillation: made up"]
+    assert runout.run_summary(scene, sick)["health"]["concerns"] == ["grid-scale oscillation: made up"]
+    rep, _ = _assembled()
+    rep["solvers"]["lagrangian"]["health"] = runout.run_summary(scene, sick)["health"]
+    rep["solvers"]["eulerian"]["health"] = h
+    text = report.render(rep)
+    assert "Health of the finest runs" in text and "grid-scale oscillation: made up" in text
+    json.loads(report.to_json(rep))

@@ -1,0 +1,116 @@
+"""savage_hutter.diagnostics: the health of a result, each concern raised by a defect made on purpose."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import savage_hutter as sh
+from savage_hutter import diagnostics as d
+
+eulerian = pytest.importorskip("eulerian")
+
+
+def _copy(res, **arrays):
+    """A copy of a result with some arrays replaced (copied first, so the cached result stays intact)."""
+    fields = {k: np.array(getattr(res, k), copy=True) for k in ("t", "x", "h", "u", "front", "rear", "mass", "mass_out")}
+    fields.update(arrays)
+    return sh.Result(**fields, seconds=res.seconds, solver=res.solver, cells=res.cells, stop_time=res.stop_time,
+                     info=dict(res.info))
+
+
+@pytest.fixture(scope="module")
+def isotropic_cap():
+    """pluss87 with isotropic pressure (K = 1 constant: the energy is judged), solved to rest in the run-out."""
+    scene = sh.load_scene("pluss87").with_changes({"effects": {"earth_pressure": "isotropic"}},
+                                                  name="pluss87-isotropic")
+    res = eulerian.solve(scene, 40, scheme="kt")
+    assert res.stop_time is not None
+    return scene, res
+
+
+def test_oscillation_counts_a_sawtooth_and_not_a_smooth_profile():
+    x = np.arange(20.0)
+    smooth = 1.0 - ((x - 9.5) / 10.0) ** 2
+    assert d.oscillation(x, smooth) == (0, 0)
+    saw = smooth + 0.05 * (-1.0) ** np.arange(20)
+    changes, alt = d.oscillation(x, saw)
+    assert alt == 18 and changes == 17  # every one of the 18 second differences alternates
+
+
+def test_a_sound_result_has_no_concerns(isotropic_cap):
+    scene, res = isotropic_cap
+    hl = d.health(res, scene)
+    assert hl.finite and hl.constant_k and hl.at_rest, hl
+    assert hl.ok and hl.concerns == [], hl.concerns
+    assert hl.mass_error < d.MASS_RTOL and hl.min_h >= 0.0
+    assert hl.alternation <= d.OSC_ALTERNATION and hl.equilibrium_excess <= 0.0
+    assert hl.energy_bound == pytest.approx(d.ENERGY_C / 40)
+    assert hl.as_dict()["ok"] is True
+
+
+def test_each_defect_raises_its_concern(isotropic_cap):
+    scene, res = isotropic_cap
+    h = np.array(res.h, copy=True)
+    k = len(res.t) // 2
+    wet = np.flatnonzero(h[k] > 0.2 * h[k].max())
+    saw = h.copy()
+    saw[k, wet] *= 1.0 + 0.2 * (-1.0) ** np.arange(wet.size)
+    assert any("grid-scale oscillation" in c for c in d.health(_copy(res, h=saw), scene).concerns)
+
+    neg = h.copy()
+    neg[k, wet[0]] = -1e-3
+    assert any("negative thickness" in c for c in d.health(_copy(res, h=neg), scene).concerns)
+
+    mass = np.array(res.mass, copy=True)
+    mass[-1] *= 1.0 + 1e-6
+    assert any("mass not conserved" in c for c in d.health(_copy(res, mass=mass), scene).concerns)
+
+    nan = h.copy()
+    nan[k, wet[0]] = math.nan
+    bad = d.health(_copy(res, h=nan), scene)
+    assert not bad.finite and bad.concerns == ["not finite: NaN or inf in the result"]
+
+    u = np.array(res.u, copy=True)
+    u[-1, wet[0]] = 1e-3
+    assert any("a stop time" in c for c in d.health(_copy(res, u=u), scene).concerns)
+
+
+def test_an_energy_rise_is_judged_only_where_k_is_constant(isotropic_cap):
+    scene, res = isotropic_cap
+    # carry the deposit at the last output back up the chute, from the run-out zone onto the incline:
+    # a gain of potential energy that nothing paid for
+    x = np.array(res.x, copy=True, dtype=float)
+    shift = 5.0
+    x[-1] -= shift
+    lifted = _copy(res, x=x, front=np.array(res.front, float) - np.r_[np.zeros(len(res.t) - 1), shift],
+                   rear=np.array(res.rear, float) - np.r_[np.zeros(len(res.t) - 1), shift])
+    hl = d.health(lifted, scene)
+    assert hl.energy_rise > hl.energy_bound
+    assert any("energy rose" in c for c in hl.concerns)
+    # with K_act / K_pass (Eq. 13) the budget has the switch's power in it: measured, not judged
+    ap = scene.with_changes({"effects": {"earth_pressure": "active-passive"}}, name="pluss87-ap")
+    hl_ap = d.health(lifted, ap)
+    assert not hl_ap.constant_k and not any("energy rose" in c for c in hl_ap.concerns)
+
+
+def test_a_deposit_no_friction_could_hold_is_a_concern(isotropic_cap):
+    scene, res = isotropic_cap
+    # the same deposit with half the bed friction: the run-out zone is level, but the deposit's slope
+    # is more than tan(delta / 2) can hold
+    steep = scene.with_changes({"material": {"bed_friction_deg": 11.5}}, name="pluss87-isotropic-11")
+    hl = d.health(res, steep)
+    assert hl.equilibrium_excess > 0.0
+    assert any("not held by static friction" in c for c in hl.concerns)
+
+
+def test_energy_form_follows_the_solver_and_beta_gradient(isotropic_cap):
+    _, res = isotropic_cap
+    assert d.energy_form(res) == "eq3"
+    other = _copy(res)
+    other.info["beta_gradient"] = "none"
+    assert d.energy_form(other) == "conservative"
+    other.solver = "lagrangian"
+    assert d.energy_form(other) == "eq3"
