@@ -7,6 +7,9 @@ reports how far the runout can be trusted:
 * runout of each solver's finest run (front and rear at rest, deposit length, stop time, peak front
   speed; dimensionless and SI), the deposit's mass fraction per 50 mm, and for the Pluss experiments
   the paper's qualitative observations beside the computed values;
+* the health of each solver's finest run (:func:`savage_hutter.diagnostics.health`: mass, h >= 0, energy
+  where K is constant, grid-scale oscillation, u exactly 0 and a deposit held by friction at rest); every
+  run's concerns join its warnings;
 * a doubling ladder of resolutions per solver: change from rung to rung, observed order, Richardson
   estimate of the converged runout (:mod:`comparisons.ladder`), wall seconds per run;
 * a work-precision comparison: error in runout against seconds, seconds needed for 1 % and 0.1 %
