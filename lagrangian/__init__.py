@@ -15,7 +15,7 @@ __all__ = ["solve"]
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual",
+          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str | None = None,
           shock_viscosity: float | None = None, friction_form: str | None = None) -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 

@@ -13,8 +13,8 @@ Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`):
 
 ``pressure``  None | ``(eps, k_act, k_pass, form, kf)``  Eq. (3) pressure gradient, K from Eq. (13);
                                                           ``form`` :data:`PRESSURE_PAPER` or
-                                                          :data:`PRESSURE_ENERGY`, ``kf`` :data:`K_NODE`
-                                                          or :data:`K_DUAL` (below)
+                                                          :data:`PRESSURE_ENERGY`, ``kf`` :data:`K_NODE`,
+                                                          :data:`K_DUAL` or :data:`K_DUAL_UPDATE` (below)
 ``coulomb``   None | ``(mu, ff)``                        constant tan delta; ``ff`` the friction form
                                                           :data:`FRICTION_NODE` or :data:`FRICTION_DUAL`
 ``variable``  None | ``(mu_f, mu_r, ff)``                Eq. (20) over the current pile; ``ff`` as above
@@ -45,8 +45,10 @@ K at the interior boundaries (fifth entry of ``pressure``) is :data:`K_NODE` (0.
 boundary, by the sign of ``u_{j+1} - u_{j-1}``) or :data:`K_DUAL` (1.0: each cell's K by the sign of its own
 strain ``u_{i+1} - u_i``, averaged over the boundary's dual cell with the weights of its lumped mass,
 where the boundary flows through its dual cell, ``u_j^2 > (xi_{j+1} - xi_{j-1}) mu cos zeta_j``, and the
-node K elsewhere; ``k_form="dual"`` of :func:`lagrangian.solve`, stress_findings.md F34). The margins take
-the margin cell's K in both.
+node K elsewhere; ``k_form="dual"`` of :func:`lagrangian.solve`, stress_findings.md F34) or
+:data:`K_DUAL_UPDATE` (2.0: the same mean where the boundary is faster than the friction at rest removes in
+one update, ``|u_j| > dt_prev mu cos zeta_j``, and the node K elsewhere; ``k_form="dual_update"``,
+stress_findings.md F35). The margins take the margin cell's K in all three.
 
 The friction form (last entry of ``coulomb`` / ``variable``) is :data:`FRICTION_NODE` (0.0: Coulomb's
 friction at the boundary, ``-R sgn(u_j)``, with the stopping rule: the boundary's dual cell moves as one)
@@ -80,7 +82,7 @@ from scipy.linalg import solve_banded
 from savage_hutter import physics
 
 __all__ = [
-    "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL",
+    "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL", "K_DUAL_UPDATE",
     "FRICTION_NODE", "FRICTION_DUAL", "NO_SIGN_CHANGE", "dual_friction_sign_np",
     "nodal_masses_np",
     "viscous_accel_np", "shock_pressures_np", "shock_accel_np",
@@ -111,6 +113,7 @@ PRESSURE_ENERGY = 1.0
 # K at the interior boundaries (fifth entry of the ``pressure`` tuple)
 K_NODE = 0.0
 K_DUAL = 1.0
+K_DUAL_UPDATE = 2.0
 
 # friction forms (last entry of the ``coulomb`` / ``variable`` tuples)
 FRICTION_NODE = 0.0
@@ -196,16 +199,22 @@ def _neighbours_at_rest(u, j, n):
 
 
 @njit(cache=True, inline="always")
-def _flows_through_dual_cell(xi, u, j, czj, rear, front, coulomb, variable):
-    """``k_form="dual"``: does interior boundary j move faster than the friction at rest (``mu cos zeta``)
-    stops it within its dual cell, ``u_j^2 > 2 L_j mu cos zeta_j`` (L_j = (xi_{j+1} - xi_{j-1}) / 2)? Where it
-    does not, its cells' strains are the noise of the stopping, not a resolved deformation, and Eq. (13)'s
-    node K is kept (the stopping phase of a deposit held by compression)."""
+def _flows_through_dual_cell(xi, u, j, czj, rear, front, coulomb, variable, kf, dt_prev):
+    """The gate of the dual K at interior boundary j: where it is closed, the cells' strains are read as the
+    noise of the stopping, not a resolved deformation, and Eq. (13)'s node K is kept (the stopping phase of a
+    deposit held by compression). ``K_DUAL`` (``k_form="dual"``): does the boundary move faster than the
+    friction at rest (``mu cos zeta``) stops it within its dual cell, ``u_j^2 > 2 L_j mu cos zeta_j`` (L_j =
+    (xi_{j+1} - xi_{j-1}) / 2)? ``K_DUAL_UPDATE`` (``k_form="dual_update"``): is it faster than that friction
+    removes in one update, ``|u_j| > dt_prev mu cos zeta_j`` (the stopping rule's scale; stress_findings.md
+    F35: on a coarse mesh the first closes on a whole pile still sliding at 0.3, and the node K then feeds
+    an odd-even mode of u)?"""
     mu = 0.0
     if coulomb is not None:
         mu = coulomb[0]
     if variable is not None:
         mu = _variable_mu(xi[j], rear, front, variable[0], variable[1])
+    if kf == K_DUAL_UPDATE:
+        return abs(u[j]) > dt_prev * mu * czj
     return u[j] * u[j] > (xi[j + 1] - xi[j - 1]) * mu * czj
 
 
@@ -470,7 +479,8 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
     ``(h_j^2 - h_{j-1}^2) / (2 M_j)`` (``PRESSURE_ENERGY``; at the margins the two are the same). K at an
     interior boundary by the sign of ``u_{j+1} - u_{j-1}`` (``pressure[4] == K_NODE``) or the mean of its two
     cells' K, each by the sign of the cell's strain, weighted by their shares of the lumped mass M_j
-    (``K_DUAL``).
+    (``K_DUAL``, ``K_DUAL_UPDATE``: where the boundary flows, their two gates, :func:`_flows_through_dual_cell`;
+    ``K_DUAL_UPDATE`` reads ``dt_prev``).
     """
     n = xi.size - 1
     rear = xi[0]
@@ -524,8 +534,9 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 dudxi = u[j + 1] - u[j - 1]
             # Eq. (13): K active or passive by the sign of du/dxi
             kj = _select_k(dudxi, pressure[1], pressure[2])
-            if pressure[4] == K_DUAL and 0 < j < n and _flows_through_dual_cell(xi, u, j, czj, rear, front,
-                                                                               coulomb, variable):
+            if pressure[4] != K_NODE and 0 < j < n and _flows_through_dual_cell(xi, u, j, czj, rear, front,
+                                                                               coulomb, variable, pressure[4],
+                                                                               dt_prev):
                 # K of each cell by its own strain (the sign of its length rate), averaged over the mass
                 # of the boundary's dual cell: Eq. (13) where the two cells agree
                 wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
@@ -607,7 +618,7 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         dudxi[n] = u[n] - u[n - 1]
         dudxi[1:n] = u[2:] - u[:-2]
         k = np.where(dudxi >= 0.0, pressure[1], pressure[2])
-        if pressure[4] == K_DUAL and n > 1:
+        if pressure[4] != K_NODE and n > 1:
             kc = np.where(np.diff(u) >= 0.0, pressure[1], pressure[2])  # K of each cell by its strain
             wl = 0.5 * mass[:-1]
             wr = 0.5 * mass[1:]
@@ -617,8 +628,11 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
                 mu_rest = _v_variable_mu(xi, xi[0], xi[n], variable[0], variable[1])
             else:
                 mu_rest = np.full(n + 1, coulomb[0])
-            # only where the boundary moves faster than friction at rest stops it within its dual cell
-            flows = u[1:n] ** 2 > (xi[2:] - xi[:-2]) * mu_rest[1:n] * np.cos(zeta[1:n])
+            # only where the boundary flows (the gate of _flows_through_dual_cell)
+            if pressure[4] == K_DUAL_UPDATE:  # faster than friction at rest removes in one update
+                flows = np.abs(u[1:n]) > dt_prev * mu_rest[1:n] * np.cos(zeta[1:n])
+            else:  # faster than friction at rest stops it within its dual cell
+                flows = u[1:n] ** 2 > (xi[2:] - xi[:-2]) * mu_rest[1:n] * np.cos(zeta[1:n])
             k[1:n] = np.where(flows, (wl * kc[:-1] + wr * kc[1:]) / (wl + wr), k[1:n])
         q = pressure[0] * np.cos(zeta) * grad
         nb_rest = np.empty(n + 1, dtype=bool)

@@ -404,7 +404,9 @@ VISCOSITY_FORMS = {"paper": K.PAPER, "dissipative": K.DISSIPATIVE, "dissipative_
 #: the forms of the pressure force at the interior boundaries and their kernel codes (Pressure force)
 PRESSURE_FORMS = {"paper": K.PRESSURE_PAPER, "energy": K.PRESSURE_ENERGY}
 #: the choices of K at the interior boundaries and their kernel codes (K at a local extremum of u)
-K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL}
+K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL, "dual_update": K.K_DUAL_UPDATE}
+#: the K form of each viscosity form when ``k_form`` is None (K of the dual cell)
+K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_update", "dissipative_h2": "dual"}
 #: the shock viscosity c_q of each viscosity form when ``shock_viscosity`` is None (Shock viscosity)
 SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 0.5, "dissipative_h2": 0.0}
 #: the friction forms and their kernel codes (Friction of the dual cell)
@@ -438,10 +440,12 @@ class Options:
     pressure_form : str
         ``"paper"`` (Eq. (11)'s difference at the interior boundaries) or ``"energy"`` (the dual-cell
         integral of -beta h h_xi over the lumped mass, -dP/dxi_j / M_j where beta is constant).
-    k_form : str
-        ``"dual"`` (the default: each cell's K by the sign of its own strain, averaged over the boundary's
-        dual cell by mass, where the boundary flows through its dual cell) or ``"node"`` (Eq. (13) at each
-        interior boundary by the sign of u_{j+1} - u_{j-1}).
+    k_form : str or None
+        ``"dual"`` (each cell's K by the sign of its own strain, averaged over the boundary's dual cell by
+        mass, where the boundary flows through its dual cell), ``"dual_update"`` (the same mean where the
+        boundary is faster than the friction at rest removes in one update) or ``"node"`` (Eq. (13) at each
+        interior boundary by the sign of u_{j+1} - u_{j-1}). None: the viscosity form's default,
+        :data:`K_FORM_DEFAULTS` (the attribute then holds it).
     shock_viscosity : float or None
         c_q of the quadratic viscosity in compression, ``q_i = c_q h_i min(du_i, 0)^2`` per cell (>= 0;
         0 switches it off; **Shock viscosity**). None: the viscosity form's default,
@@ -457,7 +461,7 @@ class Options:
     viscosity: str = "explicit"
     viscosity_form: str = "paper"
     pressure_form: str = "paper"
-    k_form: str = "dual"
+    k_form: str | None = None
     shock_viscosity: float | None = None
     friction_form: str | None = None
 
@@ -474,8 +478,10 @@ class Options:
                                                   f"got {self.viscosity_form!r}")
         if self.pressure_form not in PRESSURE_FORMS:
             raise _option_error("pressure_form", f"must be 'paper' or 'energy', got {self.pressure_form!r}")
+        if self.k_form is None:
+            object.__setattr__(self, "k_form", K_FORM_DEFAULTS[self.viscosity_form])
         if self.k_form not in K_FORMS:
-            raise _option_error("k_form", f"must be 'node' or 'dual', got {self.k_form!r}")
+            raise _option_error("k_form", f"must be 'node', 'dual' or 'dual_update', got {self.k_form!r}")
         cq = self.shock_viscosity
         if cq is None:
             cq = SHOCK_VISCOSITY_DEFAULTS[self.viscosity_form]
@@ -626,7 +632,7 @@ def default_pressure_form(viscosity_form) -> str:
 
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
-          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str = "dual",
+          viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str | None = None,
           shock_viscosity: float | None = None, friction_form: str | None = None) -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 

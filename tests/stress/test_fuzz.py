@@ -377,7 +377,8 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                # (test_dual_friction_releases_the_stagnation_point)
                "plane-cap-spread-375": (_case(
                    _plane_bed(5.0), 3.75, 15.0, ("cap", 0.0, 1.5, 0.5), "active-passive", eps=1.0), 16),
-               # session 9: a lagrangian-dissipative campaign (seed 901, after 653 examples) on main 4a64026
+               # session 9: a lagrangian-dissipative campaign (seed 901, after 653 examples) on main 4a64026;
+               # this and the next fixed in session 10 (lag10, F35: k_form="dual_update", the dissipative default)
                "arc-cap-rest-wiggle": (_case(
                    {"type": "arc", "slope_deg": 26.0, "a": 0.125, "length": 8.0}, 14.5, 29.0,
                    ("cap", 0.0, 1.5, 1.0), "active-passive", eps=0.3), 17),
@@ -542,20 +543,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "cells (8 at 12); the paper form fails at 9-21 cells. The dissipative form's friction_form='dual' (the mean kinetic "
         "friction of the dual cell where u changes sign inside it) passes at 8-48, NT and KT at 8-24; the paper "
         "form keeps the published rule"),
-    ("lagrangian-dissipative", "arc-cap-rest-wiggle"): (
-        "session 9 (open, not diagnosed; found by a lagrangian-dissipative campaign, seed 901, after 653 "
-        "examples): a cap against the wall on the 26 deg arc, delta 14.5 deg, eps 0.3, active-passive: at "
-        "t = 11.4 the second difference of h alternates over 6 cells at 17 cells (16, 18-24 pass). It passes "
-        "with pressure_form='paper', fails the same with shock_viscosity=0 and with friction_form='node' (so not "
-        "session 9's friction form); k_form='node' moves the failure to 22 cells. The paper form, NT and KT "
-        "pass at 16-24"),
-    ("lagrangian-dissipative", "arc-cap-valley-wiggle"): (
-        "session 9 (open, not diagnosed; a lagrangian-dissipative campaign, seed 905, after 275 examples): a cap "
-        "against the wall on the 38 deg arc (level at xi = 7.1, rising beyond), delta 10 deg, eps 0.3, "
-        "active-passive, drag 0.002: at t = 11.52 the second difference of h alternates over 6 cells at 16 cells; "
-        "16 and 19 of 16-24 fail, the same with friction_form='node'; with pressure_form='paper' 21, 22, 24 fail. "
-        "The paper form, NT and KT pass at 16-24. With arc-cap-rest-wiggle a late-time wiggle of the dissipative "
-        "form on the arc"),
     ("lagrangian", "chute-cap-runout-wiggle"): (
         "stress_findings.md F34 (open; session-8 closing note): the Lagrangian paper form, a cap on the 20 deg "
         "chute (delta 7.5, active-passive, eps 0.3): alternation 6 at 12 and 16 cells (4 / 6 / 6 / 4 / 4 / 4 / 3 "

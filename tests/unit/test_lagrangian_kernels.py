@@ -1032,7 +1032,8 @@ def test_dual_friction_through_node_forces():
     moved = np.ones(xi.size, np.int8)
     out = {}
     for ff in ("node", "dual"):
-        terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", friction_form=ff))
+        # k_form "dual": the dissipative default "dual_update" reads dt_prev too, and this test varies it
+        terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", friction_form=ff, k_form="dual"))
         a, r, cz = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
         K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz)
         a2, r2, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
