@@ -654,6 +654,26 @@ def test_dual_k_closes_f34_rear():
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
+@pytest.mark.parametrize("case", ["arc-cap-rest-wiggle", "arc-cap-valley-wiggle"])
+def test_dual_update_k_closes_f35(case):
+    """F35 (stress_findings.md): a cap decelerating on the arc (or sloshing to rest in its valley) slows below
+    ``sqrt(2 L_j mu cos zeta)``, where ``k_form="dual"``'s gate gives every boundary the node K while the pile
+    still slides at 0.3 (17 cells): at the rear, where the pressure force outweighs the net drive, an
+    odd-even mode of u makes the node K alternate P / A between neighbouring boundaries and the larger K
+    brakes the slower ones more, so the mode grows and h alternates over 6 cells. ``"dual_update"`` (the
+    dissipative default: the node K only where |u_j| is below what friction at rest removes in one update)
+    passes every invariant at 16-24 and 32 cells; ``"dual"`` fails at the regression's own resolution.
+    Measured (session 10), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: rest wiggle dual 2 / 4 / 4 /
+    3 / 5 / 3 / 0 (6 at 17), dual_update 0 / 0 / 2 / 2 / 2 / 0 / 0; valley wiggle dual 0 / 3 / 6 / 4 / 4 / 6 /
+    3, dual_update 0 / 2 / 2 / 4 / 3 / 2 / 0."""
+    data, own = REGRESSIONS[case]
+    for cells in list(range(MIN_CELLS, 25)) + [32]:
+        fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", k_form="dual")
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
+
+
 @pytest.mark.parametrize("case", ["chute-cap-rear-bore", "profile-cap-rear-bore"])
 def test_shock_viscosity_closes_f34_rear_bores(case):
     """F34 (stress_findings.md, lag8 addendum): a rear that slides into a slower or resting pile makes a bore

@@ -58,6 +58,8 @@ CASES = [
     ("pluss87", None, "explicit", "dissipative", "energy", "dual", 0.5, "dual"),  # friction of the dual cell
     ("fig8", None, "implicit", "dissipative", "energy", "dual", 0.5, "dual"),     # ... with variable friction
     ("fig7", {"effects": {"drag": 0.02}}, "explicit", "paper", "paper", "node", 0.0, "dual"),
+    ("pluss87", None, "explicit", "dissipative", "energy", "dual_update", 0.5, "dual"),  # the update gate (F35)
+    ("fig8", None, "implicit", "dissipative", "energy", "dual_update", 0.5, "dual"),
 ]
 # (name, changes, viscosity, form, pressure, k_form, shock_viscosity, friction_form)
 CASES = [c + ("paper", "paper", "node", 0.0, "node")[len(c) - 3:] for c in CASES]
@@ -66,6 +68,7 @@ CASES = [c + ("paper", "paper", "node", 0.0, "node")[len(c) - 3:] for c in CASES
 def _ids(c):
     return (f"{c[0]}-{c[2]}-{c[3]}" + ("-" + "-".join(f"{k}" for k in c[1]["effects"]) if c[1] else "")
             + ("-energy-pressure" if c[4] == "energy" else "") + ("-dual-k" if c[5] == "dual" else "")
+            + ("-dual-update-k" if c[5] == "dual_update" else "")
             + (f"-shock{c[6]:g}" if c[6] else "") + ("-dual-friction" if c[7] == "dual" else ""))
 
 
@@ -1071,3 +1074,65 @@ def test_friction_form_defaults_by_viscosity_form_and_info():
         assert mm.build_terms(fig8, mm.Options(viscosity_form=form)).variable[-1] == mm.FRICTION_FORMS[ff]
         assert lagrangian.solve(scene, 8, t_end=0.2, viscosity_form=form).info["friction_form"] == ff
     assert lagrangian.solve(scene, 8, t_end=0.2, friction_form="dual").info["friction_form"] == "dual"
+
+
+def test_dual_update_k_gate_and_defaults():
+    """``k_form="dual_update"`` (F35, the dissipative default): the dual K (the mass-weighted mean of the two
+    cells' K) wherever the boundary is faster than the friction at rest removes in one update,
+    ``|u_j| > dt_prev mu cos zeta_j``, Eq. (13)'s node K elsewhere (the stopping rule's scale: the cells'
+    strains there are the noise of the stopping). At ``dt_prev = 0`` every moving boundary takes the dual K;
+    where the dual-cell gate of ``"dual"`` (``u_j^2 > 2 L_j mu cos zeta_j``) is closed on a slow but sliding
+    pile, the update gate is open. The numba kernel equals its twin; the defaults by viscosity form."""
+    import lagrangian
+    assert mm.K_FORM_DEFAULTS == {"paper": "dual", "dissipative": "dual_update", "dissipative_h2": "dual"}
+    scene = sh.load_scene("cap_plane").with_changes({"material": {"bed_friction_deg": 20.0}})
+    for form, kf in mm.K_FORM_DEFAULTS.items():
+        assert mm.Options(viscosity_form=form).k_form == kf
+        assert mm.build_terms(scene, mm.Options(viscosity_form=form)).pressure[4] == mm.K_FORMS[kf]
+        assert lagrangian.solve(scene, 8, t_end=0.2, viscosity_form=form).info["k_form"] == kf
+    assert lagrangian.solve(scene, 8, t_end=0.2, viscosity_form="dissipative", k_form="dual").info["k_form"] == "dual"
+    with pytest.raises(ValueError, match="k_form"):
+        mm.Options(k_form="cell")
+    xi, mass, h, _ = mm.initial_mesh(scene, 10)
+    moved = np.zeros(11, np.int8)
+    zeta = scene.bed.zeta_nodes[0]
+    mu_cz = np.tan(np.radians(20.0)) * np.cos(zeta)
+    # extrema of u at 3 and 5 (the two K's differ there), everything slow against the dual-cell gate
+    u = 0.05 * np.array([1.0, 1.1, 1.3, 1.6, 1.5, 1.45, 1.46, 1.5, 1.6, 1.7, 1.9])
+    assert np.all(u[1:-1] ** 2 <= (xi[2:] - xi[:-2]) * mu_cz)
+    dtp = 0.5 * (u[3] + u[5]) / mu_cz  # boundary 3 faster than one update's friction, 5 slower
+    assert abs(u[3]) > dtp * mu_cz >= abs(u[5])
+    terms = {kf: mm.build_terms(scene, mm.Options(mu=0.0, k_form=kf)) for kf in ("node", "dual", "dual_update")}
+    out = np.empty(11), np.empty(11), np.empty(11)
+    acc = {}
+    for kf, t in terms.items():
+        for d in (0.0, dtp):
+            a_np, r_np, _ = K.node_forces_np(xi, u, h, mass, moved, *t.bed, *t.force_args(), d)
+            K.node_forces(xi, u, h, mass, moved, *t.bed, *t.force_args(), *out, d)
+            np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
+            np.testing.assert_allclose(out[1], r_np, rtol=RTOL, atol=1e-15)
+            acc[kf, d] = a_np
+    # "dual" is closed everywhere here: the node K, whatever dt_prev
+    np.testing.assert_array_equal(acc["dual", 0.0], acc["node", 0.0])
+    np.testing.assert_array_equal(acc["dual", dtp], acc["node", 0.0])
+    # "dual_update" at dt_prev = 0: the dual K at every interior boundary (all move)
+    ka, kp = terms["node"].pressure[1:3]
+    kc = np.where(np.diff(u) >= 0.0, ka, kp)
+    w = 0.5 * mass
+    mean = (w[:-1] * kc[:-1] + w[1:] * kc[1:]) / (w[:-1] + w[1:])
+    mean[0] = (0.75 * mass[0] * kc[0] + 0.5 * mass[1] * kc[1]) / (0.75 * mass[0] + 0.5 * mass[1])
+    mean[-1] = (0.5 * mass[8] * kc[8] + 0.75 * mass[9] * kc[9]) / (0.5 * mass[8] + 0.75 * mass[9])
+    k_node = np.where(np.concatenate(([u[1] - u[0]], u[2:] - u[:-2], [u[-1] - u[-2]])) >= 0.0, ka, kp)
+    q = terms["node"].pressure[0] * np.cos(zeta) * np.concatenate((
+        [h[0] / (0.5 * (xi[1] - xi[0]))], (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2])), [-h[-1] / (0.5 * (xi[-1] - xi[-2]))]))
+    k_all = k_node.copy()
+    k_all[1:-1] = mean
+    np.testing.assert_allclose(acc["dual_update", 0.0], np.sin(zeta) - k_all * q, rtol=1e-12, atol=1e-14)
+    assert not np.array_equal(acc["dual_update", 0.0], acc["node", 0.0])
+    # with dt_prev: boundary 3 (faster than dt_prev mu cos zeta) keeps the dual mean, 5 (slower) the node K
+    flows = np.abs(u) > dtp * mu_cz
+    assert flows[3] and not flows[5]
+    k_gate = k_node.copy()
+    k_gate[1:-1] = np.where(flows[1:-1], mean, k_node[1:-1])
+    np.testing.assert_allclose(acc["dual_update", dtp], np.sin(zeta) - k_gate * q, rtol=1e-12, atol=1e-14)
+    assert k_gate[3] != k_node[3] and k_gate[5] == k_node[5]
