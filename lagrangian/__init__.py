@@ -62,9 +62,9 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         A boundary at rest takes Eq. (11)'s difference in both (the static balance; it does no work).
         ``None`` (the default): ``"energy"`` with ``viscosity_form="dissipative"``, ``"paper"`` otherwise
         (:func:`lagrangian.moving_mesh.default_pressure_form`); ``info["pressure_form"]`` says which.
-    k_form : {"dual", "node"}
+    k_form : {None, "dual", "dual_update", "node"}
         K of Eq. (13) at the interior boundaries. ``"node"``: by the sign of du/dxi at the boundary, the
-        central difference ``u_{j+1} - u_{j-1}``. ``"dual"`` (the default): each cell is extending or
+        central difference ``u_{j+1} - u_{j-1}``. ``"dual"`` (the paper form's default): each cell is extending or
         compressed by the sign of its own length rate ``u_{i+1} - u_i`` (exact on the moving mesh), and a
         boundary takes the mean of its two cells' K weighted by their shares of its lumped mass, the K of
         its dual cell. The two are the same wherever both cells deform alike; at a local extremum of u,
@@ -72,7 +72,13 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         F34's chute), the dual cell holds both. Only where the boundary flows through its dual cell
         (``u_j^2 > (xi_{j+1} - xi_{j-1}) mu cos zeta``): in a deposit's stopping phase the node K is kept.
         The margins take the margin cell's K in both; the same limit under refinement
-        (:mod:`lagrangian.moving_mesh`, K of the dual cell; stress_findings.md F34).
+        (:mod:`lagrangian.moving_mesh`, K of the dual cell; stress_findings.md F34). ``"dual_update"``: the
+        same mean wherever the boundary is faster than the friction at rest removes in one update
+        (``|u_j| > dt_prev mu cos zeta``), the node K only below (the stopping rule's scale): the dual-cell
+        gate closes on a whole pile that still slides on a coarse mesh, and the node K there feeds an
+        odd-even mode of u (stress_findings.md F35). None (the default): ``"dual_update"`` with
+        ``"dissipative"``, ``"dual"`` otherwise (``moving_mesh.K_FORM_DEFAULTS``; the paper's scheme is
+        unchanged); ``info["k_form"]`` says which.
     shock_viscosity : float, optional
         c_q >= 0 of a quadratic (von Neumann-Richtmyer) viscosity in compression, added to ``mu``'s: each
         cell carries the pressure ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` (0 where it extends) and

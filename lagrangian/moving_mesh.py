@@ -120,8 +120,8 @@ Choices the paper leaves open, and why:
   (the cell's length rate divided by its length: exact on the moving mesh), and jumps at a boundary;
   where the two cells of a boundary deform the same way, both readings of Eq. (13) agree. Where they do
   not (a local extremum of u), ``"node"`` takes the sign of the central difference ``u_{j+1} - u_{j-1}``
-  and ``"dual"`` (the default) takes each cell's K and their mean weighted by the cells' shares of the
-  boundary's lumped mass, the K of the dual cell that the boundary's momentum balance integrates over
+  and ``"dual"`` (the paper form's default) takes each cell's K and their mean weighted by the cells'
+  shares of the boundary's lumped mass, the K of the dual cell that the boundary's momentum balance integrates over
   (``(K_{j-1} w_l + K_j w_r) / (w_l + w_r)``, ``w = m/2``, ``3 m_0 / 4`` next to a margin). Why:
   the central difference flips K between neighbouring boundaries near a local extremum of u, where
   the strain is nearly 0, and with K_pass / K_act = 3.3 each flip is an O(1) jump of the pressure force
@@ -148,6 +148,28 @@ Choices the paper leaves open, and why:
   game, against 13.30 / 13.32 / 13.34). On F34's chute and pluss87 (paper form) the gate changes nothing
   measurable (the fronts and rears above hold with it). Figures elsewhere in this docstring that predate
   the option (session 7) are with ``"node"``.
+  *The update gate* (``"dual_update"``, session 10, the dissipative form's default, :data:`K_FORM_DEFAULTS`;
+  the paper's scheme and ``"dissipative_h2"`` keep ``"dual"``): the dual mean wherever the boundary is faster
+  than the friction at rest removes in one update, ``|u_j| > dt_prev mu cos zeta_j``, the node K below.
+  The stopping phase in which the strains are noise is the stopping rule's: it sets to 0 a velocity below
+  ``dtau R`` and so leaves strains of that size. The dual-cell gate asks instead whether the boundary would
+  stop within its dual cell, a velocity ``sqrt(2 L_j mu cos zeta)`` that on a coarse mesh is that of a pile
+  still sliding. In stress_findings.md F35, on the fuzz's ``arc-cap-rest-wiggle`` at 17 cells, it is 0.38
+  for a cap that decelerates on the arc at 0.4 -> 0.2. From t = 10.5 every boundary has the node K. At the
+  rear the pressure force (0.15) outweighs the net drive (0.02). An odd-even mode of u there makes the
+  central difference alternate P / A between neighbouring boundaries, since ``u_{j+1} - u_{j-1}`` skips the
+  mode and reads its gradient. The larger K brakes the slower parity more, so the mode grows (0.004 ->
+  0.043 in u over four steps) and h alternates over 6 cells. With the update gate: alternation 0 / 0 / 2 /
+  2 / 2 / 0 / 0 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells (``"dual"`` 2 / 4 / 4 / 3 / 5 / 3 / 0, 6 at 17);
+  ``arc-cap-valley-wiggle`` 0 / 2 / 2 / 4 / 3 / 2 / 0 (``"dual"`` 0 / 3 / 6 / 4 / 4 / 6 / 3). The update
+  gate still closes in a deposit's stopping phase, and counter_slope (``"dissipative"``) rests at 13.28 /
+  13.28 / 13.28 at 100 / 200 / 400 cells (``"dual"`` 13.34 / 13.30 / 13.32). With no gate it does not rest
+  by the time limit at 200 and 400 cells (max |u| 4.0e-4, 9.6e-5; at 100 cells 116.7), as in session 7.
+  slow_start rests at 39.94 / 38.62 / 36.64 at 100 / 200 / 400 cells (``"dual"`` 39.94 / 38.62 / 36.63).
+  pluss87 front at rest, 100 / 200 cells explicit: 11.2633 / 11.2508 -> 11.2644 / 11.2515. Implicit, 400 /
+  800 / 1600 cells: 11.2338 / 11.2287 / 11.2257 -> 11.2344 / 11.2290 / 11.2257, a shift of 1.1e-3 / 7.0e-4 /
+  6.7e-4 / 2.9e-4 / 1.8e-5 from 100 to 1600 cells. The rear moves by less than 1.5e-5 and the stop times
+  are the same.
 * **Friction of the dual cell** (``friction_form``; the default, None, is :data:`FRICTION_FORM_DEFAULTS`:
   ``"dual"`` with ``"dissipative"``, ``"node"`` with the paper's scheme and ``"dissipative_h2"``). Coulomb's
   friction is a boundary's, ``-R sgn(u_j)`` with the stopping rule (``"node"``): the boundary's dual cell

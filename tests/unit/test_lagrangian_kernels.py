@@ -1124,7 +1124,8 @@ def test_dual_update_k_gate_and_defaults():
     mean[-1] = (0.5 * mass[8] * kc[8] + 0.75 * mass[9] * kc[9]) / (0.5 * mass[8] + 0.75 * mass[9])
     k_node = np.where(np.concatenate(([u[1] - u[0]], u[2:] - u[:-2], [u[-1] - u[-2]])) >= 0.0, ka, kp)
     q = terms["node"].pressure[0] * np.cos(zeta) * np.concatenate((
-        [h[0] / (0.5 * (xi[1] - xi[0]))], (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2])), [-h[-1] / (0.5 * (xi[-1] - xi[-2]))]))
+        [h[0] / (0.5 * (xi[1] - xi[0]))], (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2])),
+        [-h[-1] / (0.5 * (xi[-1] - xi[-2]))]))
     k_all = k_node.copy()
     k_all[1:-1] = mean
     np.testing.assert_allclose(acc["dual_update", 0.0], np.sin(zeta) - k_all * q, rtol=1e-12, atol=1e-14)
