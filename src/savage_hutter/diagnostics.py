@@ -16,9 +16,10 @@ issue 7) holds both solvers to:
 * **grid-scale oscillation** (:func:`oscillation`): the second difference of h over consecutive wet cells
   (counted where it exceeds :data:`OSC_AMPLITUDE` of the peak thickness) changes sign at most
   ``max(OSC_BOUND, OSC_PER_WET * wet cells)`` times (a profile resolved with 16 or more cells per
-  wavelength may have that many inflections however long it is), and from :data:`OSC_FROM_CELLS` cells on never alternates
-  (+ - + ...) over more than :data:`OSC_ALTERNATION` consecutive cells (on coarser meshes a pile is only a
-  few cells long and every feature is grid scale);
+  wavelength may have that many inflections however long it is), and never alternates (+ - + ...) over more than
+  :data:`OSC_ALTERNATION` consecutive cells from :data:`OSC_FROM_CELLS` cells on, or
+  :data:`OSC_ALTERNATION_COARSE` from :data:`OSC_COARSE_FROM_CELLS` (the fuzz's bound at its 16-24 cells);
+  below that a pile is only a few cells long and every feature is grid scale;
 * **rest**: a result with a stop time has ``u`` exactly 0 at its end, and its deposit is a static
   equilibrium (:func:`equilibrium_excess`: every interface between wet cells held by friction for some K in
   [K_act, K_pass]).
@@ -40,7 +41,8 @@ from .physics import variable_mu
 
 __all__ = ["Health", "health", "oscillation", "worst_oscillation", "wet_cells", "energy_rise", "energy_form",
            "equilibrium_excess", "constant_k", "MASS_RTOL", "OSC_REL", "OSC_AMPLITUDE", "ENERGY_C", "OSC_BOUND",
-           "OSC_PER_WET", "OSC_ALTERNATION", "OSC_FROM_CELLS"]
+           "OSC_PER_WET", "OSC_ALTERNATION", "OSC_FROM_CELLS",
+           "OSC_ALTERNATION_COARSE", "OSC_COARSE_FROM_CELLS"]
 
 #: Relative mass error allowed: round-off of the sums over many steps.
 MASS_RTOL = 1e-11
@@ -57,6 +59,9 @@ OSC_PER_WET = 1.0 / 8.0
 #: Longest alternation (+ - + ...) over consecutive cells allowed from OSC_FROM_CELLS cells on.
 OSC_ALTERNATION = 4
 OSC_FROM_CELLS = 32
+#: The alternation allowed from OSC_COARSE_FROM_CELLS to OSC_FROM_CELLS cells (the fuzz's, tests/stress/test_fuzz.py).
+OSC_ALTERNATION_COARSE = 5
+OSC_COARSE_FROM_CELLS = 16
 
 
 def constant_k(scene) -> bool:
@@ -260,10 +265,12 @@ def health(res, scene, form: str | None = None) -> Health:
     if osc["over"] is not None:
         c, allowed, t = osc["over"]
         concerns.append(f"{c} sign changes of the second difference of h at t = {t:.4g} (> {allowed:.4g})")
-    if cells >= OSC_FROM_CELLS and osc["alternation"] > OSC_ALTERNATION:
+    alt_bound = (OSC_ALTERNATION if cells >= OSC_FROM_CELLS else
+                 OSC_ALTERNATION_COARSE if cells >= OSC_COARSE_FROM_CELLS else None)
+    if alt_bound is not None and osc["alternation"] > alt_bound:
         k = osc["alternation_k"]
         concerns.append(f"grid-scale oscillation: the second difference of h alternates over {osc['alternation']} "
-                        f"consecutive cells at t = {osc['alternation_t']:.4g} (> {OSC_ALTERNATION}), "
+                        f"consecutive cells at t = {osc['alternation_t']:.4g} (> {alt_bound} at {cells} cells), "
                         f"{_span(res, k)}")
     at_rest = res.stop_time is not None and bool(np.all(np.asarray(res.u[-1], float) == 0.0))
     if res.stop_time is not None and not at_rest:

@@ -13,12 +13,12 @@ from savage_hutter import diagnostics as d
 eulerian = pytest.importorskip("eulerian")
 
 
-def _copy(res, **arrays):
+def _copy(res, cells=None, **arrays):
     """A copy of a result with some arrays replaced (copied first, so the cached result stays intact)."""
     fields = {k: np.array(getattr(res, k), copy=True) for k in ("t", "x", "h", "u", "front", "rear", "mass", "mass_out")}
     fields.update(arrays)
-    return sh.Result(**fields, seconds=res.seconds, solver=res.solver, cells=res.cells, stop_time=res.stop_time,
-                     info=dict(res.info))
+    return sh.Result(**fields, seconds=res.seconds, solver=res.solver, cells=cells or res.cells,
+                     stop_time=res.stop_time, info=dict(res.info))
 
 
 @pytest.fixture(scope="module")
@@ -114,3 +114,28 @@ def test_energy_form_follows_the_solver_and_beta_gradient(isotropic_cap):
     assert d.energy_form(other) == "conservative"
     other.solver = "lagrangian"
     assert d.energy_form(other) == "eq3"
+
+
+@pytest.mark.parametrize("cells, flagged_from", [(40, 5), (20, 6), (12, None)])
+def test_the_alternation_bound_follows_the_resolution(isotropic_cap, cells, flagged_from):
+    """Alternation allowed: 4 from 32 cells (the hard scenes'), 5 from 16 (the fuzz's), none below 16."""
+    scene, res = isotropic_cap
+    k = len(res.t) // 2
+    wet = np.flatnonzero(res.h[k] > 0.3 * res.h[k].max())
+    seen = []
+    for alt in range(1, 9):
+        h = np.array(res.h, copy=True)
+        # a sign pattern of the second difference alternating over `alt` consecutive cells in the middle of the pile
+        i0 = wet[wet.size // 2 - alt // 2]
+        bump = np.zeros(h.shape[1])
+        bump[i0:i0 + alt] = 0.3 * h[k].max() * (-1.0) ** np.arange(alt)
+        h[k] += np.where(h[k] > 0, bump, 0.0)
+        got = d.oscillation(res.x[k], h[k], d.OSC_AMPLITUDE)[1]
+        flagged = any("grid-scale oscillation" in c for c in d.health(_copy(res, cells=cells, h=h), scene).concerns)
+        bound = {40: d.OSC_ALTERNATION, 20: d.OSC_ALTERNATION_COARSE, 12: None}[cells]
+        assert flagged == (bound is not None and got > bound), (alt, got, flagged)
+        seen.append((got, flagged))
+    assert min(g for g, _ in seen) <= 3 and max(g for g, _ in seen) >= 7, seen  # the bounds are crossed
+    assert (flagged_from is None) == (not any(f for _, f in seen))
+    if flagged_from is not None:
+        assert min(g for g, f in seen if f) == flagged_from
