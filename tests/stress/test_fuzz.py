@@ -433,7 +433,15 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                # with 3.75 deg of rear friction
                "wall-pressureless-rear-cap": (_case(
                    {"type": "plane", "slope_deg": 5.0, "length": 6.0}, 0.0, 15.0, ("cap", 0.0, 1.0, 1.0), "off",
-                   variable_friction={"front_deg": 15.0, "rear_deg": 3.75}), 16)}
+                   variable_friction={"front_deg": 15.0, "rear_deg": 3.75}), 16),
+               # session 10: a lagrangian-dissipative campaign (fuzzwide seed 1001, 300 examples asked) on lag10;
+               # older than k_form="dual_update" (lag10, /work/notes/lag10.md; F36)
+               "plane-cap-held-between-movers": (_case(
+                   _plane_bed(6.0), 0.0, 15.0, ("cap", 0.0, 2.0, 1.0), "active-passive", eps=1.0,
+                   variable_friction={"front_deg": 11.25, "rear_deg": 0.0}), 16),
+               # session 10: a lagrangian-dissipative campaign (fuzzwide seed 1002, after 460 runs) on lag10 (F36)
+               "plane-cap-rear-rest-chain": (_case(
+                   _plane_bed(11.0), 11.25, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0), 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -560,6 +568,29 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian-dissipative", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
         "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
+    ("lagrangian-dissipative", "plane-cap-held-between-movers"): (
+        "stress_findings.md F36 (session 10, lag11, open): the dissipative Lagrangian form, a cap of length 2 on the "
+        "6 deg plane, eps 1, active-passive, variable friction 0 deg at the rear and 11.25 at the front: the rear "
+        "slides upslope, the front down, and the stagnation region between them is held by friction and its "
+        "pressure gradient boundary by boundary (boundary 5 at t = 4.2-7.08, 4 at 5.16-9.0, 3 at 8.52-11.28, 16 "
+        "cells); cell 4 held whole while the cells ahead stretch leaves a bump of h (0.1826 beside 0.1727 and "
+        "0.1703 at t = 7.92): the second difference of h alternates over 6 cells at 16 cells; 4 / 4 / 6 / 6 / 6 / "
+        "6 / 6 / 8 / 8 / 8 / 8 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells, the same with k_form='dual'; NT and KT "
+        "pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1001)"),
+    ("lagrangian", "plane-cap-held-between-movers"): (
+        "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 5 / 6 / 6 "
+        "/ 6 / 6 / 7 / 6 / 8 / 8 / 8 / 6 / 7 / 4 at 8 / 12 / 16-24 / 32 / 48 cells"),
+    ("lagrangian-dissipative", "plane-cap-rear-rest-chain"): (
+        "stress_findings.md F36 (session 10, lag11, open): the dissipative Lagrangian form, a cap of length 1 on the "
+        "11 deg plane, delta 11.25 (just above the slope), eps 1, active-passive: the pile spreads, its rear comes "
+        "to rest from t ~ 4 one boundary at a time while the front flows on, and the sign chain runs from the "
+        "held wedge through the kink at the held/moving junction into the stretched cells ahead (lag9's "
+        "plane-cap-spread-wiggle family): alternation 7 at 16 cells; 4 / 5 / 7 / 7 / 7 / 8 / 6 / 6 / 5 / 5 / 5 / 4 "
+        "/ 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-21); isotropic pressure 7 at 16-24 (not the K "
+        "switch); NT and KT pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1002)"),
+    ("lagrangian", "plane-cap-rear-rest-chain"): (
+        "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 6 / 7 / 7 "
+        "/ 7 / 7 / 7 / 7 / 7 / 7 / 5 / 5 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-22)"),
     ("eulerian-kt", "profile-box-rear-hump"): (
         "stress_findings.md F33 (session 7 addendum, f33, open): KT, a box (eps 0.3) on a profile bed of 20 deg, "
         "isotropic pressure: at the rear a held cell next to one that drains away keeps its volume (a rigid face "
