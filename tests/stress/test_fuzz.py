@@ -9,7 +9,9 @@ tolerance where K is constant, no grid-scale oscillation (OSC_*), u exactly 0 fr
 
 The examples are derandomized (the same in every CI run) and bounded (``MAX_EXAMPLES`` per solver,
 about a minute in all); failures found while writing the suite are kept as explicit ``@example``
-cases. Each example prints one line (pytest ``-s``).
+cases. Each example prints one line (pytest ``-s``). Longer, seeded campaigns, whose finds become
+``REGRESSIONS``: ``python -m tests.stress.campaign <config> --examples N --seed S``; every regression scene
+at each resolution of the fuzz's range: ``python -m tests.stress.sweep <config>``.
 """
 
 from __future__ import annotations
