@@ -389,6 +389,13 @@ def render(rep: dict) -> str:
         add("  caveats (the verdict is only as good as the weaker ladder):")
         for cv in dict.fromkeys(cc["caveats"] + cc["rear"].get("caveats", [])):
             add(f"    - {cv}")
+    mu = (rep.get("plan") or {}).get("lagrangian_options", {}).get("mu")
+    if mu:
+        # the viscosity is a term of the Lagrangian's equations, not an error that refinement removes
+        add(f"  note: the Lagrangian ladder keeps its artificial viscosity fixed (mu = {mu:g}), a term of the "
+            "equations it solves that refinement does not remove;")
+        add("        the Eulerian solves them without it: a DISAGREE line can measure that term rather than a "
+            "discretization error (the viscosity sweep below; README, \"Reading the cross-check\").")
     add("")
 
     # work precision -------------------------------------------------------------------------------

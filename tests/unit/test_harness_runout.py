@@ -228,6 +228,8 @@ def test_assembled_report_has_the_issue_s_keys_and_is_strict_json(tmp_path):
     text = report.render(rep)
     assert "Cross-check verdict" in text and "Total time: 1.0 s" in text
     assert "beta_gradient = none" in text
+    # the verdict says that the Lagrangian ladder's viscosity is held fixed (it does not vanish under refinement)
+    assert "keeps its artificial viscosity fixed (mu = 0.02)" in text
     assert "boundaries crossed at t = " in text
 
 
