@@ -187,6 +187,24 @@ def _summary(rep: dict) -> list[str]:
     return out
 
 
+def _crosscheck_lines(rep: dict, cc: dict, indent: str = "  ") -> list[str]:
+    """The verdict lines of one cross-check (front, rear, volume quantiles) and its caveats."""
+    out = []
+    for c in (cc, cc["rear"], *cc.get("quantiles", {}).values()):
+        if c["verdict"] == "undetermined":
+            out.append(f"{indent}{c['quantity']}: UNDETERMINED (a ladder gave no estimate)")
+            continue
+        out.append(f"{indent}{c['quantity']}: {c['verdict'].upper()}: Lagrangian {_pos(rep, c['lagrangian']['converged'])} "
+                   f"+/- {_mm(rep, c['lagrangian']['error'])[1:]}, Eulerian {_pos(rep, c['eulerian']['converged'])} "
+                   f"+/- {_mm(rep, c['eulerian']['error'])[1:]}; difference {_mm(rep, c['difference'])} against "
+                   f"{_mm(rep, c['bound'])[1:]} (ratio {_f(c['ratio'], '{:.2f}')})")
+    if cc.get("caveats"):
+        out.append(f"{indent}caveats (the verdict is only as good as the weaker ladder):")
+        for cv in dict.fromkeys(cc["caveats"] + cc["rear"].get("caveats", [])):
+            out.append(f"{indent}  - {cv}")
+    return out
+
+
 def _health_lines(rep: dict, sl: dict, se: dict) -> list[str]:
     """The health table of the two finest runs (savage_hutter.diagnostics.health), with its concerns."""
     hl, he = sl.get("health"), se.get("health")
@@ -356,7 +374,8 @@ def render(rep: dict) -> str:
     add("")
 
     for lab, ex in (rep.get("extra_ladders") or {}).items():
-        add(f"  {lab.replace('_', ' ').capitalize()} ({_opts(ex['options'])}), for the work-precision comparison")
+        add(f"  {lab.replace('_', ' ').capitalize()} ({_opts(ex['options'])})"
+            + ("" if ex.get("crosscheck") else ", for the work-precision comparison"))
         rows = [["cells", "front at rest", "change", "order", "Richardson", "rear at rest", "change", "stop time",
                  "seconds"]]
         for r in ex["rows"]:
@@ -377,18 +396,7 @@ def render(rep: dict) -> str:
     # cross-check ----------------------------------------------------------------------------------
     cc = rep["crosscheck"]
     add("Cross-check verdict (converged runouts against their estimated discretization errors)")
-    for c in (cc, cc["rear"], *cc.get("quantiles", {}).values()):
-        if c["verdict"] == "undetermined":
-            add(f"  {c['quantity']}: UNDETERMINED (a ladder gave no estimate)")
-            continue
-        add(f"  {c['quantity']}: {c['verdict'].upper()}: Lagrangian {_pos(rep, c['lagrangian']['converged'])} "
-            f"+/- {_mm(rep, c['lagrangian']['error'])[1:]}, Eulerian {_pos(rep, c['eulerian']['converged'])} "
-            f"+/- {_mm(rep, c['eulerian']['error'])[1:]}; difference {_mm(rep, c['difference'])} against "
-            f"{_mm(rep, c['bound'])[1:]} (ratio {_f(c['ratio'], '{:.2f}')})")
-    if cc.get("caveats"):
-        add("  caveats (the verdict is only as good as the weaker ladder):")
-        for cv in dict.fromkeys(cc["caveats"] + cc["rear"].get("caveats", [])):
-            add(f"    - {cv}")
+    L.extend(_crosscheck_lines(rep, cc))
     mu = (rep.get("plan") or {}).get("lagrangian_options", {}).get("mu")
     if mu:
         # the viscosity is a term of the Lagrangian's equations, not an error that refinement removes
@@ -396,6 +404,12 @@ def render(rep: dict) -> str:
             "equations it solves that refinement does not remove;")
         add("        the Eulerian solves them without it: a DISAGREE line can measure that term rather than a "
             "discretization error (the viscosity sweep below; README, \"Reading the cross-check\").")
+    for lab, ex in (rep.get("extra_ladders") or {}).items():
+        if ex.get("crosscheck"):
+            add(f"  with the Lagrangian viscosity vanishing under refinement ({lab.replace('_', ' ')}: "
+                f"{_opts(ex['options'])}: mu = {ex['options'].get('mu_times_cells', 1):g} / cells), the same "
+                "equations as the Eulerian's:")
+            L.extend(_crosscheck_lines(rep, ex["crosscheck"], "    "))
     add("")
 
     # work precision -------------------------------------------------------------------------------

@@ -117,8 +117,13 @@ class Plan:
         nearly rigid moves the runout; the Lagrangian with the dissipative forms of the viscosity,
         ``viscosity_form = "dissipative"`` and ``"dissipative_h2"``).
     extra_ladders : tuple
-        Further ladders for the work-precision comparison: ``(label, solver, options, cells)`` each
-        (default: the Lagrangian scheme with implicit viscosity, whose step is not limited by it).
+        Further ladders: ``(label, solver, options, cells)`` each (default: the Lagrangian scheme with
+        implicit viscosity, whose step is not limited by it, for the work-precision comparison; and the
+        Lagrangian scheme with a viscosity that vanishes under refinement, ``mu_times_cells = C``: each rung
+        runs with ``mu = C / cells``, with the shock viscosity on, so that it converges to the inviscid
+        equations the Eulerian solves: its cross-check with the Eulerian ladder is reported beside the main
+        one, whose Lagrangian ladder keeps mu fixed, a term of its equations; harness_findings.md
+        H-session10).
     run_limit : float
         Wall seconds after which the harness stops a run and reports it as ``"timeout"`` (a solver that
         neither finishes nor raises in that time; the default budget of the whole run is 3 minutes).
@@ -163,15 +168,33 @@ class Plan:
                                   for lab, sv, op, cs in self.extra_ladders]}
 
 
+#: The extra ladder whose Lagrangian viscosity vanishes under refinement (mu = 1 / cells, implicit, with the
+#: shock viscosity c_q = 0.5 that keeps a bore from ringing as mu falls): the Lagrangian's consistent
+#: approximation of the inviscid equations, cross-checked against the Eulerian ladder
+#: (harness_findings.md H-session10: at 1600-3200 cells its deposit's median is 1 mm from the Eulerian one).
+VANISHING = "lagrangian_vanishing_viscosity"
+VANISHING_OPTIONS = (("mu_times_cells", 1.0), ("shock_viscosity", 0.5), ("viscosity", "implicit"))
+
+
+def rung_options(options, cells: int) -> tuple:
+    """A ladder's options at one rung: ``mu_times_cells = C`` becomes ``mu = C / cells``."""
+    d = dict(options)
+    if "mu_times_cells" in d:
+        d["mu"] = float(d.pop("mu_times_cells")) / cells
+    return tuple(sorted(d.items()))
+
+
 PLANS = MappingProxyType({
     "default": Plan("default", tuple(ladder.doubling(25, 5)), tuple(ladder.doubling(25, 5)), (100, 200),
                     audit_rungs=1, audit_grids=(24.0, 48.0), run_limit=60.0, audit_limit=150.0,
                     extra_ladders=(("lagrangian_implicit", "lagrangian", (("mu", 0.02), ("viscosity", "implicit")),
-                                    tuple(ladder.doubling(25, 6))),)),
+                                    tuple(ladder.doubling(25, 6))),
+                                   (VANISHING, "lagrangian", VANISHING_OPTIONS, tuple(ladder.doubling(25, 6))))),
     "quick": Plan("quick", tuple(ladder.doubling(8, 4)), tuple(ladder.doubling(8, 4)), (16, 32),
                   audit_rungs=1, audit_grids=(16.0,), audit_spacing=0.05, run_limit=10.0, audit_limit=30.0,
                   extra_ladders=(("lagrangian_implicit", "lagrangian", (("mu", 0.02), ("viscosity", "implicit")),
-                                  tuple(ladder.doubling(8, 4))),)),
+                                  tuple(ladder.doubling(8, 4))),
+                                 (VANISHING, "lagrangian", VANISHING_OPTIONS, tuple(ladder.doubling(8, 4))))),
 })
 
 
@@ -768,7 +791,7 @@ def _tasks(plan: Plan) -> tuple[dict, list[Task]]:
         cs = plan.cells(solver)
         vcell = cs[-2] if len(cs) > 1 else cs[-1]
         variants.append(Task("variant", solver, vcell, tuple(sorted({**plan.options(solver), **dict(v)}.items()))))
-    extra = {lab: [Task("extra", sv, c, tuple(sorted(dict(op).items()))) for c in cs]
+    extra = {lab: [Task("extra", sv, c, rung_options(op, c)) for c in cs]
              for lab, sv, op, cs in plan.extra_ladders}
     return {"ladders": ladders, "viscosity": visc, "viscosity_new": visc_new, "variants": variants,
             "extra": extra}, \
@@ -920,28 +943,19 @@ def assemble(scene, plan: Plan, jobs: int, ladders: dict, visc_runs: list, audit
         rear_analyses[s] = ar
     rep["convergence_summary"] = {s: {"front": _analysis_dict(scene, analyses[s]),
                                       "rear": _analysis_dict(scene, rear_analyses[s])} for s in SOLVERS}
-    rep["crosscheck"] = crosscheck(scene, analyses["lagrangian"], analyses["eulerian"], ladders["lagrangian"],
-                                   ladders["eulerian"])
-    rep["crosscheck"]["rear"] = crosscheck(scene, rear_analyses["lagrangian"], rear_analyses["eulerian"],
-                                           ladders["lagrangian"], ladders["eulerian"])
-    rep["crosscheck"]["rear"]["quantity"] = "rear at rest"
-    # the same verdict for the volume quantiles, which do not depend on how a margin is defined
-    rep["crosscheck"]["quantiles"] = {}
-    for name, f in QUANTILES:
-        an = {}
-        for s in SOLVERS:
-            an[s] = ladder.analyse([r.quantiles.get(name) if (r.ok and r.quantiles) else None for r in ladders[s]])
-        c = crosscheck(scene, an["lagrangian"], an["eulerian"], ladders["lagrangian"], ladders["eulerian"])
-        c["quantity"] = f"{100 * f:g} % of the deposit's volume behind"
-        c["finest"] = {s: (_finest(ladders[s]).quantiles or {}).get(name) for s in SOLVERS}
-        rep["crosscheck"]["quantiles"][name] = c
+    rep["crosscheck"] = _crosscheck_all(scene, ladders["lagrangian"], ladders["eulerian"], analyses["lagrangian"],
+                                        rear_analyses["lagrangian"], analyses["eulerian"], rear_analyses["eulerian"])
     rep["extra_ladders"] = {}
     extra_analyses = {}
     for lab, rs in (extra_runs or {}).items():
         rows, af, ar = _ladder_rows(scene, rs)
         extra_analyses[lab] = af
-        rep["extra_ladders"][lab] = {"solver": rs[0].task.solver, "options": dict(rs[0].task.options), "rows": rows,
-                                     "front": _analysis_dict(scene, af), "rear": _analysis_dict(scene, ar)}
+        plan_options = {lab_: dict(op) for lab_, _, op, _ in plan.extra_ladders}
+        rep["extra_ladders"][lab] = {"solver": rs[0].task.solver, "options": plan_options.get(lab, dict(rs[0].task.options)),
+                                     "rows": rows, "front": _analysis_dict(scene, af), "rear": _analysis_dict(scene, ar)}
+        if "mu_times_cells" in plan_options.get(lab, {}):
+            rep["extra_ladders"][lab]["crosscheck"] = _crosscheck_all(scene, rs, ladders["eulerian"], af, ar,
+                                                                      analyses["eulerian"], rear_analyses["eulerian"])
     rep["work_precision"] = work_precision(scene, {**ladders, **(extra_runs or {})}, {**analyses, **extra_analyses})
     rep["viscosity"] = viscosity_rows(scene, visc_runs, analyses["eulerian"])
     rep["variants"] = variant_rows(scene, variant_runs or [], ladders)
@@ -963,6 +977,25 @@ def assemble(scene, plan: Plan, jobs: int, ladders: dict, visc_runs: list, audit
     material = {"scene": scene, "finest": {s: finest[s].result for s in SOLVERS},
                 "viscosity": visc_runs, "ladders": ladders}
     return rep, material
+
+
+def _crosscheck_all(scene, runs_l, runs_e, front_l, rear_l, front_e, rear_e) -> dict:
+    """The cross-check of a Lagrangian ladder against an Eulerian one: the front's verdict, with the rear's
+    under ``"rear"`` and the volume quantiles' (which do not depend on how a margin is defined) under
+    ``"quantiles"``."""
+    out = crosscheck(scene, front_l, front_e, runs_l, runs_e)
+    out["rear"] = crosscheck(scene, rear_l, rear_e, runs_l, runs_e)
+    out["rear"]["quantity"] = "rear at rest"
+    out["quantiles"] = {}
+    for name, f in QUANTILES:
+        an = {s: ladder.analyse([r.quantiles.get(name) if (r.ok and r.quantiles) else None for r in rs])
+              for s, rs in (("lagrangian", runs_l), ("eulerian", runs_e))}
+        c = crosscheck(scene, an["lagrangian"], an["eulerian"], runs_l, runs_e)
+        c["quantity"] = f"{100 * f:g} % of the deposit's volume behind"
+        c["finest"] = {s: (_finest(rs).quantiles or {}).get(name) for s, rs in (("lagrangian", runs_l),
+                                                                                 ("eulerian", runs_e))}
+        out["quantiles"][name] = c
+    return out
 
 
 def _scene_dict(scene) -> dict:

@@ -402,3 +402,33 @@ def test_execute_measures_the_health_and_its_concerns_become_warnings():
     text = report.render(rep)
     assert "Health of the finest runs" in text and "grid-scale oscillation: made up" in text
     json.loads(report.to_json(rep))
+
+
+def test_vanishing_viscosity_ladder_runs_mu_over_cells_and_is_cross_checked():
+    """The extra Lagrangian ladder with mu = C / cells (the inviscid equations' consistent approximation) gets
+    its own cross-check against the Eulerian ladder, rendered beside the main one."""
+    assert runout.rung_options((("mu_times_cells", 2.0), ("shock_viscosity", 0.5)), 400) == (
+        ("mu", 2.0 / 400), ("shock_viscosity", 0.5))
+    assert runout.rung_options((("mu", 0.02),), 400) == (("mu", 0.02),)
+    plan = runout.PLANS["default"]
+    groups, tasks = runout._tasks(plan)
+    van = groups["extra"][runout.VANISHING]
+    assert [t.cells for t in van] == [25, 50, 100, 200, 400, 800]
+    assert all(dict(t.options)["mu"] == pytest.approx(1.0 / t.cells) and dict(t.options)["shock_viscosity"] == 0.5
+               and "mu_times_cells" not in dict(t.options) for t in van)
+    scene = sh.load_scene("pluss87")
+    qplan = runout.PLANS["quick"]
+    rep, _ = _assembled()
+    ladders = {s: [_run(s, n, 11.1 + 2.0 / n, 7.2, 0.01, qplan.options(s)) for n in qplan.cells(s)]
+               for s in ("lagrangian", "eulerian")}
+    van_runs = [_run("lagrangian", n, 11.1 + 1.0 / n ** 2, 7.2, 0.01, dict(runout.rung_options(runout.VANISHING_OPTIONS, n)),
+                     role="extra") for n in qplan.cells("lagrangian")]
+    rep, _ = runout.assemble(scene, qplan, 2, ladders, [], {}, {}, [], {runout.VANISHING: van_runs})
+    ex = rep["extra_ladders"][runout.VANISHING]
+    assert ex["options"]["mu_times_cells"] == 1.0
+    assert ex["crosscheck"]["verdict"] in ("agree", "disagree") and "quantiles" in ex["crosscheck"]
+    assert "crosscheck" not in rep["extra_ladders"].get("lagrangian_implicit", {})
+    rep["timing"] = {"total_seconds": 1.0, "runs_and_audits_seconds": 0.5}
+    text = report.render(rep)
+    assert "with the Lagrangian viscosity vanishing under refinement" in text
+    json.loads(report.to_json(rep))
