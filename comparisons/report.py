@@ -12,7 +12,10 @@ The JSON object (positions dimensionless, in units of L along the bed from its t
     the ladders, the viscosity sweep, the solver options, the audit grid, ``jobs``.
 ``solvers.{lagrangian,eulerian}``
     the finest run: ``front, rear, length, stop_time, peak_front_speed, cells, seconds, status, options,
-    error`` and ``si.{front_m, rear_m, length_m, stop_time_s, peak_front_speed_m_per_s}``.
+    error, warnings, health`` and ``si.{front_m, rear_m, length_m, stop_time_s, peak_front_speed_m_per_s}``;
+    ``health`` is :func:`savage_hutter.diagnostics.health` of the run as a dict (``finite, min_h, mass_error,
+    constant_k, energy_rise, energy_bound, sign_changes, alternation, alternation_t, at_rest,
+    equilibrium_excess, equilibrium_xi, concerns, ok``); its ``concerns`` are also among ``warnings``.
 ``deposit.{lagrangian,eulerian}``
     mass fraction per bin (50 mm, aligned on the start of the run-out zone): ``origin, width, bins``
     (list of ``{from, to, fraction}``, positions from the origin), ``upstream_of_runout_zone``.
@@ -30,6 +33,11 @@ The JSON object (positions dimensionless, in units of L along the bed from its t
     the deposit's volume quantiles under ``quantiles.{rear_1pct,median,front_99pct}`` (where 1 %, 50 %,
     99 % of the volume lies behind; independent of how each solver defines a margin; ``finest`` holds
     each solver's finest-rung value).
+``extra_ladders.{label}``
+    the further ladders (``lagrangian_implicit``, ``lagrangian_vanishing_viscosity``): ``solver, options,
+    rows`` (as ``convergence``), ``front``, ``rear`` (as ``convergence_summary``), and for the ladder whose
+    viscosity vanishes under refinement (``options.mu_times_cells``: mu = C / cells at each rung) a
+    ``crosscheck`` against the Eulerian ladder, as ``crosscheck``.
 ``work_precision``
     per solver ``points`` (``{cells, seconds, error}``, error relative to the front's travel) and
     ``seconds_to`` for each tolerance (``{"0.01": {seconds, how}, "0.001": ...}``).
