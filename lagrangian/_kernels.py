@@ -4,28 +4,35 @@ The mesh: ``n`` cells between ``n + 1`` boundaries ``xi[0] < ... < xi[n]`` (rear
 keeps its mass ``mass[i]`` (Eq. 6); its thickness is ``h[i] = mass[i] / (xi[i+1] - xi[i])`` (Eq. 10).
 Boundary velocities ``u[j]`` live half a step behind/ahead of the positions (Eq. 9).
 
-Effects are composed the way the core hands them out: each optional term is an argument that is either
-``None`` (the effect is absent) or a tuple of its constants. numba specializes every kernel on the
-argument types, so an ``if term is not None`` test is decided at compile time and an absent effect is
-not evaluated at all; each combination compiles once and is cached on disk (``cache=True``).
+Effects are composed the way the core hands them out: each optional term is an argument, a tuple of its
+constants followed by a flag, :data:`ON` (the effect is present) or :data:`OFF` (absent: the constants are
+0 and not read; :func:`term` builds both). Every argument has one numba type whatever the scene, so each
+kernel compiles once (and is cached on disk, ``cache=True``) for every combination of effects; a kernel
+tests the flag (a branch, ``if _on(term)``) and an effect that is off is not evaluated. (Until session 10
+a term was ``None`` where absent and numba compiled every kernel again for each combination of ``None``
+and tuples: 77 signatures in the unit and verification tests alone.) The numpy twins take the same
+arguments (or ``None`` for an absent term) and read them through :func:`plain_term`. A tuple without its
+flag is not a term argument: the twins refuse it, the kernels would read its last constant as the flag.
 
-Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`):
+Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`; ``on`` the flag):
 
-``pressure``  None | ``(eps, k_act, k_pass, form, kf)``  Eq. (3) pressure gradient, K from Eq. (13);
-                                                          ``form`` :data:`PRESSURE_PAPER` or
-                                                          :data:`PRESSURE_ENERGY`, ``kf`` :data:`K_NODE`,
-                                                          :data:`K_DUAL` or :data:`K_DUAL_UPDATE` (below)
-``coulomb``   None | ``(mu, ff)``                        constant tan delta; ``ff`` the friction form
-                                                          :data:`FRICTION_NODE` or :data:`FRICTION_DUAL`
-``variable``  None | ``(mu_f, mu_r, ff)``                Eq. (20) over the current pile; ``ff`` as above
-``curvature`` None | ``(s, lam_kappa_segments, cum)``    curvature load lambda kappa u^2, lambda kappa
-                                                          averaged over each boundary's dual cell
-                                                          (``cum`` = its integral at the break points)
-``drag``      None | ``(c_over_eps, h_min)``             Eq. (1) drag (c/eps) u^2/h
-``visc``      None | ``(mu, form)``                      artificial viscosity, explicit
-``implicit``  None | ``(mu, form)``                      artificial viscosity, implicit (tridiagonal)
-``shock``     None | ``(c_q,)``                          quadratic (von Neumann-Richtmyer) viscosity in
-                                                          compression, explicit in either viscosity mode
+``pressure``  ``(eps, k_act, k_pass, form, kf, on)``  Eq. (3) pressure gradient, K from Eq. (13);
+                                                     ``form`` :data:`PRESSURE_PAPER` or
+                                                     :data:`PRESSURE_ENERGY`, ``kf`` :data:`K_NODE`,
+                                                     :data:`K_DUAL` or :data:`K_DUAL_UPDATE` (below)
+``coulomb``   ``(mu, ff, on)``                       constant tan delta; ``ff`` the friction form
+                                                     :data:`FRICTION_NODE` or :data:`FRICTION_DUAL`
+``variable``  ``(mu_f, mu_r, ff, on)``               Eq. (20) over the current pile; ``ff`` as above
+``curvature`` ``(s, lam_kappa_segments, cum)``       curvature load lambda kappa u^2, lambda kappa
+                                                     averaged over each boundary's dual cell
+                                                     (``cum`` = its integral at the break points);
+                                                     read-only float arrays, all three empty where
+                                                     the load is off (:func:`curvature_term`)
+``drag``      ``(c_over_eps, h_min, on)``            Eq. (1) drag (c/eps) u^2/h
+``visc``      ``(mu, form, on)``                     artificial viscosity, explicit
+``implicit``  ``(mu, form, on)``                     artificial viscosity, implicit (tridiagonal)
+``shock``     ``(c_q, on)``                          quadratic (von Neumann-Richtmyer) viscosity in
+                                                     compression, explicit in either viscosity mode
 
 ``form`` is :data:`PAPER` (0.0: the paper's acceleration mu d2u/dxi2 at the interior boundaries) or
 :data:`DISSIPATIVE` (1.0: the divergence of the cell stresses sigma_i = mu h_i (u_{i+1} - u_i) / dl_i
@@ -57,7 +64,8 @@ mass-weighted mean of the kinetic friction over the dual cell, u linear in each 
 whose other boundary is slower than ``dt_prev R`` read with the boundary; elsewhere the same as
 ``FRICTION_NODE``: :func:`dual_friction_sign_np`, ``friction_form="dual"`` of :func:`lagrangian.solve`,
 stress_findings.md F34 session-9 addendum). :func:`node_forces` takes the previous step ``dt_prev`` for
-that bound (0, the default, reads every half-cell; :func:`advance` passes its own).
+that bound (0 reads every half-cell; :func:`advance` passes its own; no default in the kernel: an omitted
+argument is another signature, another compile; the twin's default is 0).
 
 The ``shock`` term (``shock_viscosity`` of :func:`lagrangian.solve`, stress_findings.md F34) is a pressure
 ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` in every cell (the margin cells too), 0 where a cell extends;
@@ -65,7 +73,7 @@ boundary j gets ``-(q_j - q_{j-1}) / M_j`` over its lumped mass (:func:`shock_ac
 telescope (momentum), their power ``sum_i q_i (u_{i+1} - u_i)`` is <= 0, and where u is smooth q is
 O(dl^2) (the jump over one cell squared): see :mod:`lagrangian.moving_mesh`, Shock viscosity.
 
-Exactly one of ``coulomb`` / ``variable`` is given; at most one of ``visc`` / ``implicit``.
+Exactly one of ``coulomb`` / ``variable`` is on; at most one of ``visc`` / ``implicit``.
 
 The twins (suffix ``_np``) compute the same thing with numpy arrays and the core's laws vectorized;
 ``tests/unit/test_lagrangian_kernels.py`` holds each pair equal.
@@ -82,6 +90,7 @@ from scipy.linalg import solve_banded
 from savage_hutter import physics
 
 __all__ = [
+    "ON", "OFF", "TERM_CONSTANTS", "term", "plain_term", "curvature_term", "plain_curvature",
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL", "K_DUAL_UPDATE",
     "FRICTION_NODE", "FRICTION_DUAL", "NO_SIGN_CHANGE", "dual_friction_sign_np",
     "nodal_masses_np",
@@ -127,7 +136,7 @@ AT_REST = 1     # every boundary at rest, confirmed by the next step
 CHUNK = 2       # max_steps taken (return to the caller for progress and the step limit)
 TANGLED = 3     # a cell length fell to 0 (boundaries crossed) or its thickness passed h_cap
 NONFINITE = 4   # a velocity or the step became non-finite
-INVISCID = 5    # the end game dropped the artificial viscosity: the caller goes on without it (visc, implicit None)
+INVISCID = 5    # the end game dropped the artificial viscosity: the caller goes on without it (visc, implicit off)
 
 # indices into the float and int state arrays of :func:`advance`
 (F_T, F_DT_PREV, F_DT_MIN, F_DT_MAX, F_DT_SUM, F_T_REST, F_U_RESIDUAL, F_U_CREEP, F_ENDGAME, F_ENDGAME_NEXT,
@@ -146,6 +155,75 @@ ENDGAME_RETRY = 16
 ENDGAME_DROP = 100
 ENDGAME_DROP_TIME = 10.0
 I_STEPS, I_PENDING, I_WHERE = range(3)
+
+
+# ---------------------------------------------------------------------------------------------------
+# the term arguments: one type for each, whether its effect is on or off (see the module docstring)
+#: the last entry of a term tuple: its effect is on (ON) or off (OFF: its constants are 0 and not read)
+ON = 1.0
+OFF = 0.0
+#: the number of constants of each term tuple (the flag not counted)
+TERM_CONSTANTS = {"pressure": 5, "coulomb": 2, "variable": 3, "drag": 2, "visc": 2, "implicit": 2, "shock": 1}
+
+
+def term(name, constants=None):
+    """The kernel argument of term ``name``: ``(*constants, ON)`` (floats), or ``(0.0, ..., OFF)`` where
+    ``constants`` is None (the effect is absent)."""
+    k = TERM_CONSTANTS[name]
+    if constants is None:
+        return (0.0,) * k + (OFF,)
+    if len(constants) != k:
+        raise ValueError(f"the {name} term takes {k} constants, got {len(constants)}")
+    return tuple(float(c) for c in constants) + (ON,)
+
+
+def plain_term(t, name):
+    """The constants of a term argument of :func:`term` (the numpy twins' form): None where it is None or
+    off, else the tuple without its flag."""
+    if t is None:
+        return None
+    k = TERM_CONSTANTS[name]
+    if len(t) != k + 1:
+        raise ValueError(f"the {name} term argument has {k + 1} entries (constants and flag), got {len(t)}")
+    return None if t[k] == OFF else tuple(t[:k])
+
+
+def _frozen(a):
+    a = np.ascontiguousarray(a, dtype=float)
+    if a.flags.writeable:
+        a = a.view()
+        a.flags.writeable = False
+    return a
+
+
+def curvature_term(s=None, segments=None, cum=None):
+    """The kernel argument ``curvature``: ``(s, segments, cum)`` as read-only contiguous float arrays, or
+    three empty ones where ``s`` is None (no curvature load): one type either way."""
+    if s is None:
+        return (_NO_ARRAY, _NO_ARRAY, _NO_ARRAY)
+    return (_frozen(s), _frozen(segments), _frozen(cum))
+
+
+def plain_curvature(curvature):
+    """None where ``curvature`` is None or off (empty arrays), else the tuple itself (the twins' form)."""
+    if curvature is None or curvature[0].size == 0:
+        return None
+    return curvature
+
+
+_NO_ARRAY = _frozen(np.empty(0))
+
+
+@njit(cache=True, inline="always")
+def _on(t):
+    """Is the effect of term argument ``t`` on (its flag, the last entry)?"""
+    return t[-1] != OFF
+
+
+@njit(cache=True, inline="always")
+def _curved(curvature):
+    """Is the curvature load on (the break points non-empty)?"""
+    return curvature[0].size > 0
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -209,9 +287,9 @@ def _flows_through_dual_cell(xi, u, j, czj, rear, front, coulomb, variable, kf, 
     F35: on a coarse mesh the first closes on a whole pile still sliding at 0.3, and the node K then feeds
     an odd-even mode of u)?"""
     mu = 0.0
-    if coulomb is not None:
+    if _on(coulomb):
         mu = coulomb[0]
-    if variable is not None:
+    if _on(variable):
         mu = _variable_mu(xi[j], rear, front, variable[0], variable[1])
     if kf == K_DUAL_UPDATE:
         return abs(u[j]) > dt_prev * mu * czj
@@ -461,7 +539,7 @@ def dual_friction_sign_np(u, mass, v_stop=0.0):
 
 @njit(cache=True)
 def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
-                a, r, cz, dt_prev=0.0):
+                a, r, cz, dt_prev):
     """Eq. (11) at every boundary: driving acceleration ``a``, resistance magnitude ``r``, and ``cz`` = cos zeta.
 
     ``moved[j]`` is nonzero once boundary j has moved (MOVED, or FLOWED once faster than friction
@@ -517,7 +595,7 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
             czj = cz_const
             szj = sz_const
         aj = szj  # Eq. (3): gravity along the bed
-        if pressure is not None:
+        if _on(pressure):
             if j == 0:  # rear margin: one-sided, h = 0 at xi[0], h[0] at the first centre
                 grad = h[0] / (0.5 * (xi[1] - xi[0]))
                 dudxi = u[1] - u[0]
@@ -549,38 +627,38 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 # friction, anywhere in [K_act, K_pass]; the one that brings the drive nearest to zero
                 kj = min(max(aj / q, pressure[1]), pressure[2])
             aj -= kj * q
-        if visc is not None:
+        if _on(visc):
             if visc[1] != PAPER:  # (sigma_j - sigma_{j-1}) / M_j, sigma_i = c_i (u_{i+1} - u_i)
                 aj += _dissipative_accel(xi, u, mass, j, n, visc[0], visc[1])
             elif 0 < j < n:  # the paper's artificial viscosity mu d2u/dxi2, non-uniform spacing
                 dlm = xi[j] - xi[j - 1]
                 dlp = xi[j + 1] - xi[j]
                 aj += visc[0] * 2.0 * ((u[j + 1] - u[j]) / dlp - (u[j] - u[j - 1]) / dlm) / (dlm + dlp)
-        if shock is not None:  # -(q_j - q_{j-1}) / M_j, q_i = c_q h_i min(du_i, 0)^2
+        if _on(shock):  # -(q_j - q_{j-1}) / M_j, q_i = c_q h_i min(du_i, 0)^2
             aj += _shock_accel(u, h, mass, j, n, shock[0])
         lk = 0.0
-        if curvature is not None:  # lambda kappa averaged over the dual cell (0 beyond the bed ends)
+        if _curved(curvature):  # lambda kappa averaged over the dual cell (0 beyond the bed ends)
             lo = xi[0] if j == 0 else 0.5 * (xi[j - 1] + x)
             hi = xi[n] if j == n else 0.5 * (x + xi[j + 1])
             lk = (_interp_sorted(curvature[0], curvature[2], hi)
                   - _interp_sorted(curvature[0], curvature[2], lo)) / (hi - lo)
         mu = 0.0
-        if coulomb is not None:
+        if _on(coulomb):
             mu = coulomb[0]
-        if variable is not None:  # Eq. (20) with x0, g from the current rear and front
+        if _on(variable):  # Eq. (20) with x0, g from the current rear and front
             mu = _variable_mu(x, rear, front, variable[0], variable[1])
         rj = _basal_resistance(u[j], zeta, lk, mu)
         ff = FRICTION_NODE
-        if coulomb is not None:
+        if _on(coulomb):
             ff = coulomb[1]
-        if variable is not None:
+        if _on(variable):
             ff = variable[2]
         if ff == FRICTION_DUAL and 0 < j < n:
             sj = _dual_friction_sign(u, mass, j, n, dt_prev * rj)
             if sj != NO_SIGN_CHANGE:  # u changes sign inside the dual cell: its mean kinetic friction
                 aj -= rj * sj
                 rj = 0.0
-        if drag is not None:
+        if _on(drag):
             if j == 0:
                 hn = h[0]
             elif j == n:
@@ -601,6 +679,10 @@ _v_variable_mu = np.vectorize(physics.variable_mu, otypes=[float])
 def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
                    dt_prev=0.0):
     """Numpy twin of :func:`node_forces`; returns ``(a, r, cz)``."""
+    pressure, coulomb, variable, drag, visc, shock = (
+        plain_term(t, k) for t, k in ((pressure, "pressure"), (coulomb, "coulomb"), (variable, "variable"),
+                                      (drag, "drag"), (visc, "visc"), (shock, "shock")))
+    curvature = plain_curvature(curvature)
     n = xi.size - 1
     zeta = np.interp(xi, bed_s, bed_z)
     a = np.sin(zeta)
@@ -745,12 +827,13 @@ def kick(xi, u, mass, a, r, dtau, implicit, out, cp, dp):
     n = xi.size - 1
     for j in range(n + 1):
         out[j] = _coulomb_update(u[j], a[j], r[j], dtau)
-    if implicit is not None:
+    if _on(implicit):
         viscous_solve(xi, mass, out, implicit[0] * dtau, implicit[1], out, cp, dp)
 
 
 def kick_np(xi, u, mass, a, r, dtau, implicit):
     """Numpy twin of :func:`kick`."""
+    implicit = plain_term(implicit, "implicit")
     us = physics.coulomb_update_array(u, a, r, dtau)
     if implicit is None:
         return us
@@ -761,7 +844,7 @@ def kick_np(xi, u, mass, a, r, dtau, implicit):
 def bound_margins(u, h, cz, pressure):
     """The margins may not outrun the dry-front speed of the cell behind them (Ritter's u + 2c with
     c = sqrt(eps K_act cos zeta h)): ``u[n] <= u[n-1] + 2c``, ``u[0] >= u[1] - 2c``, in place."""
-    if pressure is not None:
+    if _on(pressure):
         n = u.size - 1
         c = math.sqrt(pressure[0] * pressure[1] * cz[n] * h[n - 1])
         if u[n] > u[n - 1] + 2.0 * c:
@@ -774,6 +857,7 @@ def bound_margins(u, h, cz, pressure):
 def bound_margins_np(u, h, cz, pressure):
     """Numpy twin of :func:`bound_margins`; returns a new array."""
     u = np.array(u, dtype=float)
+    pressure = plain_term(pressure, "pressure")
     if pressure is not None:
         u[-1] = min(u[-1], u[-2] + 2.0 * np.sqrt(pressure[0] * pressure[1] * cz[-1] * h[-1]))
         u[0] = max(u[0], u[1] - 2.0 * np.sqrt(pressure[0] * pressure[1] * cz[0] * h[0]))
@@ -795,7 +879,7 @@ def stable_dt(xi, u, h, mass, cz, pressure, visc, shock, cfl):
     for i in range(n):
         dl = xi[i + 1] - xi[i]
         s = max(abs(u[i]), abs(u[i + 1]))
-        if pressure is not None:
+        if _on(pressure):
             s += math.sqrt(pressure[0] * max(pressure[1], pressure[2]) * max(cz[i], cz[i + 1]) * h[i])
         if s > rate * dl:
             rate = s / dl
@@ -804,7 +888,7 @@ def stable_dt(xi, u, h, mass, cz, pressure, visc, shock, cfl):
     dt = math.sqrt(dlmin)
     if rate > 0.0:
         dt = min(dt, 1.0 / rate)
-    if visc is not None:
+    if _on(visc):
         if visc[0] > 0.0:
             if visc[1] != PAPER:  # 2 / (Gershgorin bound of M^-1 S): min_j M_j / (c_{j-1} + c_j)
                 for j in range(n + 1):
@@ -814,7 +898,7 @@ def stable_dt(xi, u, h, mass, cz, pressure, visc, shock, cfl):
                         dt = min(dt, _nodal_mass(mass, j, n) / cj)
             else:
                 dt = min(dt, dlmin * dlmin / (2.0 * visc[0]))
-    if shock is not None:
+    if _on(shock):
         if shock[0] > 0.0:
             kl = 0.0  # tangent conductance of the cell behind boundary j
             for j in range(n + 1):
@@ -831,6 +915,7 @@ def stable_dt(xi, u, h, mass, cz, pressure, visc, shock, cfl):
 
 def stable_dt_np(xi, u, h, mass, cz, pressure, visc, shock, cfl):
     """Numpy twin of :func:`stable_dt`."""
+    pressure, visc, shock = plain_term(pressure, "pressure"), plain_term(visc, "visc"), plain_term(shock, "shock")
     dl = np.diff(xi)
     s = np.maximum(np.abs(u[:-1]), np.abs(u[1:]))
     if pressure is not None:
@@ -910,7 +995,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
     the ``ENDGAME_DROP``-th consecutive static test that fails in a creep (counted in ``F_ENDGAME_SLIP``;
     an update that is no creep or a test that holds resets it; only with a viscosity to drop), made
     ``ENDGAME_DROP_TIME`` or more after the first of them (``F_SLIP_T0``), ends its step with the status
-    ``INVISCID`` and ``F_INVISCID`` set: the caller goes on without the artificial viscosity (``visc``, ``implicit`` None),
+    ``INVISCID`` and ``F_INVISCID`` set: the caller goes on without the artificial viscosity (``visc``, ``implicit`` off),
     so that the slide the viscosity kept to an exponential approach ends in a static balance. ``moved``
     is updated by every update: MOVED where a boundary has moved, FLOWED where an update left it faster
     than ``dtau r``. See :mod:`lagrangian.moving_mesh` (Rest). ``fstate``/``istate`` carry t, dt_prev,
@@ -980,7 +1065,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             # every boundary: the viscosity vanishes, K is set-valued wherever a boundary has moved)?
             for j in range(n + 1):
                 cp[j] = 0.0
-            # (dt_prev passed, as 0.0, the default: an omitted argument is another signature, another compile)
+            # (dt_prev 0.0: every half-cell read)
             node_forces(xi, cp, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc,
                         shock, a, r, cz, 0.0)
             held = True
@@ -993,7 +1078,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
                 fstate[F_ENDGAME_SLIP] = 0.0
             else:  # a state that static friction does not hold: not again for a while (the cost)
                 fstate[F_ENDGAME_NEXT] = istate[I_STEPS] + ENDGAME_RETRY
-                if (visc is not None or implicit is not None) and (pressure is None or pressure[1] == pressure[2]):
+                if (_on(visc) or _on(implicit)) and (not _on(pressure) or pressure[1] == pressure[2]):
                     # a creep held back only by the artificial viscosity, K constant: the ENDGAME_DROP-th such
                     # test, ENDGAME_DROP_TIME after the first, drops it
                     fstate[F_ENDGAME_SLIP] += 1.0
@@ -1099,7 +1184,9 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
                 fstate[F_ENDGAME_SLIP] = 0.0
             else:
                 fstate[F_ENDGAME_NEXT] = istate[I_STEPS] + ENDGAME_RETRY
-                if (visc is not None or implicit is not None) and (pressure is None or pressure[1] == pressure[2]):
+                p_ = plain_term(pressure, "pressure")
+                if ((plain_term(visc, "visc") is not None or plain_term(implicit, "implicit") is not None)
+                        and (p_ is None or p_[1] == p_[2])):
                     fstate[F_ENDGAME_SLIP] += 1.0
                     if fstate[F_ENDGAME_SLIP] == 1.0:
                         fstate[F_SLIP_T0] = t

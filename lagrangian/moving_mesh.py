@@ -303,7 +303,7 @@ Choices the paper leaves open, and why:
   ``ENDGAME_DROP``-th (100) consecutive static test that fails in a creep, ``ENDGAME_DROP_TIME`` (10)
   or more after the first of them (an update that is no creep, or a test that holds, starts the count
   again), ends its step, and the run goes on without the artificial viscosity (``visc`` and
-  ``implicit`` None: status ``INVISCID`` of :func:`lagrangian._kernels.advance`;
+  ``implicit`` off: status ``INVISCID`` of :func:`lagrangian._kernels.advance`;
   ``info["inviscid_from"]``, the reason says so); a rest by the update follows. Where it acts the
   viscosity has nothing left to do: every moving boundary is slower than friction removes in one update
   (no shock, no front). Not with K_act != K_pass: there the viscosity also damps the K switching, and
@@ -518,20 +518,23 @@ class Options:
 
 @dataclass(frozen=True, eq=False)
 class Terms:
-    """The source terms of Eq. (11) for one scene: each None (absent) or a tuple of constants.
+    """The source terms of Eq. (11) for one scene, as the kernels take them: each a tuple of its constants
+    and a flag, ``ON`` or ``OFF`` (:func:`lagrangian._kernels.term`; the curvature three arrays, empty where
+    it is off: :func:`lagrangian._kernels.curvature_term`), so that every scene runs the same compiled
+    kernels.
 
     See :mod:`lagrangian._kernels` for the layout. ``bed`` is ``(s, zeta_nodes)``.
     """
 
     bed: tuple
-    pressure: tuple | None
-    coulomb: tuple | None
-    variable: tuple | None
-    curvature: tuple | None
-    drag: tuple | None
-    visc: tuple | None
-    implicit: tuple | None
-    shock: tuple | None = None
+    pressure: tuple
+    coulomb: tuple
+    variable: tuple
+    curvature: tuple
+    drag: tuple
+    visc: tuple
+    implicit: tuple
+    shock: tuple = K.term("shock")
 
     def kernel_args(self) -> tuple:
         """The term arguments in the order :func:`lagrangian._kernels.advance` takes them (after ``bed_s,
@@ -551,32 +554,33 @@ def build_terms(scene, options: Options, effects: tuple | None = None) -> Terms:
     bed = scene.bed
     bed_arr = (np.ascontiguousarray(bed.s, dtype=float), np.ascontiguousarray(bed.zeta_nodes, dtype=float))
     ep = sh.find_effect(effects, EarthPressure)
-    pressure = ((float(ep.eps), float(ep.k_act), float(ep.k_pass), PRESSURE_FORMS[options.pressure_form],
-                 K_FORMS[options.k_form]) if ep is not None else None)
+    pressure = K.term("pressure", (ep.eps, ep.k_act, ep.k_pass, PRESSURE_FORMS[options.pressure_form],
+                                   K_FORMS[options.k_form]) if ep is not None else None)
     cf = sh.find_effect(effects, CoulombFriction)
     vf = sh.find_effect(effects, VariableFriction)
     if (cf is None) == (vf is None):
         raise ValueError("the effects must hold exactly one friction law")
     ff = FRICTION_FORMS[options.friction_form]
-    coulomb = (float(cf.mu), ff) if cf is not None else None
-    variable = (float(vf.mu_f), float(vf.mu_r), ff) if vf is not None else None
+    coulomb = K.term("coulomb", (cf.mu, ff) if cf is not None else None)
+    variable = K.term("variable", (vf.mu_f, vf.mu_r, ff) if vf is not None else None)
     curved = (cf or vf).curvature
     if curved:
         seg = np.ascontiguousarray(bed.lam_kappa_segments, dtype=float)
-        curvature = (bed_arr[0], seg, np.ascontiguousarray(K.lam_kappa_cumulative(bed_arr[0], seg)))
+        curvature = K.curvature_term(bed_arr[0], seg, K.lam_kappa_cumulative(bed_arr[0], seg))
     else:
-        curvature = None
+        curvature = K.curvature_term()
     dr = sh.find_effect(effects, Drag)
     h_scale = float(np.max(scene.release.thickness(np.linspace(scene.release.rear, scene.release.front, 257))))
-    drag = (float(dr.c_over_eps), DRAG_H_MIN * max(h_scale, scene.release.height)) if dr is not None else None
-    visc = implicit = None
+    drag = K.term("drag", (dr.c_over_eps, DRAG_H_MIN * max(h_scale, scene.release.height))
+                  if dr is not None else None)
+    visc, implicit = K.term("visc"), K.term("implicit")
     if options.mu > 0.0:
         form = VISCOSITY_FORMS[options.viscosity_form]
         if options.viscosity == "explicit":
-            visc = (float(options.mu), form)
+            visc = K.term("visc", (options.mu, form))
         else:
-            implicit = (float(options.mu), form)
-    shock = (float(options.shock_viscosity),) if options.shock_viscosity > 0.0 else None
+            implicit = K.term("implicit", (options.mu, form))
+    shock = K.term("shock", (options.shock_viscosity,) if options.shock_viscosity > 0.0 else None)
     return Terms(bed_arr, pressure, coulomb, variable, curvature, drag, visc, implicit, shock)
 
 
@@ -744,7 +748,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
                 if status == K.INVISCID:
                     # the end game: a creep held back only by the artificial viscosity; go on without it
                     t_inviscid = float(fstate[K.F_T])
-                    terms = replace(terms, visc=None, implicit=None)
+                    terms = replace(terms, visc=K.term("visc"), implicit=K.term("implicit"))
                     continue
                 break
             if status == K.TANGLED:

@@ -74,20 +74,47 @@ def _ids(c):
 
 # ---------------------------------------------------------------------------------------------------
 # composition of the terms from the effects
+def _on(t):
+    """Is a term argument's effect on (its flag; the curvature: break points given)?"""
+    return t[0].size > 0 if isinstance(t[0], np.ndarray) else t[-1] == K.ON
+
+
 def test_terms_follow_the_effects():
     t = mm.build_terms(sh.load_scene("pluss87"), mm.Options())
-    assert t.pressure is not None and t.coulomb is not None and t.curvature is not None
-    assert t.variable is None and t.drag is None and t.visc is not None and t.implicit is None
+    assert _on(t.pressure) and _on(t.coulomb) and _on(t.curvature)
+    assert not _on(t.variable) and not _on(t.drag) and _on(t.visc) and not _on(t.implicit)
     t = mm.build_terms(sh.load_scene("cap_plane"), mm.Options(mu=0.0, viscosity="implicit"))
-    assert t.curvature is None  # a plane has no curvature
-    assert t.visc is None and t.implicit is None  # mu = 0: no viscosity at all
+    assert not _on(t.curvature)  # a plane has no curvature
+    assert not _on(t.visc) and not _on(t.implicit)  # mu = 0: no viscosity at all
     t = mm.build_terms(sh.load_scene("fig8"), mm.Options(viscosity="implicit"))
-    assert t.coulomb is None and t.variable is not None and t.implicit is not None
+    assert not _on(t.coulomb) and _on(t.variable) and _on(t.implicit)
     off = sh.load_scene("cap_plane").with_changes({"effects": {"earth_pressure": "off", "drag": 0.1}})
     t = mm.build_terms(off, mm.Options())
-    assert t.pressure is None and t.drag is not None and t.drag[0] == pytest.approx(0.1 / off.eps)
+    assert not _on(t.pressure) and _on(t.drag) and t.drag[0] == pytest.approx(0.1 / off.eps)
+    assert K.plain_term(t.pressure, "pressure") is None and K.plain_term(t.drag, "drag") == t.drag[:2]
     nocurv = sh.load_scene("pluss87").with_changes({"effects": {"curvature": False}})
-    assert mm.build_terms(nocurv, mm.Options()).curvature is None
+    assert K.plain_curvature(mm.build_terms(nocurv, mm.Options()).curvature) is None
+
+
+def test_terms_have_one_type_whatever_the_effects():
+    """Every scene and option gives the kernels arguments of the same numba types (an effect that is off
+    is its tuple with the flag OFF, the curvature three empty arrays), so one compiled signature of each
+    kernel serves every run; the twins refuse a tuple without its flag."""
+    import numba
+    types = set()
+    for name, changes in (("pluss87", None), ("cap_plane", {"effects": {"earth_pressure": "off", "drag": 0.1}}),
+                          ("fig8", None), ("fig7", {"effects": {"drag": 0.02}})):
+        scene = sh.load_scene(name).with_changes(changes) if changes else sh.load_scene(name)
+        for opts in (mm.Options(), mm.Options(mu=0.0), mm.Options(viscosity="implicit", viscosity_form="dissipative"),
+                     mm.Options(shock_viscosity=1.0, k_form="dual_update", friction_form="dual")):
+            t = mm.build_terms(scene, opts)
+            types.add(tuple(numba.typeof(x) for x in (*t.bed, *t.kernel_args())))
+    assert len(types) == 1
+    assert K.term("visc") == (0.0, 0.0, K.OFF) and K.term("visc", (0.02, K.PAPER)) == (0.02, K.PAPER, K.ON)
+    with pytest.raises(ValueError):
+        K.plain_term((0.02, K.PAPER), "visc")
+    with pytest.raises(ValueError):
+        K.term("shock", (0.5, 1.0))
 
 
 @pytest.mark.parametrize("bad", [dict(mu=-0.1), dict(cfl=0.0), dict(cfl=1.5), dict(viscosity="crank"),
@@ -121,7 +148,8 @@ def test_node_forces_sweep_the_bed_like_the_core():
     u = np.full(n1, 0.7)
     h = np.ones(n1 - 1)
     a, r, cz = np.empty(n1), np.empty(n1), np.empty(n1)
-    K.node_forces(xi, u, h, h * np.diff(xi), np.ones(n1, np.int8), *terms.bed, None, *terms.force_args()[1:], a, r, cz)
+    K.node_forces(xi, u, h, h * np.diff(xi), np.ones(n1, np.int8), *terms.bed, K.term("pressure"),
+                  *terms.force_args()[1:], a, r, cz, 0.0)
     np.testing.assert_allclose(a, np.sin(bed.zeta(xi)), rtol=1e-13, atol=1e-15)
     np.testing.assert_allclose(cz, np.cos(bed.zeta(xi)), rtol=1e-13)
     mu = terms.coulomb[0]
@@ -151,7 +179,7 @@ def test_node_forces_twin(case):
     moved = np.ones(n1, np.int8)
     moved[7] = 0
     a, r, cz = np.empty(n1), np.empty(n1), np.empty(n1)
-    K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz)
+    K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz, 0.0)
     a2, r2, cz2 = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
     np.testing.assert_allclose(a, a2, rtol=RTOL, atol=1e-14)
     np.testing.assert_allclose(r, r2, rtol=RTOL, atol=1e-14)
@@ -171,9 +199,10 @@ def test_stable_dt_twin(case):
     # the wave limit of every cell (with its own speed; dl.min() / |u|.max() mixes two cells and need not
     # bound it where there is no pressure term, e.g. the shock case without earth pressure)
     assert dt <= 0.5 * np.min(dl / np.maximum(np.abs(u[:-1]), np.abs(u[1:]))) * (1 + 1e-12)
-    if terms.visc is not None and terms.visc[1] == K.PAPER:
-        assert dt <= 0.5 * dl.min() ** 2 / (2 * terms.visc[0]) * (1 + 1e-12)
-    elif terms.visc is not None:  # the dissipative forms: 2 / the Gershgorin bound of M^-1 S
+    visc, shock = K.plain_term(terms.visc, "visc"), K.plain_term(terms.shock, "shock")
+    if visc is not None and visc[1] == K.PAPER:
+        assert dt <= 0.5 * dl.min() ** 2 / (2 * visc[0]) * (1 + 1e-12)
+    elif visc is not None:  # the dissipative forms: 2 / the Gershgorin bound of M^-1 S
         a0 = K.viscous_accel_np(xi, np.zeros_like(u), mass, terms.visc[0], terms.visc[1])
         assert np.all(a0 == 0.0)
         mj = K.nodal_masses_np(mass)
@@ -181,8 +210,8 @@ def test_stable_dt_twin(case):
         lam = np.array([np.sum(np.abs(K.viscous_accel_np(xi, np.eye(xi.size)[j], mass, terms.visc[0],
                                                          terms.visc[1]) * mj)) / mj[j] for j in range(xi.size)])
         assert dt <= 0.5 * 2.0 / lam.max() * (1 + 1e-12)
-    if terms.shock is not None:  # the shock viscosity: M_j over its two cells' tangent conductances
-        k = 2.0 * terms.shock[0] * h * np.maximum(-np.diff(u), 0.0)
+    if shock is not None:  # the shock viscosity: M_j over its two cells' tangent conductances
+        k = 2.0 * shock[0] * h * np.maximum(-np.diff(u), 0.0)
         kj = np.concatenate(([0.0], k)) + np.concatenate((k, [0.0]))
         assert np.any(kj > 0.0)
         assert dt <= 0.5 * np.min(K.nodal_masses_np(mass)[kj > 0] / kj[kj > 0]) * (1 + 1e-12)
@@ -357,7 +386,7 @@ def test_end_game_drops_the_viscosity_of_a_creep_static_friction_does_not_hold()
     no creep or a static test that holds starts the count again."""
     def pile(delta, count, t0=-K.ENDGAME_DROP_TIME, visc=(1e-9, K.DISSIPATIVE)):
         args = _creeping_pile(delta)  # K = 1; delta 30 < zeta 35: not held, 40: held
-        args[19] = visc  # a viscosity too weak to change the creep
+        args[19] = K.term("visc", visc)  # a viscosity too weak to change the creep
         args[5][K.F_ENDGAME_SLIP] = count
         args[5][K.F_SLIP_T0] = t0
         return args
@@ -382,8 +411,8 @@ def test_end_game_drops_the_viscosity_of_a_creep_static_friction_does_not_hold()
     assert st == K.CHUNK and fs[K.F_ENDGAME_SLIP] == K.ENDGAME_DROP - 1
     # K_act != K_pass (the inviscid scheme's K switching is not stable at a deposit's margin): not counted
     args = pile(30.0, K.ENDGAME_DROP - 1)
-    eps, k, _, form, kf = args[14]
-    args[14] = (eps, k, 1.5 * k, form, kf)
+    eps, k, _, form, kf, on = args[14]
+    args[14] = (eps, k, 1.5 * k, form, kf, on)
     st, u, moved, fs = _advance_both(args)
     assert st == K.CHUNK and fs[K.F_INVISCID] == 0.0 and fs[K.F_ENDGAME_SLIP] <= K.ENDGAME_DROP - 1
     # an update that is no creep (boundaries that never flowed) starts the count again
@@ -409,7 +438,8 @@ def test_a_fixed_point_of_the_scheme_is_rest():
     bed_s.flags.writeable = bed_z.flags.writeable = False  # as the terms hold them
     args = [xi, np.full(n + 1, 1e-20), mass, mass / np.diff(xi), np.full(n + 1, K.FLOWED, np.int8), fs,
             np.zeros(3, np.int64), 1.0, 10, True, 0.5, 1e9, bed_s, bed_z,
-            None, (0.0, K.FRICTION_NODE), None, None, None, (0.02, K.DISSIPATIVE), None, None]
+            K.term("pressure"), K.term("coulomb", (0.0, K.FRICTION_NODE)), K.term("variable"), K.curvature_term(),
+            K.term("drag"), K.term("visc", (0.02, K.DISSIPATIVE)), K.term("implicit"), K.term("shock")]
     st, u, moved, fs = _advance_both(args)
     assert st == K.AT_REST and fs[K.F_U_RESIDUAL] == 1e-20 and fs[K.F_T_REST] == 0.0
     assert fs[K.F_ENDGAME] == 0.0 and fs[K.F_INVISCID] == 0.0
@@ -465,7 +495,7 @@ def test_static_k_of_a_deposit():
     a0, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(21, np.int8), *terms.bed, *terms.force_args())
     a1, _, _ = K.node_forces_np(xi, u, h, mass, np.ones(21, np.int8), *terms.bed, *terms.force_args())
     out = np.empty(21), np.empty(21), np.empty(21)
-    K.node_forces(xi, u, h, mass, np.ones(21, np.int8), *terms.bed, *terms.force_args(), *out)
+    K.node_forces(xi, u, h, mass, np.ones(21, np.int8), *terms.bed, *terms.force_args(), *out, 0.0)
     np.testing.assert_allclose(out[0], a1, rtol=1e-13, atol=1e-15)
     q = np.empty(21)
     q[0] = 2 * h[0] / (xi[1] - xi[0])
@@ -499,7 +529,7 @@ def test_bound_margins_twin_and_rule():
     K.bound_margins(z, h, cz, terms.pressure)
     assert np.all(z == 0.0)  # rest stays rest
     w2 = v.copy()
-    K.bound_margins(w2, h, cz, None)  # no pressure: no bound
+    K.bound_margins(w2, h, cz, K.term("pressure"))  # no pressure: no bound
     assert np.array_equal(w2, v)
 
 
@@ -573,7 +603,7 @@ def test_dissipative_viscosity_conserves_momentum_and_dissipates(name):
     terms = mm.build_terms(scene, mm.Options(viscosity_form=name, shock_viscosity=0.0,
                                              friction_form="node"))  # the mu term alone
     a = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
-    K.node_forces(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed, *terms.force_args(), *a)
+    K.node_forces(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed, *terms.force_args(), *a, 0.0)
     a0, _, _ = K.node_forces_np(xi, u, h, mass, np.ones(xi.size, np.int8), *terms.bed,
                                 *mm.build_terms(scene, mm.Options(mu=0.0)).force_args())
     np.testing.assert_allclose(a[0] - a0, acc, rtol=1e-11, atol=1e-13)
@@ -608,8 +638,9 @@ def test_dissipative_explicit_step_limit_keeps_the_update_dissipative(name):
     h = mass / np.diff(xi)
     cz = np.ones(xi.size)
     form = FORMS[name]
-    visc = (0.02, form)
-    dt = K.stable_dt(xi, np.zeros_like(u), h, mass, cz, None, visc, None, 1.0)
+    visc = K.term("visc", (0.02, form))
+    off = K.term("pressure"), K.term("shock")
+    dt = K.stable_dt(xi, np.zeros_like(u), h, mass, cz, off[0], visc, off[1], 1.0)
     assert dt == pytest.approx(K.stable_dt_np(xi, np.zeros_like(u), h, mass, cz, None, visc, None, 1.0), rel=1e-13)
     if form == K.DISSIPATIVE:
         assert dt >= min(np.sqrt(np.diff(xi).min()), np.diff(xi).min() ** 2 / (2 * 0.02)) * (1 - 1e-12)
@@ -699,7 +730,7 @@ def test_energy_pressure_forces_are_minus_dP_dxi_everywhere(shape, viscosity_for
     h = mass / np.diff(xi)
     u = np.where(rng.uniform(size=xi.size) < 0.5, 0.0, 0.5)  # some boundaries at rest, some moving
     out = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
-    K.node_forces(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args(), *out)
+    K.node_forces(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args(), *out, 0.0)
     a, _, _ = K.node_forces_np(xi, u, h, mass, np.zeros(xi.size, np.int8), *terms.bed, *terms.force_args())
     np.testing.assert_allclose(out[0], a, rtol=1e-13, atol=1e-15)
 
@@ -763,7 +794,7 @@ def test_dual_k_is_the_mass_weighted_k_of_the_two_cells():
     out = np.empty(11), np.empty(11), np.empty(11)
     for terms, k in ((dual, expected), (nodal, None)):
         a_np, _, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
-        K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), *out)
+        K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), *out, 0.0)
         np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
         if k is not None:
             np.testing.assert_allclose(a_np, np.sin(zeta) - k * q, rtol=1e-12, atol=1e-14)
@@ -786,7 +817,7 @@ def test_dual_k_is_the_mass_weighted_k_of_the_two_cells():
     for kf in ("dual", "node"):
         t = mm.build_terms(rough, mm.Options(mu=0.0, k_form=kf))
         a_np, _, _ = K.node_forces_np(xi, u, h, mass, moved, *t.bed, *t.force_args())
-        K.node_forces(xi, u, h, mass, moved, *t.bed, *t.force_args(), *out)
+        K.node_forces(xi, u, h, mass, moved, *t.bed, *t.force_args(), *out, 0.0)
         np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
         if kf == "dual":
             a_rough_dual = a_np
@@ -835,12 +866,12 @@ def _shock_accel_kernel(scene, xi, mass, h, u, cq):
     for opts in (base, with_q):
         t = mm.build_terms(scene, opts)
         a = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
-        K.node_forces(xi, u, h, mass, moved, *t.bed, *t.force_args(), *a)
+        K.node_forces(xi, u, h, mass, moved, *t.bed, *t.force_args(), *a, 0.0)
         a_np, r_np, _ = K.node_forces_np(xi, u, h, mass, moved, *t.bed, *t.force_args())
         np.testing.assert_allclose(a[0], a_np, rtol=RTOL, atol=1e-14)
         np.testing.assert_allclose(a[1], r_np, rtol=RTOL, atol=1e-14)
         out.append(a[0])
-    assert mm.build_terms(scene, base).shock is None and mm.build_terms(scene, with_q).shock == (cq,)
+    assert mm.build_terms(scene, base).shock == K.term("shock") and mm.build_terms(scene, with_q).shock == (cq, K.ON)
     return out[1] - out[0]
 
 
@@ -876,8 +907,9 @@ def test_shock_viscosity_twin_momentum_power_and_compression_only():
     cz = np.cos(scene.bed.zeta(xi))
     t = mm.build_terms(scene, mm.Options(mu=0.0, shock_viscosity=cq))
     for impl in (K.stable_dt, K.stable_dt_np):
-        assert impl(xi, up, h, mass, cz, t.pressure, None, t.shock, 0.5) == impl(xi, up, h, mass, cz, t.pressure,
-                                                                                 None, None, 0.5)
+        no_visc, no_shock = K.term("visc"), K.term("shock")
+        assert impl(xi, up, h, mass, cz, t.pressure, no_visc, t.shock, 0.5) == impl(xi, up, h, mass, cz, t.pressure,
+                                                                                    no_visc, no_shock, 0.5)
 
 
 def test_shock_viscosity_step_does_not_raise_the_kinetic_energy():
@@ -889,8 +921,10 @@ def test_shock_viscosity_step_does_not_raise_the_kinetic_energy():
     mj = K.nodal_masses_np(mass)
     cz = np.cos(scene.bed.zeta(xi))
     for cq in (0.5, 1.0, 2.0, 8.0):
-        dt = K.stable_dt_np(xi, u, h, mass, cz, None, None, (cq,), 1.0)
-        assert dt == pytest.approx(K.stable_dt(xi, u, h, mass, cz, None, None, (cq,), 1.0), rel=RTOL)
+        shock = K.term("shock", (cq,))
+        dt = K.stable_dt_np(xi, u, h, mass, cz, None, None, shock, 1.0)
+        assert dt == pytest.approx(K.stable_dt(xi, u, h, mass, cz, K.term("pressure"), K.term("visc"), shock, 1.0),
+                                   rel=RTOL)
         assert dt < K.stable_dt_np(xi, u, h, mass, cz, None, None, None, 1.0)  # the shock limit acts
         v = u + dt * K.shock_accel_np(u, h, mass, cq)
         assert np.dot(mj, v ** 2) < np.dot(mj, u ** 2)
@@ -923,14 +957,14 @@ def test_shock_viscosity_is_second_order_small_where_the_flow_is_smooth():
 def test_shock_viscosity_defaults_by_viscosity_form_and_info():
     """``shock_viscosity=None`` (the default) takes the viscosity form's c_q: 0 for the paper's scheme, 0.5
     for ``"dissipative"`` (stress_findings.md F34, lag8 addendum), 0 for ``"dissipative_h2"``; the terms
-    carry it (None when 0) and ``info["shock_viscosity"]`` records the number used."""
+    carry it (the flag OFF when 0) and ``info["shock_viscosity"]`` records the number used."""
     import lagrangian
     assert mm.SHOCK_VISCOSITY_DEFAULTS == {"paper": 0.0, "dissipative": 0.5, "dissipative_h2": 0.0}
     scene = sh.load_scene("cap_plane")
     for form, cq in mm.SHOCK_VISCOSITY_DEFAULTS.items():
         opts = mm.Options(viscosity_form=form)
         assert opts.shock_viscosity == cq
-        assert mm.build_terms(scene, opts).shock == ((cq,) if cq > 0.0 else None)
+        assert K.plain_term(mm.build_terms(scene, opts).shock, "shock") == ((cq,) if cq > 0.0 else None)
         assert mm.Options(viscosity_form=form, shock_viscosity=1.5).shock_viscosity == 1.5
         res = lagrangian.solve(scene, 8, t_end=0.2, viscosity_form=form)
         assert res.info["shock_viscosity"] == cq
@@ -1038,7 +1072,7 @@ def test_dual_friction_through_node_forces():
         # k_form "dual": the dissipative default "dual_update" reads dt_prev too, and this test varies it
         terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", friction_form=ff, k_form="dual"))
         a, r, cz = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
-        K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz)
+        K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz, 0.0)
         a2, r2, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
         np.testing.assert_allclose(a, a2, rtol=RTOL, atol=1e-14)
         np.testing.assert_allclose(r, r2, rtol=RTOL, atol=1e-14)
@@ -1070,8 +1104,8 @@ def test_friction_form_defaults_by_viscosity_form_and_info():
     fig8 = sh.load_scene("fig8")
     for form, ff in mm.FRICTION_FORM_DEFAULTS.items():
         assert mm.Options(viscosity_form=form).friction_form == ff
-        assert mm.build_terms(scene, mm.Options(viscosity_form=form)).coulomb[-1] == mm.FRICTION_FORMS[ff]
-        assert mm.build_terms(fig8, mm.Options(viscosity_form=form)).variable[-1] == mm.FRICTION_FORMS[ff]
+        assert mm.build_terms(scene, mm.Options(viscosity_form=form)).coulomb[1] == mm.FRICTION_FORMS[ff]
+        assert mm.build_terms(fig8, mm.Options(viscosity_form=form)).variable[2] == mm.FRICTION_FORMS[ff]
         assert lagrangian.solve(scene, 8, t_end=0.2, viscosity_form=form).info["friction_form"] == ff
     assert lagrangian.solve(scene, 8, t_end=0.2, friction_form="dual").info["friction_form"] == "dual"
 
