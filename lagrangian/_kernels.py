@@ -277,7 +277,7 @@ def _neighbours_at_rest(u, j, n):
 
 
 @njit(cache=True, inline="always")
-def _flows_through_dual_cell(xi, u, j, czj, rear, front, coulomb, variable, kf, dt_prev):
+def _flows_through_dual_cell(xi, u, j, czj, mu, kf, dt_prev):
     """The gate of the dual K at interior boundary j: where it is closed, the cells' strains are read as the
     noise of the stopping, not a resolved deformation, and Eq. (13)'s node K is kept (the stopping phase of a
     deposit held by compression). ``K_DUAL`` (``k_form="dual"``): does the boundary move faster than the
@@ -285,12 +285,7 @@ def _flows_through_dual_cell(xi, u, j, czj, rear, front, coulomb, variable, kf, 
     (xi_{j+1} - xi_{j-1}) / 2)? ``K_DUAL_UPDATE`` (``k_form="dual_update"``): is it faster than that friction
     removes in one update, ``|u_j| > dt_prev mu cos zeta_j`` (the stopping rule's scale; stress_findings.md
     F35: on a coarse mesh the first closes on a whole pile still sliding at 0.3, and the node K then feeds
-    an odd-even mode of u)?"""
-    mu = 0.0
-    if _on(coulomb):
-        mu = coulomb[0]
-    if _on(variable):
-        mu = _variable_mu(xi[j], rear, front, variable[0], variable[1])
+    an odd-even mode of u)? ``mu`` the friction coefficient at the boundary."""
     if kf == K_DUAL_UPDATE:
         return abs(u[j]) > dt_prev * mu * czj
     return u[j] * u[j] > (xi[j + 1] - xi[j - 1]) * mu * czj
@@ -537,35 +532,25 @@ def dual_friction_sign_np(u, mass, v_stop=0.0):
     return out
 
 
-@njit(cache=True)
-def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
-                a, r, cz, dt_prev):
-    """Eq. (11) at every boundary: driving acceleration ``a``, resistance magnitude ``r``, and ``cz`` = cos zeta.
-
-    ``moved[j]`` is nonzero once boundary j has moved (MOVED, or FLOWED once faster than friction
-    stops in one update: :func:`advance`): at such a boundary, at rest among resting
-    neighbours (du/dxi = 0 in a deposit), K is set-valued in [K_act, K_pass] like static friction and the
-    value nearest to holding it is taken. The released pile at t = 0 has not moved: there Eq. (13)'s
-    active state applies, as in the similarity solutions.
-
-    ``a`` = gravity + pressure gradient (+ explicit viscosity at interior boundaries, + the shock viscosity
-    ``-(q_j - q_{j-1}) / M_j`` at every boundary); ``r`` = Coulomb
-    friction with the curvature load (+ drag). Velocities ``u`` at the old half step, positions at the
-    new level. h = 0 at the margins: the gradient at an end boundary is one-sided, from h = 0 at the
-    margin to the thickness of the margin cell at its centre, ``+/- 2 h_cell / dxi_cell``. At the
-    interior boundaries Eq. (11)'s difference (``pressure[3] == PRESSURE_PAPER``) or
-    ``(h_j^2 - h_{j-1}^2) / (2 M_j)`` (``PRESSURE_ENERGY``; at the margins the two are the same). K at an
-    interior boundary by the sign of ``u_{j+1} - u_{j-1}`` (``pressure[4] == K_NODE``) or the mean of its two
-    cells' K, each by the sign of the cell's strain, weighted by their shares of the lumped mass M_j
-    (``K_DUAL``, ``K_DUAL_UPDATE``: where the boundary flows, their two gates, :func:`_flows_through_dual_cell`;
-    ``K_DUAL_UPDATE`` reads ``dt_prev``).
-    """
+@njit(cache=True, inline="always")
+def _node_forces_loop(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
+                      a, r, cz, dt_prev, p_on, v_on, s_on, c_on, var_on, d_on):
+    """The loop of :func:`node_forces`, the flags of its terms given (``p_on`` pressure, ``v_on`` visc, ``s_on``
+    shock, ``c_on`` curvature, ``var_on`` variable, else coulomb, ``d_on`` drag)."""
     n = xi.size - 1
     rear = xi[0]
     front = xi[n]
     nb = bed_s.size
     k = np.searchsorted(bed_s, rear, side="right") - 1  # bed segment of the node (-1: before the top)
     k_const = -2  # the straight segment whose sin and cos are at hand
+    # the friction law: a constant tan delta (coulomb) or Eq. (20) (variable), and its form
+    mu_const = 0.0
+    ff = FRICTION_NODE
+    if not var_on:  # exactly one of the two is on
+        mu_const = coulomb[0]
+        ff = coulomb[1]
+    else:
+        ff = variable[2]
     sz_const = cz_const = 0.0
     for j in range(n + 1):
         x = xi[j]
@@ -594,8 +579,11 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 cz_const = math.cos(zeta)
             czj = cz_const
             szj = sz_const
+        mu = mu_const
+        if var_on:  # Eq. (20) with x0, g from the current rear and front
+            mu = _variable_mu(x, rear, front, variable[0], variable[1])
         aj = szj  # Eq. (3): gravity along the bed
-        if _on(pressure):
+        if p_on:
             if j == 0:  # rear margin: one-sided, h = 0 at xi[0], h[0] at the first centre
                 grad = h[0] / (0.5 * (xi[1] - xi[0]))
                 dudxi = u[1] - u[0]
@@ -612,8 +600,7 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 dudxi = u[j + 1] - u[j - 1]
             # Eq. (13): K active or passive by the sign of du/dxi
             kj = _select_k(dudxi, pressure[1], pressure[2])
-            if pressure[4] != K_NODE and 0 < j < n and _flows_through_dual_cell(xi, u, j, czj, rear, front,
-                                                                               coulomb, variable, pressure[4],
+            if pressure[4] != K_NODE and 0 < j < n and _flows_through_dual_cell(xi, u, j, czj, mu, pressure[4],
                                                                                dt_prev):
                 # K of each cell by its own strain (the sign of its length rate), averaged over the mass
                 # of the boundary's dual cell: Eq. (13) where the two cells agree
@@ -627,38 +614,28 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 # friction, anywhere in [K_act, K_pass]; the one that brings the drive nearest to zero
                 kj = min(max(aj / q, pressure[1]), pressure[2])
             aj -= kj * q
-        if _on(visc):
+        if v_on:
             if visc[1] != PAPER:  # (sigma_j - sigma_{j-1}) / M_j, sigma_i = c_i (u_{i+1} - u_i)
                 aj += _dissipative_accel(xi, u, mass, j, n, visc[0], visc[1])
             elif 0 < j < n:  # the paper's artificial viscosity mu d2u/dxi2, non-uniform spacing
                 dlm = xi[j] - xi[j - 1]
                 dlp = xi[j + 1] - xi[j]
                 aj += visc[0] * 2.0 * ((u[j + 1] - u[j]) / dlp - (u[j] - u[j - 1]) / dlm) / (dlm + dlp)
-        if _on(shock):  # -(q_j - q_{j-1}) / M_j, q_i = c_q h_i min(du_i, 0)^2
+        if s_on:  # -(q_j - q_{j-1}) / M_j, q_i = c_q h_i min(du_i, 0)^2
             aj += _shock_accel(u, h, mass, j, n, shock[0])
         lk = 0.0
-        if _curved(curvature):  # lambda kappa averaged over the dual cell (0 beyond the bed ends)
+        if c_on:  # lambda kappa averaged over the dual cell (0 beyond the bed ends)
             lo = xi[0] if j == 0 else 0.5 * (xi[j - 1] + x)
             hi = xi[n] if j == n else 0.5 * (x + xi[j + 1])
             lk = (_interp_sorted(curvature[0], curvature[2], hi)
                   - _interp_sorted(curvature[0], curvature[2], lo)) / (hi - lo)
-        mu = 0.0
-        if _on(coulomb):
-            mu = coulomb[0]
-        if _on(variable):  # Eq. (20) with x0, g from the current rear and front
-            mu = _variable_mu(x, rear, front, variable[0], variable[1])
         rj = _basal_resistance(u[j], zeta, lk, mu)
-        ff = FRICTION_NODE
-        if _on(coulomb):
-            ff = coulomb[1]
-        if _on(variable):
-            ff = variable[2]
         if ff == FRICTION_DUAL and 0 < j < n:
             sj = _dual_friction_sign(u, mass, j, n, dt_prev * rj)
             if sj != NO_SIGN_CHANGE:  # u changes sign inside the dual cell: its mean kinetic friction
                 aj -= rj * sj
                 rj = 0.0
-        if _on(drag):
+        if d_on:
             if j == 0:
                 hn = h[0]
             elif j == n:
@@ -669,6 +646,45 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
         a[j] = aj
         r[j] = rj
         cz[j] = czj
+
+
+
+@njit(cache=True)
+def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
+                a, r, cz, dt_prev):
+    """Eq. (11) at every boundary: driving acceleration ``a``, resistance magnitude ``r``, and ``cz`` = cos zeta.
+
+    ``moved[j]`` is nonzero once boundary j has moved (MOVED, or FLOWED once faster than friction
+    stops in one update: :func:`advance`): at such a boundary, at rest among resting
+    neighbours (du/dxi = 0 in a deposit), K is set-valued in [K_act, K_pass] like static friction and the
+    value nearest to holding it is taken. The released pile at t = 0 has not moved: there Eq. (13)'s
+    active state applies, as in the similarity solutions.
+
+    ``a`` = gravity + pressure gradient (+ explicit viscosity at interior boundaries, + the shock viscosity
+    ``-(q_j - q_{j-1}) / M_j`` at every boundary); ``r`` = Coulomb
+    friction with the curvature load (+ drag). Velocities ``u`` at the old half step, positions at the
+    new level. h = 0 at the margins: the gradient at an end boundary is one-sided, from h = 0 at the
+    margin to the thickness of the margin cell at its centre, ``+/- 2 h_cell / dxi_cell``. At the
+    interior boundaries Eq. (11)'s difference (``pressure[3] == PRESSURE_PAPER``) or
+    ``(h_j^2 - h_{j-1}^2) / (2 M_j)`` (``PRESSURE_ENERGY``; at the margins the two are the same). K at an
+    interior boundary by the sign of ``u_{j+1} - u_{j-1}`` (``pressure[4] == K_NODE``) or the mean of its two
+    cells' K, each by the sign of the cell's strain, weighted by their shares of the lumped mass M_j
+    (``K_DUAL``, ``K_DUAL_UPDATE``: where the boundary flows, their two gates, :func:`_flows_through_dual_cell`;
+    ``K_DUAL_UPDATE`` reads ``dt_prev``).
+
+    One compiled signature for every combination of effects (the flags are values); the loop is
+    :func:`_node_forces_loop`, inlined twice: with the flags of the paper's scheme constant (pressure on,
+    Coulomb friction, no shock viscosity, no drag: the compiler folds their tests, which cost ~5 % of the
+    explicit step of pluss87 where they are values) and with all of them values.
+    """
+    p_on, v_on, s_on, c_on, var_on, d_on = (_on(pressure), _on(visc), _on(shock), _curved(curvature), _on(variable),
+                                            _on(drag))
+    if p_on and not (s_on or var_on or d_on):
+        _node_forces_loop(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
+                          a, r, cz, dt_prev, True, v_on, False, c_on, False, False)
+    else:
+        _node_forces_loop(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
+                          a, r, cz, dt_prev, p_on, v_on, s_on, c_on, var_on, d_on)
 
 
 _v_basal = np.vectorize(physics.basal_resistance, otypes=[float])
