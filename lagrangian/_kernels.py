@@ -532,11 +532,35 @@ def dual_friction_sign_np(u, mass, v_stop=0.0):
     return out
 
 
-@njit(cache=True, inline="always")
-def _node_forces_loop(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
-                      a, r, cz, dt_prev, p_on, v_on, s_on, c_on, var_on, d_on):
-    """The loop of :func:`node_forces`, the flags of its terms given (``p_on`` pressure, ``v_on`` visc, ``s_on``
-    shock, ``c_on`` curvature, ``var_on`` variable, else coulomb, ``d_on`` drag)."""
+@njit(cache=True)
+def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
+                a, r, cz, dt_prev):
+    """Eq. (11) at every boundary: driving acceleration ``a``, resistance magnitude ``r``, and ``cz`` = cos zeta.
+
+    ``moved[j]`` is nonzero once boundary j has moved (MOVED, or FLOWED once faster than friction
+    stops in one update: :func:`advance`): at such a boundary, at rest among resting
+    neighbours (du/dxi = 0 in a deposit), K is set-valued in [K_act, K_pass] like static friction and the
+    value nearest to holding it is taken. The released pile at t = 0 has not moved: there Eq. (13)'s
+    active state applies, as in the similarity solutions.
+
+    ``a`` = gravity + pressure gradient (+ explicit viscosity at interior boundaries, + the shock viscosity
+    ``-(q_j - q_{j-1}) / M_j`` at every boundary); ``r`` = Coulomb
+    friction with the curvature load (+ drag). Velocities ``u`` at the old half step, positions at the
+    new level. h = 0 at the margins: the gradient at an end boundary is one-sided, from h = 0 at the
+    margin to the thickness of the margin cell at its centre, ``+/- 2 h_cell / dxi_cell``. At the
+    interior boundaries Eq. (11)'s difference (``pressure[3] == PRESSURE_PAPER``) or
+    ``(h_j^2 - h_{j-1}^2) / (2 M_j)`` (``PRESSURE_ENERGY``; at the margins the two are the same). K at an
+    interior boundary by the sign of ``u_{j+1} - u_{j-1}`` (``pressure[4] == K_NODE``) or the mean of its two
+    cells' K, each by the sign of the cell's strain, weighted by their shares of the lumped mass M_j
+    (``K_DUAL``, ``K_DUAL_UPDATE``: where the boundary flows, their two gates, :func:`_flows_through_dual_cell`;
+    ``K_DUAL_UPDATE`` reads ``dt_prev``).
+
+    One compiled signature for every combination of effects: the flags of the terms are values, tested
+    in the loop (``p_on`` pressure, ``v_on`` visc, ``s_on`` shock, ``c_on`` curvature, ``var_on`` variable,
+    else coulomb, ``d_on`` drag).
+    """
+    p_on, v_on, s_on, c_on, var_on, d_on = (_on(pressure), _on(visc), _on(shock), _curved(curvature), _on(variable),
+                                            _on(drag))
     n = xi.size - 1
     rear = xi[0]
     front = xi[n]
@@ -646,45 +670,6 @@ def _node_forces_loop(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, va
         a[j] = aj
         r[j] = rj
         cz[j] = czj
-
-
-
-@njit(cache=True)
-def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
-                a, r, cz, dt_prev):
-    """Eq. (11) at every boundary: driving acceleration ``a``, resistance magnitude ``r``, and ``cz`` = cos zeta.
-
-    ``moved[j]`` is nonzero once boundary j has moved (MOVED, or FLOWED once faster than friction
-    stops in one update: :func:`advance`): at such a boundary, at rest among resting
-    neighbours (du/dxi = 0 in a deposit), K is set-valued in [K_act, K_pass] like static friction and the
-    value nearest to holding it is taken. The released pile at t = 0 has not moved: there Eq. (13)'s
-    active state applies, as in the similarity solutions.
-
-    ``a`` = gravity + pressure gradient (+ explicit viscosity at interior boundaries, + the shock viscosity
-    ``-(q_j - q_{j-1}) / M_j`` at every boundary); ``r`` = Coulomb
-    friction with the curvature load (+ drag). Velocities ``u`` at the old half step, positions at the
-    new level. h = 0 at the margins: the gradient at an end boundary is one-sided, from h = 0 at the
-    margin to the thickness of the margin cell at its centre, ``+/- 2 h_cell / dxi_cell``. At the
-    interior boundaries Eq. (11)'s difference (``pressure[3] == PRESSURE_PAPER``) or
-    ``(h_j^2 - h_{j-1}^2) / (2 M_j)`` (``PRESSURE_ENERGY``; at the margins the two are the same). K at an
-    interior boundary by the sign of ``u_{j+1} - u_{j-1}`` (``pressure[4] == K_NODE``) or the mean of its two
-    cells' K, each by the sign of the cell's strain, weighted by their shares of the lumped mass M_j
-    (``K_DUAL``, ``K_DUAL_UPDATE``: where the boundary flows, their two gates, :func:`_flows_through_dual_cell`;
-    ``K_DUAL_UPDATE`` reads ``dt_prev``).
-
-    One compiled signature for every combination of effects (the flags are values); the loop is
-    :func:`_node_forces_loop`, inlined twice: with the flags of the paper's scheme constant (pressure on,
-    Coulomb friction, no shock viscosity, no drag: the compiler folds their tests, which cost ~5 % of the
-    explicit step of pluss87 where they are values) and with all of them values.
-    """
-    p_on, v_on, s_on, c_on, var_on, d_on = (_on(pressure), _on(visc), _on(shock), _curved(curvature), _on(variable),
-                                            _on(drag))
-    if p_on and not (s_on or var_on or d_on):
-        _node_forces_loop(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
-                          a, r, cz, dt_prev, True, v_on, False, c_on, False, False)
-    else:
-        _node_forces_loop(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
-                          a, r, cz, dt_prev, p_on, v_on, s_on, c_on, var_on, d_on)
 
 
 _v_basal = np.vectorize(physics.basal_resistance, otypes=[float])
