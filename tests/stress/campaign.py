@@ -27,6 +27,7 @@ from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
 from tests.stress import test_fuzz as F
+from tests.stress.sweep import known_config
 
 
 def campaign(cid: str, examples: int, rng_seed: int, cells=(F.MIN_CELLS, 24), out=None) -> bool:
@@ -64,9 +65,7 @@ def main(argv=None) -> int:
     p.add_argument("--seed", default="0", help="hypothesis's seed (default: %(default)s)")
     p.add_argument("--cells", default=f"{F.MIN_CELLS}-24", help="a range lo-hi of resolutions (default: %(default)s)")
     a = p.parse_args(argv)
-    configs = [c[0] for c in F.FUZZ_CONFIGS]
-    if a.config not in configs:
-        print(f"campaign: unknown configuration {a.config!r}; one of {', '.join(configs)}", file=sys.stderr)
+    if not known_config("campaign", a.config):
         return 2
     try:
         examples, rng_seed = int(a.examples), int(a.seed)

@@ -45,15 +45,22 @@ def sweep(cid: str, cases=None, cells=range(F.MIN_CELLS, 25), out=sys.stdout) ->
     return new
 
 
+def known_config(prog: str, cid: str) -> bool:
+    """Whether ``cid`` is a fuzz configuration; if not, one line on stderr naming the known ones."""
+    configs = [c[0] for c in F.FUZZ_CONFIGS]
+    if cid not in configs:
+        print(f"{prog}: unknown configuration {cid!r}; one of {', '.join(configs)}", file=sys.stderr)
+        return False
+    return True
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m tests.stress.sweep", description=__doc__.splitlines()[0])
     p.add_argument("config", help="a fuzz configuration: " + ", ".join(c[0] for c in F.FUZZ_CONFIGS))
     p.add_argument("cases", nargs="?", default=None, help="comma-separated regression scenes (default: all)")
     p.add_argument("--cells", default=f"{F.MIN_CELLS}-24", help="a range lo-hi or a list a,b,c (default: %(default)s)")
     a = p.parse_args(argv)
-    configs = [c[0] for c in F.FUZZ_CONFIGS]
-    if a.config not in configs:
-        print(f"sweep: unknown configuration {a.config!r}; one of {', '.join(configs)}", file=sys.stderr)
+    if not known_config("sweep", a.config):
         return 2
     if "-" in a.cells:
         lo, hi = (int(v) for v in a.cells.split("-"))
