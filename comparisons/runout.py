@@ -947,10 +947,10 @@ def assemble(scene, plan: Plan, jobs: int, ladders: dict, visc_runs: list, audit
                                         rear_analyses["lagrangian"], analyses["eulerian"], rear_analyses["eulerian"])
     rep["extra_ladders"] = {}
     extra_analyses = {}
+    plan_options = {lab: dict(op) for lab, _, op, _ in plan.extra_ladders}
     for lab, rs in (extra_runs or {}).items():
         rows, af, ar = _ladder_rows(scene, rs)
         extra_analyses[lab] = af
-        plan_options = {lab_: dict(op) for lab_, _, op, _ in plan.extra_ladders}
         rep["extra_ladders"][lab] = {"solver": rs[0].task.solver, "options": plan_options.get(lab, dict(rs[0].task.options)),
                                      "rows": rows, "front": _analysis_dict(scene, af), "rear": _analysis_dict(scene, ar)}
         if "mu_times_cells" in plan_options.get(lab, {}):

@@ -80,14 +80,15 @@ def energy_form(res) -> str:
     return "eq3" if info.get("beta_gradient", "source") == "source" else "conservative"
 
 
-def energy_rise(res, scene, form: str = "eq3") -> tuple[float, float, str]:
+def energy_rise(res, scene, form: str = "eq3", budget=None) -> tuple[float, float, str]:
     """Largest rise of the corrected energy from any output time to a later one, the energy scale it is
     measured against, and the budget summary line.
 
     The scale is the energy released (E0 - min E) or, if larger, the peak kinetic energy: a nearly
     frictionless slide converts potential into kinetic energy while E hardly falls, and its numerical
-    errors are a fraction of what is in motion."""
-    b = energy_budget(res, scene, form)
+    errors are a fraction of what is in motion. ``budget``: the result's
+    :func:`~savage_hutter.energy.energy_budget` in ``form``, if already at hand."""
+    b = energy_budget(res, scene, form) if budget is None else budget
     c = b.corrected
     running_min = np.minimum.accumulate(c)
     rise = float(np.max(c - running_min))
@@ -255,8 +256,9 @@ def health(res, scene, form: str | None = None) -> Health:
     mass_error = float(np.max(np.abs(total - m0))) / m0
     if mass_error > MASS_RTOL:
         concerns.append(f"mass not conserved: relative error {mass_error:.2e} (> {MASS_RTOL:.0e})")
-    rise, scale, _ = energy_rise(res, scene, form or energy_form(res))
-    b0 = float(energy_budget(res, scene, form or energy_form(res)).series.total[0])
+    budget = energy_budget(res, scene, form or energy_form(res))
+    rise, scale, _ = energy_rise(res, scene, budget=budget)
+    b0 = float(budget.series.total[0])
     rel_rise = 0.0 if rise <= 1e-12 * max(1.0, abs(b0)) else (rise / scale if scale > 0 else math.inf)
     if ck and rel_rise > bound:
         concerns.append(f"the energy rose by {rel_rise:.2e} of the energy released, where K is constant and the "
