@@ -443,11 +443,40 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    variable_friction={"front_deg": 11.25, "rear_deg": 0.0}), 16),
                # session 10: a lagrangian-dissipative campaign (fuzzwide seed 1002, after 460 runs) on lag10 (F36)
                "plane-cap-rear-rest-chain": (_case(
-                   _plane_bed(11.0), 11.25, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0), 16)}
+                   _plane_bed(11.0), 11.25, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0), 16),
+               # session 10: `python -m tests.stress.campaign lagrangian --examples 1000 --seed 1012` (after 214 runs)
+               "chute-cap-delta-phi-wiggle": ({
+                   "name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.3},
+                   "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
+                           "runout_length": 4.0},
+                   "material": {"bed_friction_deg": 15.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "cap", "rear": 0.0, "length": 2.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16),
+               # session 10: `python -m tests.stress.campaign eulerian --examples 1000 --seed 1013` (after 747 runs)
+               "wall-frictionless-rear-profile": ({
+                   "name": "fuzz-plane-profile", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "profile", "s": [0.0, 0.25, 0.75, 1.0], "h": [0.0, 1.0, 1.0, 0.0]},
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
+                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16)}
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
+    ("lagrangian", "chute-cap-delta-phi-wiggle"): (
+        "session 10 (open, not diagnosed; found by `python -m tests.stress.campaign lagrangian --seed 1012` after 214 "
+        "runs): the Lagrangian paper form, a cap of length 2 on the 20 deg chute, delta = phi = 15 deg, eps 0.3: the "
+        "second difference of h alternates over 6 cells at t = 12 at 16 cells (16, 18 and 19 of 16-24 fail); the "
+        "dissipative form, NT and KT pass at 16-24. Probably the family of chute-cap-runout-wiggle (F34: the paper "
+        "form's wiggle of a cap in the run-out)"),
+    ("eulerian", "wall-frictionless-rear-profile"): (
+        "session 10 (open; found by `python -m tests.stress.campaign eulerian --seed 1013` after 747 runs): F29's "
+        "scene with a profile release (a trapezoid, h 0 -> 1 over 0.25, 1 to 0.75, -> 0 at 1) instead of the cap: a "
+        "5 deg plane, isotropic pressure, variable friction 0 deg at the rear (on the wall) to 15 deg at the front, "
+        "eps 0.01: NT's energy rises by 0.19 of the 2.1e-4 released at 16 cells (> 0.2/16), and fails at every "
+        "resolution of 16-24; KT fails at 21 and 23 (not at 16, its own resolution); both Lagrangian forms pass. "
+        "The F29 / F23 family (a frictionless rear margin at the wall)"),
     ("eulerian", "wall-frictionless-rear-cap"): (
         "stress_findings.md F29 (session 6, open; the F23 family; wall8 addendum): a cap whose rear margin is at "
         "the wall, variable friction 0 deg at the rear: the energy rises by 0.21 of the 2.5e-4 released at 16 "
