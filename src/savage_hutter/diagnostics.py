@@ -156,7 +156,7 @@ def worst_oscillation(res, rel: float = OSC_AMPLITUDE) -> dict:
     excess = 0.0
     for k in range(len(res.t)):
         c, a = oscillation(res.x[k], res.h[k], rel)
-        allowed = max(OSC_BOUND, OSC_PER_WET * wet_cells(res.h[k], OSC_REL))
+        allowed = max(OSC_BOUND, OSC_PER_WET * wet_cells(res.h[k], rel))  # the same wet cells as oscillation()
         if c - allowed > excess:
             excess = c - allowed
             worst["over"] = (c, allowed, float(res.t[k]))
