@@ -465,11 +465,14 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "chute-cap-delta-phi-wiggle"): (
-        "session 10 (open, not diagnosed; found by `python -m tests.stress.campaign lagrangian --seed 1012` after 214 "
+        "session 10 (open in the paper form's default; found by `python -m tests.stress.campaign lagrangian --seed 1012` after 214 "
         "runs): the Lagrangian paper form, a cap of length 2 on the 20 deg chute, delta = phi = 15 deg, eps 0.3: the "
         "second difference of h alternates over 6 cells at t = 12 at 16 cells (16, 18 and 19 of 16-24 fail); the "
-        "dissipative form, NT and KT pass at 16-24. Probably the family of chute-cap-runout-wiggle (F34: the paper "
-        "form's wiggle of a cap in the run-out)"),
+        "dissipative form, NT and KT pass at 16-24. Diagnosed (session 11): the family of chute-cap-runout-wiggle "
+        "(F34): the shock viscosity of the dissipative form (shock_viscosity=0.5) passes every invariant at 8-48 "
+        "cells in the paper form too (alternation 5 / 5 / 6 / 6 / 6 / 5 / 4 / 4 / 3 at 8 / 12 / 16 / 18 / 19 / 20 / "
+        "24 / 32 / 48 cells without it, 4 / 3 / 3 / 4 / 3 / 3 / 2 / 2 / 2 with it); the paper form keeps the "
+        "published scheme (test_shock_viscosity_closes_paper_form_runout_wiggles)"),
     ("eulerian", "wall-frictionless-rear-profile"): (
         "session 10 (open; found by `python -m tests.stress.campaign eulerian --seed 1013` after 747 runs): F29's "
         "scene with a profile release (a trapezoid, h 0 -> 1 over 0.25, 1 to 0.75, -> 0 at 1) instead of the cap: a "
@@ -587,7 +590,10 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "chute (delta 7.5, active-passive, eps 0.3): alternation 6 at 12 and 16 cells (4 / 6 / 6 / 4 / 4 / 4 / 3 "
         "at 8 / 12 / 16 / 20 / 24 / 32 / 48), the same on da88eae; the dissipative form 3 / 4 / 4 / 3 / 2 / 2 / 2 "
         "(on da88eae 6 at 20 cells: fixed by the energy pressure and the shock viscosity), NT 2-3, KT 2-3. "
-        "Found by a lagrangian campaign on main (session 8, seed 112, after ~300 examples)"),
+        "Found by a lagrangian campaign on main (session 8, seed 112, after ~300 examples). Session 11: "
+        "shock_viscosity=0.5 passes every invariant in the paper form at 8-48 cells (alternation 3 / 4 / 4 / 4 / "
+        "4 / 4 / 3 / 2 / 2 at 8 / 12 / 16 / 18 / 19 / 20 / 24 / 32 / 48); the paper form keeps the published "
+        "scheme (test_shock_viscosity_closes_paper_form_runout_wiggles)"),
     ("lagrangian", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a frictionless box on the "
         "28 deg plane, eps 0.01, drag 0.01 (c/eps = 1): at t = 11.76 the whole pile stretches (u rises "
@@ -763,6 +769,25 @@ def test_shock_viscosity_closes_f34_rear_bores(case):
                                viscosity_form="dissipative", shock_viscosity=0.0)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     assert res.info["shock_viscosity"] == 0.0
+
+
+@pytest.mark.parametrize("case", ["chute-cap-runout-wiggle", "chute-cap-delta-phi-wiggle"])
+def test_shock_viscosity_closes_paper_form_runout_wiggles(case):
+    """F34 (stress_findings.md, session-11 addendum): two caps on the 20 deg chute whose front parts slow in
+    the run-out while the rear still comes down (delta 7.5 deg; delta = phi = 15 deg, so K is constant). In
+    the paper form (mu = 0.02 alone) h rings over 6 cells at 12-19 cells; with the dissipative form's
+    shock viscosity (c_q = 0.5) the paper form passes every invariant, the energy too, at 8-48 cells. The
+    paper form's default stays the published scheme (its strict xfails). Measured (session 11),
+    alternation at 8 / 12 / 16 / 18 / 19 / 20 / 24 / 32 / 48 cells: runout wiggle c_q = 0 4 / 6 / 6 / 5 / 6 /
+    4 / 4 / 4 / 3, 0.5 3 / 4 / 4 / 4 / 4 / 4 / 3 / 2 / 2; delta-phi wiggle 0 5 / 5 / 6 / 6 / 6 / 5 / 4 / 4 /
+    3, 0.5 4 / 3 / 3 / 4 / 3 / 3 / 2 / 2 / 2."""
+    data, own = REGRESSIONS[case]
+    for cells in (8, 12, 16, 20, 24, 32, 48):
+        fuzz_one("lagrangian", data, cells, {"shock_viscosity": 0.5}, energy=True)
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ)
+    assert res.info["shock_viscosity"] == 0.0
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
 def test_dual_friction_releases_the_stagnation_point():
