@@ -10,8 +10,12 @@ and two rungs with an order give the Richardson estimate of the converged value
 
     q* ~ q_{2N} + (q_{2N} - q_N) / (r^p - 1),
 
-whose distance from the finest rung estimates that rung's discretization error. Against an exact
-solution the observed order comes from the errors themselves: ``p = log(e_N / e_{2N}) / log r``.
+whose distance from the finest rung estimates that rung's discretization error. :func:`analyse` reports
+that distance with a safety factor (Roache's grid convergence index: 1.25 with an observed order) and with
+the order at most 1, the order at which margins and bores converge; where the changes oscillate or do not
+fall (no order observed) it does not extrapolate and reports three times the spread of the three finest
+rungs. Against an exact solution the observed order comes from the errors themselves:
+``p = log(e_N / e_{2N}) / log r``.
 
 Everything here is plain arithmetic on sequences, independent of the solvers, and is unit-tested on
 synthetic sequences with known limits and orders.
@@ -31,14 +35,17 @@ __all__ = [
     "error_orders",
     "fitted_order",
     "richardson",
+    "MIN_ORDER",
+    "SAFETY_OBSERVED",
+    "SAFETY_UNOBSERVED",
     "LadderAnalysis",
     "analyse",
     "seconds_to_tolerance",
 ]
 
-#: Orders outside this range are not used for extrapolation (a ladder not yet in its asymptotic range,
-#: or a sequence whose changes are at round-off).
-ORDER_RANGE = (0.3, 6.0)
+#: Observed orders below this are not used for extrapolation (a ladder whose changes fall too slowly to be
+#: in its asymptotic range: at p = 0.3 the Richardson distance is already 3.3 times the last change).
+MIN_ORDER = 0.3
 
 
 def doubling(base: int, rungs: int) -> list[int]:
@@ -97,6 +104,12 @@ def richardson(q_coarse: float, q_fine: float, order: float, ratio: float = 2.0)
     return q_fine + (q_fine - q_coarse) / (ratio ** order - 1.0)
 
 
+#: Safety factors of the error estimate, as in Roache's grid convergence index (GCI): the Richardson distance
+#: times 1.25 where three rungs show an order, and times 3 where the order is not observed.
+SAFETY_OBSERVED = 1.25
+SAFETY_UNOBSERVED = 3.0
+
+
 @dataclass(frozen=True)
 class LadderAnalysis:
     """What a ladder says about one quantity.
@@ -110,17 +123,26 @@ class LadderAnalysis:
     orders : tuple
         Observed order from the rung and the two before it (None where undefined).
     estimates : tuple
-        Richardson estimate from the rung and the one before it, using the order at that rung (or, where
-        undefined or out of :data:`ORDER_RANGE`, the ``fallback_order``); None where not computable.
+        Richardson estimate from the rung and the one before it, with the order observed at that rung
+        (at most ``max_order``); None where no usable order was observed (no extrapolation then).
     order : float or None
-        The order used for the final estimate (the finest observed order when usable).
+        The order used for the final estimate (the finest observed order, at most ``max_order``; the
+        ``fallback_order`` where none was observed).
     order_source : str
-        ``"observed"``, ``"capped"`` (an observed order above ``max_order`` was used as ``max_order``),
-        ``"assumed"`` (the fallback order was used) or ``"none"``.
+        ``"observed"``; ``"capped"`` (an observed order above ``max_order`` was used as ``max_order``);
+        ``"unobserved"`` (three rungs, but their changes oscillate in sign, grow, or fall at an order below
+        :data:`MIN_ORDER`: the ladder is not in its asymptotic range); ``"assumed"`` (only two usable rungs);
+        ``"constant"`` (the three finest values are equal: error 0); ``"none"`` (fewer).
     converged : float or None
-        Richardson estimate at the finest rung.
+        The estimate of the converged value: Richardson's at the finest rung where an order was observed,
+        else the finest value itself (no extrapolation without an order).
     error : float or None
-        Estimated discretization error of the finest rung, ``|converged - finest value|``.
+        Estimated discretization error of the finest rung (see :func:`analyse`).
+    richardson_error : float or None
+        ``|converged - finest value|`` (the plain Richardson distance, without a safety factor; 0 where
+        there was no extrapolation).
+    spread : float or None
+        Largest minus smallest value of the three finest usable rungs (None with fewer).
     """
 
     values: tuple
@@ -131,6 +153,8 @@ class LadderAnalysis:
     order_source: str
     converged: float | None
     error: float | None
+    richardson_error: float | None = None
+    spread: float | None = None
 
     @property
     def finest(self) -> float | None:
@@ -141,9 +165,26 @@ class LadderAnalysis:
         return None
 
 
+def _usable(p) -> bool:
+    return p is not None and p >= MIN_ORDER
+
+
 def analyse(values: Sequence[float | None], ratio: float = 2.0, fallback_order: float = 1.0,
-            max_order: float = 2.0) -> LadderAnalysis:
-    """Analyse one quantity along a doubling ladder (changes, observed orders, Richardson estimates).
+            max_order: float = 1.0, safety_observed: float = SAFETY_OBSERVED,
+            safety_unobserved: float = SAFETY_UNOBSERVED) -> LadderAnalysis:
+    """Analyse one quantity along a doubling ladder: changes, observed orders, converged value and error bar.
+
+    The estimate is made at the finest rung with a change (``d``, from the rung before it):
+
+    * an order observed on the three finest rungs, at least :data:`MIN_ORDER` (the changes have one sign
+      and fall): Richardson's estimate with ``p = min(observed, max_order)``, and the error bar
+      ``safety_observed |d| / (r^p - 1)`` (Roache's GCI, safety factor 1.25);
+    * three rungs whose changes oscillate in sign, grow, or fall at an order below MIN_ORDER, or whose
+      last change is 0 after one that is not (``"unobserved"``): the ladder is not in its asymptotic range and no order can be extrapolated with.
+      The estimate is the finest value itself and the error bar ``safety_unobserved`` times the spread of
+      the three finest values (at least ``safety_unobserved |d| / (r^fallback - 1)``, Roache's factor 3 for
+      an assumed order);
+    * two rungs only (``"assumed"``): the finest value, error bar ``safety_unobserved |d| / (r^fallback - 1)``.
 
     Parameters
     ----------
@@ -152,44 +193,56 @@ def analyse(values: Sequence[float | None], ratio: float = 2.0, fallback_order: 
     ratio : float
         Refinement ratio between rungs (2 for a doubling ladder).
     fallback_order : float
-        Order assumed for the extrapolation where no usable order was observed (the scheme's formal
-        order at a front: 1 for both solvers' margins). Reported as ``order_source = "assumed"``.
+        Order assumed where none was observed (the schemes' order at a margin: 1).
     max_order : float
-        The extrapolation uses at most this order (the schemes' formal order, 2): an observed order
-        above it (a lucky sequence) would make the error estimate optimistic. Reported as
-        ``order_source = "capped"``; the observed orders themselves are kept in ``orders``.
+        The extrapolation and the error bar use at most this order. Default 1: the quantities the harness
+        ladders (margins, volume quantiles of a deposit with margins and bores) converge at first order
+        at best, whatever the schemes' order in smooth flow; an observed order above it (a lucky triplet)
+        would make the error bar optimistic. Reported as ``order_source = "capped"``; the observed orders
+        themselves are kept in ``orders``.
+    safety_observed, safety_unobserved : float
+        The safety factors (:data:`SAFETY_OBSERVED`, :data:`SAFETY_UNOBSERVED`).
     """
     vals = [v if _finite(v) else None for v in values]
     n = len(vals)
     changes: list[float | None] = [None] * n
     orders: list[float | None] = [None] * n
     estimates: list[float | None] = [None] * n
-    sources: list[str] = ["none"] * n
     for k in range(1, n):
         if vals[k] is not None and vals[k - 1] is not None:
             changes[k] = vals[k] - vals[k - 1]
         if k >= 2 and all(vals[j] is not None for j in (k - 2, k - 1, k)):
             orders[k] = observed_order(vals[k - 2], vals[k - 1], vals[k], ratio)
-        if changes[k] is not None:
-            p = orders[k]
-            if p is not None and ORDER_RANGE[0] <= p <= ORDER_RANGE[1]:
-                sources[k] = "observed"
-                if p > max_order + 1e-9:
-                    p = max_order
-                    sources[k] = "capped"
-            else:
-                p = fallback_order
-                sources[k] = "assumed"
-            estimates[k] = richardson(vals[k - 1], vals[k], p, ratio)
-    # the finest rung with an estimate
-    last = max((k for k in range(n) if estimates[k] is not None), default=None)
+        if changes[k] is not None and _usable(orders[k]):
+            estimates[k] = richardson(vals[k - 1], vals[k], min(orders[k], max_order), ratio)
+    # the finest rung with a change
+    last = max((k for k in range(n) if changes[k] is not None), default=None)
     if last is None:
         return LadderAnalysis(tuple(vals), tuple(changes), tuple(orders), tuple(estimates), None, "none",
                               None, None)
-    p_used = {"observed": orders[last], "capped": max_order}.get(sources[last], fallback_order)
-    conv = estimates[last]
-    return LadderAnalysis(tuple(vals), tuple(changes), tuple(orders), tuple(estimates), p_used, sources[last],
-                          conv, abs(conv - vals[last]))
+    d = abs(changes[last])
+    fine = vals[last]
+    triplet = last >= 2 and vals[last - 2] is not None
+    spread = (max(vals[last - 2:last + 1]) - min(vals[last - 2:last + 1])) if triplet else None
+    p = orders[last]
+    if triplet and spread == 0.0:
+        # the three finest rungs agree exactly (a quantity that has stopped changing)
+        return LadderAnalysis(tuple(vals), tuple(changes), tuple(orders), tuple(estimates), None, "constant", fine,
+                              0.0, 0.0, 0.0)
+    if _usable(p):
+        source = "capped" if p > max_order + 1e-9 else "observed"
+        p_used = min(p, max_order)
+        conv = estimates[last]
+        err = safety_observed * d / (ratio ** p_used - 1.0)
+    else:
+        source = "unobserved" if triplet else "assumed"
+        p_used = fallback_order
+        conv = fine
+        err = safety_unobserved * d / (ratio ** fallback_order - 1.0)
+        if triplet:
+            err = max(err, safety_unobserved * spread)
+    return LadderAnalysis(tuple(vals), tuple(changes), tuple(orders), tuple(estimates), p_used, source, conv, err,
+                          abs(conv - fine), spread)
 
 
 #: extrapolate a work-precision line at most this factor in error beyond the finest rung

@@ -25,11 +25,15 @@ The JSON object (positions dimensionless, in units of L along the bed from its t
     list per rung of ``{cells, front, rear, seconds, status, stop_time, change_front, order_front,
     richardson_front, change_rear, order_rear, richardson_rear, error}``.
 ``convergence_summary.{lagrangian,eulerian}.{front,rear}``
-    ``converged`` (Richardson), ``error`` (estimated discretization error of the finest rung),
-    ``order``, ``order_source`` ("observed", "capped" at the formal order 2, or "assumed" 1).
+    ``converged`` (Richardson's estimate, or the finest rung where no order was observed), ``error`` (estimated
+    discretization error of the finest rung, :func:`comparisons.ladder.analyse`: the Richardson distance
+    times 1.25 with the order at most 1, or 3 x the spread of the three finest rungs without an order),
+    ``order``, ``order_source`` ("observed", "capped" at 1, "unobserved", "assumed" 1 or "constant"), ``richardson_error``,
+    ``spread``, and ``threshold`` (Eulerian margins: :func:`comparisons.runout.threshold_sensitivity`, the
+    margin's shifts when it is read at h_front / 10 and 10 h_front on the finest deposit; else null).
 ``crosscheck``
     ``verdict`` ("agree", "disagree" or "undetermined"), ``difference`` (L - E), ``bound`` (sum of the
-    estimated errors), ``ratio``, per-solver estimates, and the same for the rear under ``rear`` and for
+    estimated errors, and for the margins of the threshold sensitivities; ``bound_parts``), ``ratio``, per-solver estimates, and the same for the rear under ``rear`` and for
     the deposit's volume quantiles under ``quantiles.{rear_1pct,median,front_99pct}`` (where 1 %, 50 %,
     99 % of the volume lies behind; independent of how each solver defines a margin; ``finest`` holds
     each solver's finest-rung value).
@@ -39,7 +43,8 @@ The JSON object (positions dimensionless, in units of L along the bed from its t
     viscosity vanishes under refinement (``options.mu_times_cells``: mu = C / cells at each rung) a
     ``crosscheck`` against the Eulerian ladder, as ``crosscheck``.
 ``work_precision``
-    per solver ``points`` (``{cells, seconds, error}``, error relative to the front's travel) and
+    per solver ``points`` (``{cells, seconds, error}``, error relative to the front's travel: the distance
+    from the converged estimate), ``finest_error`` (the finest rung's error bar, same scale) and
     ``seconds_to`` for each tolerance (``{"0.01": {seconds, how}, "0.001": ...}``).
 ``variants``
     list of ``{solver, cells, options, changed, front, rear, front_change, rear_change, status}``: a run
@@ -168,11 +173,11 @@ def _summary(rep: dict) -> list[str]:
     out = ["Summary"]
     cc = rep["crosscheck"]
     if cc["verdict"] != "undetermined":
-        out.append(f"  runout (front at rest, Richardson): Lagrangian {_pos(rep, cc['lagrangian']['converged'])} "
+        out.append(f"  runout (front at rest, estimated converged): Lagrangian {_pos(rep, cc['lagrangian']['converged'])} "
                    f"+/- {_mm(rep, cc['lagrangian']['error'])[1:]}, Eulerian {_pos(rep, cc['eulerian']['converged'])} "
                    f"+/- {_mm(rep, cc['eulerian']['error'])[1:]}: {cc['verdict'].upper()} "
                    f"(difference {_mm(rep, cc['difference'])}, bound {_mm(rep, cc['bound'])[1:]}"
-                   + (", with caveats" if cc.get("caveats") else "") + ")")
+                   + _bound_parts(rep, cc) + (", with caveats" if cc.get("caveats") else "") + ")")
     else:
         out.append("  runout: no converged estimate from at least one ladder (see the ladders)")
     rows = rep.get("viscosity") or []
@@ -195,6 +200,33 @@ def _summary(rep: dict) -> list[str]:
     return out
 
 
+def _bound_parts(rep: dict, c: dict) -> str:
+    parts = c.get("bound_parts") or {}
+    if not parts.get("threshold"):
+        return ""
+    return (f" ({_mm(rep, parts['discretization'])[1:]} discretization + {_mm(rep, parts['threshold'])[1:]} "
+            "margin threshold)")
+
+
+def _summary_lines(rep: dict, q: str, a: dict, indent: str = "    ") -> list[str]:
+    """A ladder's estimate of one quantity: converged value, error bar and how it was made; the threshold."""
+    how = {"observed": f"Richardson, order {_f(a['order'], '{:.2f}')} observed, x 1.25",
+           "capped": "Richardson, observed order above 1 used as 1, x 1.25",
+           "unobserved": "no order observed (the changes oscillate or do not fall): the finest rung, "
+                         "3 x the spread of the three finest",
+           "assumed": "two rungs: the finest rung, 3 x the last change",
+           "constant": "the three finest rungs agree exactly"}.get(a["order_source"], a["order_source"])
+    out = [f"{indent}{q}: {_pos(rep, a['converged'])} +/- {_mm(rep, a['error'])[1:]} (estimated discretization error "
+           f"of the finest rung; {how})"]
+    t = a.get("threshold")
+    if t and t.get("sensitivity") is not None:
+        out.append(f"{indent}  margin threshold: read at h_front / {t['factor']:g} and x {t['factor']:g} "
+                   f"(h_front = {t['h_front']:g} H) on the {t['cells']}-cell deposit, the {q} moves "
+                   f"{_mm(rep, t['shift_below'])} / {_mm(rep, t['shift_above'])}: +/- {_mm(rep, t['sensitivity'])[1:]} "
+                   "by definition (added to the cross-check's bound)")
+    return out
+
+
 def _crosscheck_lines(rep: dict, cc: dict, indent: str = "  ") -> list[str]:
     """The verdict lines of one cross-check (front, rear, volume quantiles) and its caveats."""
     out = []
@@ -205,7 +237,7 @@ def _crosscheck_lines(rep: dict, cc: dict, indent: str = "  ") -> list[str]:
         out.append(f"{indent}{c['quantity']}: {c['verdict'].upper()}: Lagrangian {_pos(rep, c['lagrangian']['converged'])} "
                    f"+/- {_mm(rep, c['lagrangian']['error'])[1:]}, Eulerian {_pos(rep, c['eulerian']['converged'])} "
                    f"+/- {_mm(rep, c['eulerian']['error'])[1:]}; difference {_mm(rep, c['difference'])} against "
-                   f"{_mm(rep, c['bound'])[1:]} (ratio {_f(c['ratio'], '{:.2f}')})")
+                   f"{_mm(rep, c['bound'])[1:]}" + _bound_parts(rep, c) + f" (ratio {_f(c['ratio'], '{:.2f}')})")
     if cc.get("caveats"):
         out.append(f"{indent}caveats (the verdict is only as good as the weaker ladder):")
         for cv in dict.fromkeys(cc["caveats"] + cc["rear"].get("caveats", [])):
@@ -377,8 +409,7 @@ def render(rep: dict) -> str:
             if a["converged"] is None:
                 add(f"    {q}: no estimate")
                 continue
-            add(f"    {q} converged (Richardson): {_pos(rep, a['converged'])}, estimated error of the finest "
-                f"rung {_mm(rep, a['error'])[1:]}, order {_f(a['order'], '{:.2f}')} ({a['order_source']})")
+            L.extend(_summary_lines(rep, q, a))
     add("")
 
     for lab, ex in (rep.get("extra_ladders") or {}).items():
@@ -397,8 +428,7 @@ def render(rep: dict) -> str:
         L.extend(_table(rows, "    "))
         a = ex["front"]
         if a["converged"] is not None:
-            add(f"    front converged (Richardson): {_pos(rep, a['converged'])}, estimated error of the finest rung "
-                f"{_mm(rep, a['error'])[1:]}, order {_f(a['order'], '{:.2f}')} ({a['order_source']})")
+            L.extend(_summary_lines(rep, "front", a))
     add("")
 
     # cross-check ----------------------------------------------------------------------------------
@@ -423,12 +453,12 @@ def render(rep: dict) -> str:
     # work precision -------------------------------------------------------------------------------
     wp = rep["work_precision"]
     add("What accuracy costs (error in runout relative to the front's travel, against each solver's own "
-        "Richardson estimate)")
+        "estimate; the finest rung's is its error bar)")
     rows = [["", "error of finest rung"] + [f"seconds to {100 * t:g} %" for t in wp["tolerances"]]]
     names = [k for k in wp if isinstance(wp[k], dict) and "points" in wp[k]]
     for s in names:
         pts = wp[s]["points"]
-        fin = pts[-1]["error"] if pts else None
+        fin = wp[s].get("finest_error") if pts else None
         cells = [f"{100 * fin:.3g} % in {pts[-1]['seconds']:.2f} s" if fin is not None else "-"]
         for t in wp["tolerances"]:
             n = wp[s]["seconds_to"][f"{t:g}"]

@@ -63,6 +63,7 @@ __all__ = [
     "warm_up",
     "audit_horizon",
     "run_summary", "deposit_quantiles", "deposit_distribution", "paper_observations", "runout_zone_start", "peak_front_speed",
+    "THRESHOLD_FACTOR", "threshold_margins", "margins_at_thresholds", "threshold_sensitivity",
     "crosscheck", "ladder_caveats", "work_precision", "viscosity_rows", "variant_rows", "study", "main",
 ]
 
@@ -244,6 +245,7 @@ class Run:
     t_final: float | None = None  # the last output time (the end of a run not at rest)
     quantiles: dict | None = None  # deposit quantiles of the last output (see deposit_quantiles)
     health: dict | None = None  # savage_hutter.diagnostics.health of the result (the stress suite's measures)
+    margin_levels: dict | None = None  # the Eulerian margins at other thresholds (see margins_at_thresholds)
 
     @property
     def ok(self) -> bool:
@@ -336,7 +338,7 @@ def execute(scene_data: dict, scene_source: str, task: Task, limit: float | None
     run = Run(task, status, float(res.seconds), float(res.front[-1]), float(res.rear[-1]),
               None if res.stop_time is None else float(res.stop_time), peak_front_speed(res.t, res.front),
               wall=time.perf_counter() - wall0, t_final=float(res.t[-1]),
-              quantiles=deposit_quantiles(res), health=health)
+              quantiles=deposit_quantiles(res), health=health, margin_levels=margins_at_thresholds(res))
     if task.keep:
         res.info = {k: v for k, v in res.info.items() if not isinstance(v, np.ndarray) or v.size < 100_000}
         run.result = res
@@ -501,6 +503,73 @@ def run_summary(scene, run: Run) -> dict:
     return out
 
 
+#: The Eulerian margins (where h crosses ``h_front``) are also read on each run's final deposit at
+#: ``h_front`` times and divided by this factor: how far the margins depend on the threshold.
+THRESHOLD_FACTOR = 10.0
+
+
+def threshold_margins(x, h, level: float) -> tuple[float, float] | None:
+    """(rear, front) where the cell values ``h`` at the uniform cell centres ``x`` cross ``level``.
+
+    The Eulerian solver's margin rule (:func:`eulerian._kernels.margins`) at another threshold: linear
+    interpolation between the centres of the first (last) cell above ``level`` and its outer neighbour,
+    h = 0 beyond the grid's ends, the result kept within the grid. None where no cell exceeds ``level``.
+    """
+    x = np.asarray(x, dtype=float)
+    h = np.asarray(h, dtype=float)
+    wet = np.flatnonzero(h > level)
+    if wet.size == 0 or x.size < 2:
+        return None
+    dx = float(x[1] - x[0])
+    i, j = int(wet[0]), int(wet[-1])
+    hm = float(h[i - 1]) if i > 0 else 0.0
+    hp = float(h[j + 1]) if j < h.size - 1 else 0.0
+    rear = float(x[i]) - dx * (float(h[i]) - level) / (float(h[i]) - hm)
+    front = float(x[j]) + dx * (float(h[j]) - level) / (float(h[j]) - hp)
+    lo, hi = float(x[0]) - 0.5 * dx, float(x[-1]) + 0.5 * dx
+    return max(rear, lo), min(front, hi)
+
+
+def margins_at_thresholds(res: sh.Result, factor: float = THRESHOLD_FACTOR) -> dict | None:
+    """An Eulerian result's final margins at ``h_front / factor`` and ``h_front * factor``.
+
+    ``{"h_front", "factor", "below": (rear, front), "above": (rear, front)}`` (an entry None where no cell
+    exceeds that level); None for a result without a margin threshold (the Lagrangian's margin is its end
+    node, where h = 0).
+    """
+    thr = (res.info or {}).get("h_front")
+    if res.solver != "eulerian" or not isinstance(thr, (int, float)) or not thr > 0:
+        return None
+    x, h = res.x[-1], res.h[-1]
+    return {"h_front": float(thr), "factor": float(factor), "below": threshold_margins(x, h, thr / factor),
+            "above": threshold_margins(x, h, thr * factor)}
+
+
+def threshold_sensitivity(runs: list[Run], margin: str) -> dict | None:
+    """How far the finest good run's ``margin`` ("front" or "rear") moves with its threshold.
+
+    ``{"h_front", "factor", "cells", "shift_below", "shift_above", "sensitivity"}``: the shifts of the margin
+    read at ``h_front / factor`` and ``h_front * factor`` on the same final deposit, and the larger of the
+    two in size (None for a ladder without a threshold, the Lagrangian's). A definition's uncertainty, not
+    a discretization error: the cross-check adds it to its bound, stated as such.
+    """
+    good = [r for r in runs if r.ok]
+    if not good or good[-1].margin_levels is None:
+        return None
+    r = good[-1]
+    m = r.margin_levels
+    k = 1 if margin == "front" else 0
+    here = r.front if margin == "front" else r.rear
+    shifts = {}
+    for side in ("below", "above"):
+        v = m.get(side)
+        shifts[side] = None if v is None else float(v[k]) - float(here)
+    sizes = [abs(v) for v in shifts.values() if v is not None]
+    return {"h_front": m["h_front"], "factor": m["factor"], "cells": r.task.cells,
+            "shift_below": shifts["below"], "shift_above": shifts["above"],
+            "sensitivity": max(sizes) if sizes else None}
+
+
 #: Fractions of the deposit's volume behind the reported quantile positions (rear, centre, front).
 QUANTILES = (("rear_1pct", 0.01), ("median", 0.5), ("front_99pct", 0.99))
 
@@ -651,21 +720,28 @@ def _ladder_rows(scene, runs: list[Run]) -> tuple[list[dict], ladder.LadderAnaly
     return rows, af, ar
 
 
-def _analysis_dict(scene, a: ladder.LadderAnalysis) -> dict:
+def _analysis_dict(scene, a: ladder.LadderAnalysis, threshold: dict | None = None) -> dict:
     out = {"converged": a.converged, "error": a.error, "order": a.order, "order_source": a.order_source,
-           "finest": a.finest}
+           "finest": a.finest, "richardson_error": a.richardson_error, "spread": a.spread,
+           "threshold": threshold}
     if scene.scales.has_si:
-        out["si"] = {"converged_m": _si(scene, "xi", a.converged),
-                     "error_mm": None if a.error is None else 1e3 * _si(scene, "xi", a.error)}
+        mm = lambda v: None if v is None else 1e3 * _si(scene, "xi", v)  # noqa: E731
+        out["si"] = {"converged_m": _si(scene, "xi", a.converged), "error_mm": mm(a.error)}
+        if threshold is not None:
+            out["si"]["threshold_mm"] = {k: mm(threshold[k]) for k in ("shift_below", "shift_above", "sensitivity")}
     return out
 
 
 def ladder_caveats(name: str, a: ladder.LadderAnalysis, runs: list[Run] | None = None) -> list[str]:
     """What weakens a ladder's error estimate: no observed order at the finest rung, rungs not at rest."""
     out = []
-    if a.converged is not None and a.order_source == "assumed":
-        out.append(f"{name}: no usable observed order at the finest rung (the changes oscillate or are out of "
-                   f"range); the estimate assumes order {a.order:g}")
+    if a.converged is not None and a.order_source == "unobserved":
+        out.append(f"{name}: the three finest rungs show no order (their changes oscillate in sign or do not fall): "
+                   f"not in the asymptotic range, no extrapolation; the error bar is {ladder.SAFETY_UNOBSERVED:g} x "
+                   "their spread")
+    elif a.converged is not None and a.order_source == "assumed":
+        out.append(f"{name}: two rungs only, no order observed; the error bar is {ladder.SAFETY_UNOBSERVED:g} x the "
+                   f"last change (order {a.order:g} assumed)")
     for r in runs or []:
         if r.status == "not at rest":
             out.append(f"{name}: the {r.task.cells}-cell run was not at rest at its end (t = {r.t_final:.4g}); "
@@ -676,36 +752,49 @@ def ladder_caveats(name: str, a: ladder.LadderAnalysis, runs: list[Run] | None =
 
 
 def crosscheck(scene, front_l: ladder.LadderAnalysis, front_e: ladder.LadderAnalysis,
-               runs_l: list[Run] | None = None, runs_e: list[Run] | None = None) -> dict:
-    """Cross-check verdict: |converged_L - converged_E| against error_L + error_E (the fronts at rest).
+               runs_l: list[Run] | None = None, runs_e: list[Run] | None = None, margin: str | None = None) -> dict:
+    """Cross-check verdict: |converged_L - converged_E| against the bound error_L + error_E (+ thresholds).
 
-    ``agree`` when the difference is within the sum of the two estimated discretization errors,
-    ``disagree`` otherwise, ``undetermined`` when a ladder gave no estimate. ``caveats`` lists what
-    weakens an estimate (:func:`ladder_caveats`); a verdict with caveats is as good as its weakest ladder.
+    ``agree`` when the difference is within the bound, ``disagree`` otherwise, ``undetermined`` when a
+    ladder gave no estimate. The bound is the sum of the two estimated discretization errors
+    (:func:`comparisons.ladder.analyse`) and, for a margin (``margin = "front"`` or ``"rear"``), of each
+    ladder's :func:`threshold_sensitivity` (the Eulerian margin is where h crosses ``h_front``, the
+    Lagrangian's where h = 0): ``bound_parts`` holds the two sums. ``caveats`` lists what weakens an
+    estimate (:func:`ladder_caveats`); a verdict with caveats is as good as its weakest ladder.
     """
-    out = {"quantity": "front at rest (runout)", "lagrangian": _analysis_dict(scene, front_l),
-           "eulerian": _analysis_dict(scene, front_e),
+    thr_l = threshold_sensitivity(runs_l, margin) if (margin and runs_l) else None
+    thr_e = threshold_sensitivity(runs_e, margin) if (margin and runs_e) else None
+    out = {"quantity": "front at rest (runout)", "lagrangian": _analysis_dict(scene, front_l, thr_l),
+           "eulerian": _analysis_dict(scene, front_e, thr_e),
            "caveats": ladder_caveats("Lagrangian", front_l, runs_l) + ladder_caveats("Eulerian", front_e, runs_e)}
     if front_l.converged is None or front_e.converged is None:
-        out.update(verdict="undetermined", difference=None, bound=None, ratio=None)
+        out.update(verdict="undetermined", difference=None, bound=None, ratio=None, bound_parts=None)
         return out
     diff = front_l.converged - front_e.converged
-    bound = front_l.error + front_e.error
+    disc = front_l.error + front_e.error
+    thr = sum(t["sensitivity"] for t in (thr_l, thr_e) if t is not None and t["sensitivity"] is not None)
+    bound = disc + thr
     verdict = "agree" if abs(diff) <= bound else "disagree"
     out.update(verdict=verdict, difference=diff, bound=bound,
-               ratio=(abs(diff) / bound) if bound > 0 else None)
+               ratio=(abs(diff) / bound) if bound > 0 else None,
+               bound_parts={"discretization": disc, "threshold": thr})
     if scene.scales.has_si:
-        out["si"] = {"difference_mm": 1e3 * _si(scene, "xi", diff), "bound_mm": 1e3 * _si(scene, "xi", bound)}
+        out["si"] = {"difference_mm": 1e3 * _si(scene, "xi", diff), "bound_mm": 1e3 * _si(scene, "xi", bound),
+                     "bound_parts_mm": {"discretization": 1e3 * _si(scene, "xi", disc),
+                                        "threshold": 1e3 * _si(scene, "xi", thr)}}
     return out
 
 
 def work_precision(scene, ladders: dict, analyses: dict) -> dict:
     """Error in runout against wall seconds per solver, and the seconds needed for 1 % and 0.1 %.
 
-    The error of a rung is its distance from that solver's own Richardson estimate of the converged
-    runout, relative to the distance the front travels (estimate minus the released pile's front).
+    The error of a rung is its distance from that solver's own estimate of the converged runout
+    (Richardson's, or the finest rung where its ladder shows no order), relative to the distance the front
+    travels (estimate minus the released pile's front); ``finest_error`` is the finest rung's estimated
+    error (the ladder's error bar, :func:`comparisons.ladder.analyse`) on the same scale.
     """
-    out: dict = {"reference": "each solver's Richardson estimate of its converged front at rest",
+    out: dict = {"reference": "each solver's estimate of its converged front at rest (Richardson's where its "
+                              "ladder shows an order, else its finest rung)",
                  "relative_to": "distance travelled by the front (converged front - released front)",
                  "tolerances": list(TOLERANCES)}
     for name, runs in ladders.items():
@@ -719,11 +808,16 @@ def work_precision(scene, ladders: dict, analyses: dict) -> dict:
                             "error_abs": None if not r.ok else abs(r.front - a.converged)})
         errs = [p["error"] for p in pts]
         secs = [p["seconds"] for p in pts]
+        travel = None if a.converged is None else a.converged - scene.release.front
+        fin = (a.error / travel) if (travel is not None and travel > 0 and a.error is not None) else None
         need = {}
         for tol in TOLERANCES:
             s, how = ladder.seconds_to_tolerance(errs, secs, tol) if pts else (None, "unknown")
+            if a.order_source in ("unobserved", "assumed") and (fin is None or fin > tol):
+                # no order: the distances from the finest rung say nothing below its own error bar
+                s, how = None, "unknown (no order observed)"
             need[f"{tol:g}"] = {"seconds": s, "how": how}
-        out[name] = {"points": pts, "seconds_to": need}
+        out[name] = {"points": pts, "seconds_to": need, "reference_source": a.order_source, "finest_error": fin}
     return out
 
 
@@ -941,8 +1035,8 @@ def assemble(scene, plan: Plan, jobs: int, ladders: dict, visc_runs: list, audit
         rep["convergence"][s] = rows
         analyses[s] = af
         rear_analyses[s] = ar
-    rep["convergence_summary"] = {s: {"front": _analysis_dict(scene, analyses[s]),
-                                      "rear": _analysis_dict(scene, rear_analyses[s])} for s in SOLVERS}
+    rep["convergence_summary"] = {s: {q: _analysis_dict(scene, a[s], threshold_sensitivity(ladders[s], q))
+                                      for q, a in (("front", analyses), ("rear", rear_analyses))} for s in SOLVERS}
     rep["crosscheck"] = _crosscheck_all(scene, ladders["lagrangian"], ladders["eulerian"], analyses["lagrangian"],
                                         rear_analyses["lagrangian"], analyses["eulerian"], rear_analyses["eulerian"])
     rep["extra_ladders"] = {}
@@ -952,7 +1046,8 @@ def assemble(scene, plan: Plan, jobs: int, ladders: dict, visc_runs: list, audit
         rows, af, ar = _ladder_rows(scene, rs)
         extra_analyses[lab] = af
         rep["extra_ladders"][lab] = {"solver": rs[0].task.solver, "options": plan_options.get(lab, dict(rs[0].task.options)),
-                                     "rows": rows, "front": _analysis_dict(scene, af), "rear": _analysis_dict(scene, ar)}
+                                     "rows": rows, "front": _analysis_dict(scene, af, threshold_sensitivity(rs, "front")),
+                                     "rear": _analysis_dict(scene, ar, threshold_sensitivity(rs, "rear"))}
         if "mu_times_cells" in plan_options.get(lab, {}):
             rep["extra_ladders"][lab]["crosscheck"] = _crosscheck_all(scene, rs, ladders["eulerian"], af, ar,
                                                                       analyses["eulerian"], rear_analyses["eulerian"])
@@ -983,8 +1078,8 @@ def _crosscheck_all(scene, runs_l, runs_e, front_l, rear_l, front_e, rear_e) -> 
     """The cross-check of a Lagrangian ladder against an Eulerian one: the front's verdict, with the rear's
     under ``"rear"`` and the volume quantiles' (which do not depend on how a margin is defined) under
     ``"quantiles"``."""
-    out = crosscheck(scene, front_l, front_e, runs_l, runs_e)
-    out["rear"] = crosscheck(scene, rear_l, rear_e, runs_l, runs_e)
+    out = crosscheck(scene, front_l, front_e, runs_l, runs_e, margin="front")
+    out["rear"] = crosscheck(scene, rear_l, rear_e, runs_l, runs_e, margin="rear")
     out["rear"]["quantity"] = "rear at rest"
     out["quantiles"] = {}
     for name, f in QUANTILES:

@@ -56,11 +56,19 @@ def test_quick_json_has_the_keys(quick):
         for r in rungs:
             assert {"cells", "front", "rear", "seconds"} <= set(r)
         assert isinstance(data["mass_audit"][s], list) and data["mass_audit"][s]
-        assert set(data["work_precision"][s]) == {"points", "seconds_to"}
+        assert set(data["work_precision"][s]) == {"points", "seconds_to", "reference_source", "finest_error"}
     assert {r["mu"] for r in data["viscosity"]} == {0.0, 0.01, 0.02, 0.03}
     for r in data["viscosity"]:
         assert {"mu", "front", "rear", "status"} <= set(r)
     assert data["crosscheck"]["verdict"] in ("agree", "disagree", "undetermined")
+    # the Eulerian margins carry their threshold sensitivity, which joins the margins' bound; the Lagrangian's none
+    cs = data["convergence_summary"]
+    assert cs["lagrangian"]["front"]["threshold"] is None
+    thr = cs["eulerian"]["front"]["threshold"]
+    assert thr["h_front"] == 1e-4 and thr["sensitivity"] >= 0.0
+    parts = data["crosscheck"]["bound_parts"]
+    assert parts["threshold"] == pytest.approx(thr["sensitivity"])
+    assert data["crosscheck"]["bound"] == pytest.approx(parts["discretization"] + parts["threshold"])
     qs = data["crosscheck"]["quantiles"]
     assert set(qs) == {"rear_1pct", "median", "front_99pct"}
     for s in ("lagrangian", "eulerian"):

@@ -116,12 +116,13 @@ def test_paper_observations_on_known_trajectories():
 def test_crosscheck_agrees_within_the_error_bound_and_disagrees_outside():
     scene = sh.load_scene("pluss87")
     cells = ladder.doubling(25, 4)
-    a = ladder.analyse([10.0 + 1.0 / n for n in cells])  # converged 10, error 1/200
-    b = ladder.analyse([10.004 - 1.0 / n for n in cells])  # converged 10.004, error 1/200
+    a = ladder.analyse([10.0 + 1.0 / n for n in cells])  # converged 10, error bar 1.25/200
+    b = ladder.analyse([10.004 - 1.0 / n for n in cells])  # converged 10.004, error bar 1.25/200
     c = runout.crosscheck(scene, a, b)
     assert c["verdict"] == "agree"
     assert c["difference"] == pytest.approx(-0.004)
-    assert c["bound"] == pytest.approx(2.0 / 200)
+    assert c["bound"] == pytest.approx(2.5 / 200)
+    assert c["bound_parts"] == {"discretization": pytest.approx(2.5 / 200), "threshold": 0}
     assert c["si"]["difference_mm"] == pytest.approx(-0.004 * 300.0)
     far = ladder.analyse([10.2 - 1.0 / n for n in cells])
     assert runout.crosscheck(scene, a, far)["verdict"] == "disagree"
@@ -131,7 +132,8 @@ def test_crosscheck_agrees_within_the_error_bound_and_disagrees_outside():
     runs = [_run("eulerian", 200, 10.15, 7.0, 1.0, status="not at rest")]
     runs[0].t_final = 100.0
     cav = runout.crosscheck(scene, a, osc, runs_e=runs)["caveats"]
-    assert len(cav) == 2 and "assumes order 1" in cav[0] and "200-cell run was not at rest" in cav[1]
+    assert len(cav) == 2 and "show no order" in cav[0] and "200-cell run was not at rest" in cav[1]
+    assert "two rungs only" in runout.crosscheck(scene, a, ladder.analyse([10.0, 10.1]))["caveats"][0]
 
 
 def test_work_precision_uses_each_solver_s_own_estimate():
@@ -432,3 +434,58 @@ def test_vanishing_viscosity_ladder_runs_mu_over_cells_and_is_cross_checked():
     text = report.render(rep)
     assert "with the Lagrangian viscosity vanishing under refinement" in text
     json.loads(report.to_json(rep))
+
+
+def test_threshold_margins_of_a_linear_wedge_are_exact():
+    x = (np.arange(40) + 0.5) * 0.25  # cell centres, dx = 0.25
+    h = np.maximum(0.0, 1.0 - np.abs(x - 5.0) / 2.0)  # a tent: h = level at 5 -/+ 2 (1 - level)
+    for level in (0.1, 0.5, 0.9):
+        rear, front = runout.threshold_margins(x, h, level)
+        assert rear == pytest.approx(5.0 - 2.0 * (1.0 - level), abs=1e-12)
+        assert front == pytest.approx(5.0 + 2.0 * (1.0 - level), abs=1e-12)
+    # below the first wet cell's value the crossing is interpolated towards the dry neighbour's 0 (as the solver)
+    assert runout.threshold_margins(x, h, 0.01)[0] == pytest.approx(2.875 + 0.25 * 0.01 / 0.0625, abs=1e-12)
+    assert runout.threshold_margins(x, h, 2.0) is None
+
+
+def test_threshold_levels_of_an_eulerian_run_and_their_sensitivity():
+    """The harness reads each Eulerian run's final margins at h_front / 10 and 10 h_front with the solver's
+    own rule (at h_front it gives the solver's front and rear); the Lagrangian has no threshold."""
+    scene = sh.load_scene("pluss87")
+    run = runout.execute(scene.raw, scene.source, runout.Task("ladder", "eulerian", 32, (("scheme", "nt"),), keep=True))
+    m = run.margin_levels
+    assert m["h_front"] == 1e-4 and m["factor"] == 10.0
+    res = run.result
+    assert runout.threshold_margins(res.x[-1], res.h[-1], m["h_front"]) == (
+        pytest.approx(run.rear, abs=1e-12), pytest.approx(run.front, abs=1e-12))
+    (rb, fb), (ra, fa) = m["below"], m["above"]
+    assert rb <= run.rear <= ra and fa <= run.front <= fb
+    t = runout.threshold_sensitivity([run], "front")
+    assert t["shift_below"] == pytest.approx(fb - run.front) and t["shift_above"] == pytest.approx(fa - run.front)
+    assert t["sensitivity"] == pytest.approx(max(fb - run.front, run.front - fa)) and t["cells"] == 32
+    assert runout.threshold_sensitivity([run], "rear")["sensitivity"] == pytest.approx(max(run.rear - rb, ra - run.rear))
+    lag = _run("lagrangian", 32, 11.0, 7.0, 1.0)
+    assert lag.margin_levels is None and runout.threshold_sensitivity([lag], "front") is None
+
+
+def test_the_margin_threshold_joins_the_bound_of_the_margins_only():
+    scene = sh.load_scene("pluss87")
+    cells = ladder.doubling(25, 4)
+    a = ladder.analyse([10.0 + 1.0 / n for n in cells])  # converged 10, error bar 1.25/200
+    b = ladder.analyse([10.02 - 1.0 / n for n in cells])  # converged 10.02, error bar 1.25/200
+    runs_e = [_run("eulerian", n, 10.02 - 1.0 / n, 7.0, 1.0) for n in cells]
+    assert runout.crosscheck(scene, a, b, runs_e=runs_e)["verdict"] == "disagree"  # no margin: no threshold
+    runs_e[-1].margin_levels = {"h_front": 1e-4, "factor": 10.0, "below": (6.99, runs_e[-1].front + 0.004),
+                                "above": (7.01, runs_e[-1].front - 0.015)}
+    c = runout.crosscheck(scene, a, b, runs_e=runs_e, margin="front")
+    assert c["eulerian"]["threshold"]["sensitivity"] == pytest.approx(0.015)
+    assert c["bound_parts"] == {"discretization": pytest.approx(2.5 / 200), "threshold": pytest.approx(0.015)}
+    assert c["bound"] == pytest.approx(0.0125 + 0.015) and c["verdict"] == "agree"
+    assert c["si"]["bound_parts_mm"]["threshold"] == pytest.approx(4.5)
+    assert runout.crosscheck(scene, a, b, runs_e=runs_e, margin="rear")["bound_parts"]["threshold"] == pytest.approx(0.01)
+    rep, _ = _assembled()
+    rep["crosscheck"] = {**c, "rear": runout.crosscheck(scene, a, b, runs_e=runs_e, margin="rear"), "quantiles": {}}
+    rep["convergence_summary"]["eulerian"]["front"] = c["eulerian"]
+    text = report.render(rep)
+    assert "mm discretization + 4.5 mm margin threshold" in text
+    assert "margin threshold: read at h_front / 10 and x 10" in text and "+1.2 mm / -4.5 mm" in text
