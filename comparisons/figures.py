@@ -272,9 +272,14 @@ def convergence(rep, material, out: Path, files: list) -> None:
         n = np.array([r["cells"] for r in rows])
         f = np.array([r["front"] for r in rows])
         ax1.semilogx(n, u.x(f), "o-", color=COLORS[s], label=f"{NAMES[s]} front at rest")
-        conv = rep["convergence_summary"][s]["front"]["converged"]
+        summ = rep["convergence_summary"][s]["front"]
+        conv = summ["converged"]
         if conv is not None:
-            ax1.axhline(u.x(conv), color=COLORS[s], ls=":", lw=1, label=f"{NAMES[s]} Richardson estimate")
+            src = "Richardson" if summ.get("order_source") in ("observed", "capped") else "no order: finest rung"
+            ax1.axhline(u.x(conv), color=COLORS[s], ls=":", lw=1, label=f"{NAMES[s]} estimate ({src})")
+            if summ.get("error"):
+                ax1.axhspan(u.x(conv - summ["error"]), u.x(conv + summ["error"]), color=COLORS[s], alpha=0.12,
+                            lw=0, label="+/- its error bar")
         ch = [(r["cells"], abs(r["change_front"])) for r in rows if r["change_front"]]
         if ch:
             c, d = zip(*ch)
@@ -351,7 +356,7 @@ def work_precision(rep, material, out: Path, files: list) -> None:
     ax.set_xlabel("wall seconds per run")
     ax.set_ylabel("error in runout (% of the front's travel)")
     ax.set_title(f"{scene.name}: work-precision, Lagrangian and Eulerian (labels: cells;\n+/x: 1 % and 0.1 % "
-                 "interpolated/extrapolated; errors against each solver's Richardson estimate)", fontsize=10)
+                 "interpolated/extrapolated; errors against each solver's own estimate)", fontsize=10)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
     fig.tight_layout()
