@@ -12,9 +12,10 @@ and two rungs with an order give the Richardson estimate of the converged value
 
 whose distance from the finest rung estimates that rung's discretization error. :func:`analyse` reports
 that distance with a safety factor (Roache's grid convergence index: 1.25 with an observed order) and with
-the order at most 1, the order at which margins and bores converge; where the changes oscillate or do not
-fall (no order observed) it does not extrapolate and reports three times the spread of the three finest
-rungs. Against an exact solution the observed order comes from the errors themselves:
+the order at most 1, the order at which margins and bores converge; where no order is observed (the
+changes oscillate, or do not fall) it does not extrapolate, and the error bar is Roache's for an assumed
+order 1 (three times the last change), or three times the spread of the three finest rungs where the changes
+do not fall. Against an exact solution the observed order comes from the errors themselves:
 ``p = log(e_N / e_{2N}) / log r``.
 
 Everything here is plain arithmetic on sequences, independent of the solvers, and is unit-tested on
@@ -130,9 +131,10 @@ class LadderAnalysis:
         ``fallback_order`` where none was observed).
     order_source : str
         ``"observed"``; ``"capped"`` (an observed order above ``max_order`` was used as ``max_order``);
-        ``"unobserved"`` (three rungs, but their changes oscillate in sign, grow, or fall at an order below
-        :data:`MIN_ORDER`: the ladder is not in its asymptotic range); ``"assumed"`` (only two usable rungs);
-        ``"constant"`` (the three finest values are equal: error 0); ``"none"`` (fewer).
+        ``"oscillating"`` (the changes of the three finest rungs alternate in sign); ``"not converging"``
+        (they have one sign but grow, or fall at an order below :data:`MIN_ORDER`, or one of them is 0);
+        ``"assumed"`` (only two usable rungs); ``"constant"`` (the three finest values are equal: error 0);
+        ``"none"`` (fewer). Without an observed order the ladder is not in its asymptotic range.
     converged : float or None
         The estimate of the converged value: Richardson's at the finest rung where an order was observed,
         else the finest value itself (no extrapolation without an order).
@@ -179,12 +181,14 @@ def analyse(values: Sequence[float | None], ratio: float = 2.0, fallback_order: 
     * an order observed on the three finest rungs, at least :data:`MIN_ORDER` (the changes have one sign
       and fall): Richardson's estimate with ``p = min(observed, max_order)``, and the error bar
       ``safety_observed |d| / (r^p - 1)`` (Roache's GCI, safety factor 1.25);
-    * three rungs whose changes oscillate in sign, grow, or fall at an order below MIN_ORDER, or whose
-      last change is 0 after one that is not (``"unobserved"``): the ladder is not in its asymptotic range and no order can be extrapolated with.
-      The estimate is the finest value itself and the error bar ``safety_unobserved`` times the spread of
-      the three finest values (at least ``safety_unobserved |d| / (r^fallback - 1)``, Roache's factor 3 for
-      an assumed order);
-    * two rungs only (``"assumed"``): the finest value, error bar ``safety_unobserved |d| / (r^fallback - 1)``.
+    * no usable order: the ladder is not in its asymptotic range and there is no order to extrapolate
+      with, so the estimate is the finest value itself; the error bar is Roache's for an assumed order,
+      ``safety_unobserved |d| / (r^fallback - 1)`` (3 |d| for order 1), where the changes of the three
+      finest rungs alternate in sign (``"oscillating"``: the finest rung lies inside the oscillation) or
+      where there are only two rungs (``"assumed"``); where they have one sign but do not fall at a usable
+      order (``"not converging"``: they grow, or fall slower than MIN_ORDER, or one is 0), it is
+      ``safety_unobserved`` times the spread of the three finest values, ``3 (|d1| + |d2|)``, which for a
+      power law covers the true error down to an order of 0.21 (below that no short ladder can tell).
 
     Parameters
     ----------
@@ -235,11 +239,15 @@ def analyse(values: Sequence[float | None], ratio: float = 2.0, fallback_order: 
         conv = estimates[last]
         err = safety_observed * d / (ratio ** p_used - 1.0)
     else:
-        source = "unobserved" if triplet else "assumed"
         p_used = fallback_order
         conv = fine
         err = safety_unobserved * d / (ratio ** fallback_order - 1.0)
-        if triplet:
+        if not triplet:
+            source = "assumed"
+        elif changes[last - 1] * changes[last] < 0.0:
+            source = "oscillating"
+        else:
+            source = "not converging"
             err = max(err, safety_unobserved * spread)
     return LadderAnalysis(tuple(vals), tuple(changes), tuple(orders), tuple(estimates), p_used, source, conv, err,
                           abs(conv - fine), spread)

@@ -27,8 +27,9 @@ The JSON object (positions dimensionless, in units of L along the bed from its t
 ``convergence_summary.{lagrangian,eulerian}.{front,rear}``
     ``converged`` (Richardson's estimate, or the finest rung where no order was observed), ``error`` (estimated
     discretization error of the finest rung, :func:`comparisons.ladder.analyse`: the Richardson distance
-    times 1.25 with the order at most 1, or 3 x the spread of the three finest rungs without an order),
-    ``order``, ``order_source`` ("observed", "capped" at 1, "unobserved", "assumed" 1 or "constant"), ``richardson_error``,
+    times 1.25 with the order at most 1; without an observed order 3 x the last change, or 3 x the spread of the
+    three finest rungs where the changes do not fall),
+    ``order``, ``order_source`` ("observed", "capped" at 1, "oscillating", "not converging", "assumed" 1 or "constant"), ``richardson_error``,
     ``spread``, and ``threshold`` (Eulerian margins: :func:`comparisons.runout.threshold_sensitivity`, the
     margin's shifts when it is read at h_front / 10 and 10 h_front on the finest deposit; else null).
 ``crosscheck``
@@ -212,8 +213,10 @@ def _summary_lines(rep: dict, q: str, a: dict, indent: str = "    ") -> list[str
     """A ladder's estimate of one quantity: converged value, error bar and how it was made; the threshold."""
     how = {"observed": f"Richardson, order {_f(a['order'], '{:.2f}')} observed, x 1.25",
            "capped": "Richardson, observed order above 1 used as 1, x 1.25",
-           "unobserved": "no order observed (the changes oscillate or do not fall): the finest rung, "
-                         "3 x the spread of the three finest",
+           "oscillating": "no order observed, the changes alternate in sign: the finest rung, 3 x the last change "
+                          "(order 1 assumed)",
+           "not converging": "no order observed, the changes do not fall: the finest rung, 3 x the spread of the "
+                             "three finest",
            "assumed": "two rungs: the finest rung, 3 x the last change",
            "constant": "the three finest rungs agree exactly"}.get(a["order_source"], a["order_source"])
     out = [f"{indent}{q}: {_pos(rep, a['converged'])} +/- {_mm(rep, a['error'])[1:]} (estimated discretization error "

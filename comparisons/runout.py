@@ -735,10 +735,13 @@ def _analysis_dict(scene, a: ladder.LadderAnalysis, threshold: dict | None = Non
 def ladder_caveats(name: str, a: ladder.LadderAnalysis, runs: list[Run] | None = None) -> list[str]:
     """What weakens a ladder's error estimate: no observed order at the finest rung, rungs not at rest."""
     out = []
-    if a.converged is not None and a.order_source == "unobserved":
-        out.append(f"{name}: the three finest rungs show no order (their changes oscillate in sign or do not fall): "
-                   f"not in the asymptotic range, no extrapolation; the error bar is {ladder.SAFETY_UNOBSERVED:g} x "
-                   "their spread")
+    if a.converged is not None and a.order_source == "oscillating":
+        out.append(f"{name}: the three finest rungs show no order (their changes alternate in sign): not in the "
+                   f"asymptotic range, no extrapolation; the error bar is {ladder.SAFETY_UNOBSERVED:g} x the last change "
+                   f"(order {a.order:g} assumed)")
+    elif a.converged is not None and a.order_source == "not converging":
+        out.append(f"{name}: the three finest rungs show no order (their changes do not fall): not in the asymptotic "
+                   f"range, no extrapolation; the error bar is {ladder.SAFETY_UNOBSERVED:g} x their spread")
     elif a.converged is not None and a.order_source == "assumed":
         out.append(f"{name}: two rungs only, no order observed; the error bar is {ladder.SAFETY_UNOBSERVED:g} x the "
                    f"last change (order {a.order:g} assumed)")
@@ -813,7 +816,7 @@ def work_precision(scene, ladders: dict, analyses: dict) -> dict:
         need = {}
         for tol in TOLERANCES:
             s, how = ladder.seconds_to_tolerance(errs, secs, tol) if pts else (None, "unknown")
-            if a.order_source in ("unobserved", "assumed") and (fin is None or fin > tol):
+            if a.order_source in ("oscillating", "not converging", "assumed") and (fin is None or fin > tol):
                 # no order: the distances from the finest rung say nothing below its own error bar
                 s, how = None, "unknown (no order observed)"
             need[f"{tol:g}"] = {"seconds": s, "how": how}

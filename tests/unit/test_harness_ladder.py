@@ -68,10 +68,10 @@ def test_oscillating_changes_give_no_order_and_no_extrapolation():
     assert ladder.observed_order(*q[:3]) is None
     a = ladder.analyse(q, fallback_order=1.0)
     assert a.orders[2] is None and a.orders[3] is None and a.estimates[3] is None
-    assert a.order_source == "unobserved" and a.order == 1.0
+    assert a.order_source == "oscillating" and a.order == 1.0
     assert a.converged == 1.15 and a.richardson_error == 0.0
     assert a.spread == pytest.approx(0.1)
-    assert a.error == pytest.approx(3 * 0.1)  # 3 x the spread of 1.2, 1.1, 1.15
+    assert a.error == pytest.approx(3 * 0.05)  # Roache's 3 |d| for an assumed order 1
 
 
 def test_growing_changes_give_no_order():
@@ -80,7 +80,7 @@ def test_growing_changes_give_no_order():
     q = [1519.20, 1518.03, 1516.19]
     assert ladder.observed_order(*q) < 0
     a = ladder.analyse(q)
-    assert a.order_source == "unobserved"
+    assert a.order_source == "not converging"
     assert a.converged == 1516.19
     assert a.error == pytest.approx(3 * (1519.20 - 1516.19))
 
@@ -88,7 +88,7 @@ def test_growing_changes_give_no_order():
 def test_an_order_below_the_minimum_is_not_used():
     q = _sequence(2.0, 1.0, 0.2, ladder.doubling(10, 4))
     a = ladder.analyse(q)
-    assert a.orders[-1] == pytest.approx(0.2) and a.order_source == "unobserved"
+    assert a.orders[-1] == pytest.approx(0.2) and a.order_source == "not converging"
     assert a.converged == q[-1] and a.error == pytest.approx(3 * (q[-3] - q[-1]))
 
 
@@ -100,19 +100,24 @@ def test_two_rungs_assume_order_one_with_the_factor_three():
 
 def test_a_last_change_of_zero_after_one_that_is_not_has_no_order():
     a = ladder.analyse([1.0, 1.4, 1.4])
-    assert a.order_source == "unobserved" and a.error == pytest.approx(3 * 0.4)
+    assert a.order_source == "not converging" and a.error == pytest.approx(3 * 0.4)
     b = ladder.analyse([1.0, 1.4, 1.4, 1.4])
     assert b.order_source == "constant" and b.error == 0.0 and b.converged == 1.4
 
 
 def test_the_harness_rungs_of_the_pluss87_eulerian_front_cover_its_finer_runs():
     """Measured (session 11, NT minmod, h_front = 1e-4 H; mm from the run-out zone start): the front at
-    100 / 200 / 400 cells, the harness's finest rungs, and at 800 - 3200 cells. The old estimate (order 1
+    100 / 200 / 400 cells, the harness's finest rungs, and at 800 - 3200 cells (changes that grow, then turn). The old estimate (order 1
     assumed, no factor) was 1514.4 +/- 1.8 mm; the 3200-cell front is at 1522.0."""
     harness = [1519.20, 1518.03, 1516.19]
     finer = [1517.91, 1520.18, 1522.00]
     a = ladder.analyse(harness)
+    assert a.order_source == "not converging"
     assert all(abs(v - a.converged) <= a.error for v in finer)
+    # its 1 % volume point oscillates (100 cells stop 0.8 s earlier); 3 x the last change covers the finer rungs
+    q1 = ladder.analyse([416.70, 401.94, 403.15])
+    assert q1.order_source == "oscillating" and q1.error == pytest.approx(3 * 1.21)
+    assert all(abs(v - q1.converged) <= q1.error for v in [401.97, 400.53, 399.88])
 
 
 def test_zero_change_has_no_order():
