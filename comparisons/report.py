@@ -23,7 +23,8 @@ The JSON object (positions dimensionless, in units of L along the bed from its t
     for pluss87 and pluss28: the paper's observations and the computed values, per solver (else null).
 ``convergence.{lagrangian,eulerian}``
     list per rung of ``{cells, front, rear, seconds, status, stop_time, change_front, order_front,
-    richardson_front, change_rear, order_rear, richardson_rear, error}``.
+    richardson_front, change_rear, order_rear, richardson_rear, error, quantiles}`` (``quantiles``: the
+    rung's deposit quantiles, ``{rear_1pct, median, front_99pct}``, or null).
 ``convergence_summary.{lagrangian,eulerian}.{front,rear}``
     ``converged`` (Richardson's estimate, or the finest rung where no order was observed), ``error`` (estimated
     discretization error of the finest rung, :func:`comparisons.ladder.analyse`: the Richardson distance

@@ -710,7 +710,7 @@ def _ladder_rows(scene, runs: list[Run]) -> tuple[list[dict], ladder.LadderAnaly
                "status": r.status, "stop_time": r.stop_time,
                "change_front": af.changes[k], "order_front": af.orders[k], "richardson_front": af.estimates[k],
                "change_rear": ar.changes[k], "order_rear": ar.orders[k], "richardson_rear": ar.estimates[k],
-               "error": r.error, "warnings": run_warnings(scene, r)}
+               "error": r.error, "warnings": run_warnings(scene, r), "quantiles": r.quantiles}
         if scene.scales.has_si:
             row["si"] = {"front_m": _si(scene, "xi", r.front), "rear_m": _si(scene, "xi", r.rear),
                          "change_front_mm": None if af.changes[k] is None else 1e3 * _si(scene, "xi", af.changes[k]),
