@@ -107,14 +107,16 @@ def test_a_last_change_of_zero_after_one_that_is_not_has_no_order():
 
 def test_the_harness_rungs_of_the_pluss87_eulerian_front_cover_its_finer_runs():
     """Measured (session 11, NT minmod, h_front = 1e-4 H; mm from the run-out zone start): the front at
-    100 / 200 / 400 cells, the harness's finest rungs, and at 800 - 3200 cells (changes that grow, then turn). The old estimate (order 1
-    assumed, no factor) was 1514.4 +/- 1.8 mm; the 3200-cell front is at 1522.0."""
+    100 / 200 / 400 cells, the harness's finest rungs, and at 800 - 6400 cells (changes that grow, then
+    turn). The old estimate (order 1 assumed, no factor) was 1514.4 +/- 1.8 mm; the 3200- and 6400-cell
+    fronts are at 1522.0 and 1520.7."""
     harness = [1519.20, 1518.03, 1516.19]
-    finer = [1517.91, 1520.18, 1522.00]
+    finer = [1517.91, 1520.18, 1522.00, 1520.69]
     a = ladder.analyse(harness)
     assert a.order_source == "not converging"
     assert all(abs(v - a.converged) <= a.error for v in finer)
     # its 1 % volume point oscillates (100 cells stop 0.8 s earlier); 3 x the last change covers the finer rungs
+    # to 3200 cells (the 6400-cell one, 399.2, lies 0.3 mm beyond it)
     q1 = ladder.analyse([416.70, 401.94, 403.15])
     assert q1.order_source == "oscillating" and q1.error == pytest.approx(3 * 1.21)
     assert all(abs(v - q1.converged) <= q1.error for v in [401.97, 400.53, 399.88])
