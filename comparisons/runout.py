@@ -10,14 +10,17 @@ reports how far the runout can be trusted:
 * the health of each solver's finest run (:func:`savage_hutter.diagnostics.health`: mass, h >= 0, energy
   where K is constant, grid-scale oscillation, u exactly 0 and a deposit held by friction at rest); every
   run's concerns join its warnings;
-* a doubling ladder of resolutions per solver: change from rung to rung, observed order, Richardson
-  estimate of the converged runout (:mod:`comparisons.ladder`), wall seconds per run;
+* a doubling ladder of resolutions per solver: change from rung to rung, observed order, the estimate of
+  the converged runout and its error bar (:func:`comparisons.ladder.analyse`: Richardson's with a safety
+  factor where the ladder shows an order, the finest rung with a wider bar where it does not), wall seconds
+  per run; for the Eulerian margins, how far they move when the final deposit is read at h_front / 10 and
+  10 h_front (:func:`threshold_sensitivity`);
 * a work-precision comparison: error in runout against seconds, seconds needed for 1 % and 0.1 %
   (with a further ladder of the Lagrangian scheme with implicit viscosity);
 * the artificial viscosity of the Lagrangian scheme (mu = 0, 0.01, 0.02, 0.03 at two resolutions)
   against the converged Eulerian runout; where mu = 0 fails, when and where;
 * the cross-check verdict: the difference of the converged runouts against the sum of their estimated
-  discretization errors;
+  discretization errors (for the front and rear, plus the Eulerian margin threshold's share);
 * what an option changes: the Eulerian without the ``h^2/2 dbeta/dxi`` term and the Lagrangian with
   the dissipative form of its viscosity, each beside the ladder run with the same cells;
 * the fipy mass audit of each solver's finest resolution (:mod:`comparisons.mass_audit`), on a run of
