@@ -452,7 +452,7 @@ def test_threshold_levels_of_an_eulerian_run_and_their_sensitivity():
     """The harness reads each Eulerian run's final margins at h_front / 10 and 10 h_front with the solver's
     own rule (at h_front it gives the solver's front and rear); the Lagrangian has no threshold."""
     scene = sh.load_scene("pluss87")
-    run = runout.execute(scene.raw, scene.source, runout.Task("ladder", "eulerian", 32, (("scheme", "nt"),), keep=True))
+    run = runout.execute(scene.raw, scene.source, runout.Task("ladder", "eulerian", 16, (("scheme", "nt"),), keep=True))
     m = run.margin_levels
     assert m["h_front"] == 1e-4 and m["factor"] == 10.0
     res = run.result
@@ -462,9 +462,9 @@ def test_threshold_levels_of_an_eulerian_run_and_their_sensitivity():
     assert rb <= run.rear <= ra and fa <= run.front <= fb
     t = runout.threshold_sensitivity([run], "front")
     assert t["shift_below"] == pytest.approx(fb - run.front) and t["shift_above"] == pytest.approx(fa - run.front)
-    assert t["sensitivity"] == pytest.approx(max(fb - run.front, run.front - fa)) and t["cells"] == 32
+    assert t["sensitivity"] == pytest.approx(max(fb - run.front, run.front - fa)) and t["cells"] == 16
     assert runout.threshold_sensitivity([run], "rear")["sensitivity"] == pytest.approx(max(run.rear - rb, ra - run.rear))
-    lag = _run("lagrangian", 32, 11.0, 7.0, 1.0)
+    lag = _run("lagrangian", 16, 11.0, 7.0, 1.0)
     assert lag.margin_levels is None and runout.threshold_sensitivity([lag], "front") is None
 
 
