@@ -92,7 +92,8 @@ from savage_hutter import physics
 __all__ = [
     "ON", "OFF", "TERM_CONSTANTS", "term", "plain_term", "curvature_term", "plain_curvature",
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL", "K_DUAL_UPDATE",
-    "FRICTION_NODE", "FRICTION_DUAL", "NO_SIGN_CHANGE", "dual_friction_sign_np",
+    "FRICTION_NODE", "FRICTION_DUAL", "FRICTION_PARTLY_HELD", "NO_SIGN_CHANGE", "dual_friction_sign_np",
+    "release_edge_np", "face_thickness_np",
     "nodal_masses_np",
     "viscous_accel_np", "shock_pressures_np", "shock_accel_np",
     "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "INVISCID", "MOVED", "FLOWED", "ENDGAME_UPDATES",
@@ -127,6 +128,7 @@ K_DUAL_UPDATE = 2.0
 # friction forms (last entry of the ``coulomb`` / ``variable`` tuples)
 FRICTION_NODE = 0.0
 FRICTION_DUAL = 1.0
+FRICTION_PARTLY_HELD = 2.0
 #: :func:`dual_friction_sign_np`'s value where u does not change sign inside the dual cell (Coulomb's rule)
 NO_SIGN_CHANGE = 2.0
 
@@ -532,6 +534,56 @@ def dual_friction_sign_np(u, mass, v_stop=0.0):
     return out
 
 
+@njit(cache=True, inline="always")
+def _release_edge(u, j, n):
+    """``FRICTION_PARTLY_HELD``: is interior boundary j (2 <= j <= n - 2) at a release edge? -1 where its
+    neighbour behind is at rest (cell j-1 held) and the one ahead moves away (``u_{j+1} > 0``), with ``u_j``
+    at rest or moving with it (``u_j >= 0``); +1 for the mirror image (cell j held, ``u_{j-1} < 0``,
+    ``u_j <= 0``); 0 elsewhere (:func:`release_edge_np`)."""
+    if j < 2 or j > n - 2:
+        return 0
+    if u[j - 1] == 0.0 and u[j + 1] > 0.0 and u[j] >= 0.0:
+        return -1
+    if u[j + 1] == 0.0 and u[j - 1] < 0.0 and u[j] <= 0.0:
+        return 1
+    return 0
+
+
+@njit(cache=True, inline="always")
+def _face_thickness(xi, h, j, side):
+    """The held cell's thickness at boundary j (its face at the release edge, ``side`` of
+    :func:`_release_edge`): the held cell's h extrapolated linearly from its centre to x_j along the slope
+    between its centre and its other neighbour's (the frozen wedge; not limited: :func:`face_thickness_np`)."""
+    ih = j - 1 if side < 0 else j
+    io = ih + side
+    ci = 0.5 * (xi[ih] + xi[ih + 1])
+    co = 0.5 * (xi[io] + xi[io + 1])
+    return h[ih] + (h[ih] - h[io]) / (ci - co) * (xi[j] - ci)
+
+
+def release_edge_np(u):
+    """Twin of ``_release_edge`` at every boundary (0 at the margins and next to them)."""
+    u = np.asarray(u, dtype=float)
+    n = u.size - 1
+    out = np.zeros(n + 1, dtype=np.int64)
+    if n < 4:
+        return out
+    j = np.arange(2, n - 1)
+    behind = (u[j - 1] == 0.0) & (u[j + 1] > 0.0) & (u[j] >= 0.0)
+    ahead = (u[j + 1] == 0.0) & (u[j - 1] < 0.0) & (u[j] <= 0.0)
+    out[2:n - 1] = np.where(behind, -1, np.where(ahead, 1, 0))
+    return out
+
+
+def face_thickness_np(xi, h, j, side):
+    """Twin of ``_face_thickness`` for one boundary."""
+    ih = j - 1 if side < 0 else j
+    io = ih + side
+    ci = 0.5 * (xi[ih] + xi[ih + 1])
+    co = 0.5 * (xi[io] + xi[io + 1])
+    return h[ih] + (h[ih] - h[io]) / (ci - co) * (xi[j] - ci)
+
+
 @njit(cache=True)
 def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
                 a, r, cz, dt_prev):
@@ -607,6 +659,8 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
         if var_on:  # Eq. (20) with x0, g from the current rear and front
             mu = _variable_mu(x, rear, front, variable[0], variable[1])
         aj = szj  # Eq. (3): gravity along the bed
+        kj = 0.0
+        q = 0.0
         if p_on:
             if j == 0:  # rear margin: one-sided, h = 0 at xi[0], h[0] at the first centre
                 grad = h[0] / (0.5 * (xi[1] - xi[0]))
@@ -654,11 +708,32 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
             lk = (_interp_sorted(curvature[0], curvature[2], hi)
                   - _interp_sorted(curvature[0], curvature[2], lo)) / (hi - lo)
         rj = _basal_resistance(u[j], zeta, lk, mu)
-        if ff == FRICTION_DUAL and 0 < j < n:
+        if ff != FRICTION_NODE and 0 < j < n:
             sj = _dual_friction_sign(u, mass, j, n, dt_prev * rj)
             if sj != NO_SIGN_CHANGE:  # u changes sign inside the dual cell: its mean kinetic friction
                 aj -= rj * sj
                 rj = 0.0
+            elif ff == FRICTION_PARTLY_HELD and p_on:
+                side = _release_edge(u, j, n)
+                if side != 0:  # a release edge: the dual cell's held half in static balance (see the docstring)
+                    hf = _face_thickness(xi, h, j, side)
+                    if hf > 0.0:
+                        hl = hf if side < 0 else h[j - 1]
+                        hr = h[j] if side < 0 else hf
+                        mj = _nodal_mass(mass, j, n)
+                        if pressure[3] == PRESSURE_ENERGY and u[j] != 0.0:
+                            gf = 0.5 * (hr + hl) * (hr - hl) / mj
+                        else:
+                            gf = (hr - hl) / (0.5 * (xi[j + 1] - xi[j - 1]))
+                        qf = pressure[0] * czj * gf
+                        wh = 0.5 * mass[j - 1] if side < 0 else 0.5 * mass[j]  # the held half
+                        wm = mj - wh  # the moving half
+                        if abs(wh * szj + mj * kj * (qf - q)) <= wh * rj:  # the held half can be held
+                            ap = aj + kj * (q - qf) - wh / mj * szj  # the moving half's forces over M_j
+                            rp = wm / mj * rj  # its kinetic friction
+                            if u[j] != 0.0 or -side * ap > rp:  # moving, or released away from the held cell
+                                aj = ap
+                                rj = rp
         if d_on:
             if j == 0:
                 hn = h[0]
@@ -675,6 +750,38 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
 _v_basal = np.vectorize(physics.basal_resistance, otypes=[float])
 _v_drag = np.vectorize(physics.drag_resistance, otypes=[float])
 _v_variable_mu = np.vectorize(physics.variable_mu, otypes=[float])
+
+
+def _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual):
+    """``FRICTION_PARTLY_HELD`` in the twin: at each release edge (:func:`release_edge_np`) outside ``dual``,
+    the forces of the moving half of the dual cell over M_j, where the held half can be held (see
+    :func:`node_forces`); ``a``, ``r`` after the friction, ``k``, ``q`` the node's K and its pressure factor."""
+    a, r = a.copy(), r.copy()
+    u = np.asarray(u, dtype=float)
+    n = xi.size - 1
+    edge = release_edge_np(u)
+    mj_all = nodal_masses_np(mass)
+    for j in np.flatnonzero((edge != 0) & ~dual):
+        side = int(edge[j])
+        hf = face_thickness_np(xi, h, j, side)
+        if not hf > 0.0:
+            continue
+        hl, hr = (hf, h[j]) if side < 0 else (h[j - 1], hf)
+        mj = mj_all[j]
+        if pressure[3] == PRESSURE_ENERGY and u[j] != 0.0:
+            gf = 0.5 * (hr + hl) * (hr - hl) / mj
+        else:
+            gf = (hr - hl) / (0.5 * (xi[j + 1] - xi[j - 1]))
+        qf = pressure[0] * np.cos(zeta[j]) * gf
+        wh = 0.5 * mass[j - 1] if side < 0 else 0.5 * mass[j]
+        wm = mj - wh
+        g = np.sin(zeta[j])
+        if abs(wh * g + mj * k[j] * (qf - q[j])) <= wh * r[j]:
+            ap = a[j] + k[j] * (q[j] - qf) - wh / mj * g
+            rp = wm / mj * r[j]
+            if u[j] != 0.0 or -side * ap > rp:
+                a[j], r[j] = ap, rp
+    return a, r
 
 
 def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
@@ -726,6 +833,8 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         kstar = np.clip(a / np.where(q != 0.0, q, 1.0), pressure[1], pressure[2])
         k = np.where(static, kstar, k)
         a = a - k * q
+    else:
+        k = q = np.zeros(n + 1)
     if visc is not None:
         a = a + viscous_accel_np(xi, u, mass, visc[0], visc[1])
     if shock is not None:
@@ -737,11 +846,13 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         mu = np.full(n + 1, coulomb[0])
     r = _v_basal(u, zeta, lk, mu)
     ff = coulomb[1] if coulomb is not None else variable[2]
-    if ff == FRICTION_DUAL:
+    if ff != FRICTION_NODE:
         s = dual_friction_sign_np(u, mass, dt_prev * r)
         dual = s != NO_SIGN_CHANGE
         a = np.where(dual, a - r * s, a)
         r = np.where(dual, 0.0, r)
+        if ff == FRICTION_PARTLY_HELD and pressure is not None:
+            a, r = _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual)
     if drag is not None:
         hn = np.empty(n + 1)
         hn[0] = h[0]

@@ -432,7 +432,7 @@ K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_update", "dissipative_h
 #: the shock viscosity c_q of each viscosity form when ``shock_viscosity`` is None (Shock viscosity)
 SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 0.5, "dissipative_h2": 0.0}
 #: the friction forms and their kernel codes (Friction of the dual cell)
-FRICTION_FORMS = {"node": K.FRICTION_NODE, "dual": K.FRICTION_DUAL}
+FRICTION_FORMS = {"node": K.FRICTION_NODE, "dual": K.FRICTION_DUAL, "partly_held": K.FRICTION_PARTLY_HELD}
 #: the friction form of each viscosity form when ``friction_form`` is None (Friction of the dual cell)
 FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "dual", "dissipative_h2": "node"}
 #: kernel steps between returns to Python (progress bar, step limit)
@@ -513,7 +513,7 @@ class Options:
         if self.friction_form is None:
             object.__setattr__(self, "friction_form", FRICTION_FORM_DEFAULTS[self.viscosity_form])
         if self.friction_form not in FRICTION_FORMS:
-            raise _option_error("friction_form", f"must be 'node' or 'dual', got {self.friction_form!r}")
+            raise _option_error("friction_form", f"must be 'node', 'dual' or 'partly_held', got {self.friction_form!r}")
 
 
 @dataclass(frozen=True, eq=False)
