@@ -60,6 +60,9 @@ CASES = [
     ("fig7", {"effects": {"drag": 0.02}}, "explicit", "paper", "paper", "node", 0.0, "dual"),
     ("pluss87", None, "explicit", "dissipative", "energy", "dual_update", 0.5, "dual"),  # the update gate (F35)
     ("fig8", None, "implicit", "dissipative", "energy", "dual_update", 0.5, "dual"),
+    ("pluss87", None, "explicit", "dissipative", "energy", "dual_update", 0.5, "partly_held"),  # F36, session 11
+    ("fig8", None, "implicit", "dissipative", "paper", "dual", 0.5, "partly_held"),
+    ("cap_plane", None, "explicit", "paper", "paper", "node", 0.0, "partly_held"),
 ]
 # (name, changes, viscosity, form, pressure, k_form, shock_viscosity, friction_form)
 CASES = [c + ("paper", "paper", "node", 0.0, "node")[len(c) - 3:] for c in CASES]
@@ -69,7 +72,8 @@ def _ids(c):
     return (f"{c[0]}-{c[2]}-{c[3]}" + ("-" + "-".join(f"{k}" for k in c[1]["effects"]) if c[1] else "")
             + ("-energy-pressure" if c[4] == "energy" else "") + ("-dual-k" if c[5] == "dual" else "")
             + ("-dual-update-k" if c[5] == "dual_update" else "")
-            + (f"-shock{c[6]:g}" if c[6] else "") + ("-dual-friction" if c[7] == "dual" else ""))
+            + (f"-shock{c[6]:g}" if c[6] else "") + ("-dual-friction" if c[7] == "dual" else "")
+            + ("-partly-held" if c[7] == "partly_held" else ""))
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -119,7 +123,7 @@ def test_terms_have_one_type_whatever_the_effects():
 
 @pytest.mark.parametrize("bad", [dict(mu=-0.1), dict(cfl=0.0), dict(cfl=1.5), dict(viscosity="crank"),
                                  dict(viscosity_form="none"), dict(pressure_form="dissipative"),
-                                 dict(friction_form="mean")])
+                                 dict(friction_form="mean"), dict(friction_form="partly")])
 def test_options_are_checked(bad):
     with pytest.raises(ValueError):
         mm.Options(**bad)
@@ -1171,3 +1175,97 @@ def test_dual_update_k_gate_and_defaults():
     k_gate[1:-1] = np.where(flows[1:-1], mean, k_node[1:-1])
     np.testing.assert_allclose(acc["dual_update", dtp], np.sin(zeta) - k_gate * q, rtol=1e-12, atol=1e-14)
     assert k_gate[3] != k_node[3] and k_gate[5] == k_node[5]
+
+
+# the partly held dual cell at a release edge (friction_form="partly_held", stress_findings.md F36 session-11 addendum)
+def test_release_edge_and_face_thickness_twins():
+    rng = np.random.default_rng(3)
+    for trial in range(200):
+        n = int(rng.integers(2, 16))
+        u = rng.standard_normal(n + 1) * 0.2
+        u[rng.uniform(size=n + 1) < 0.4] = 0.0
+        e = K.release_edge_np(u)
+        for j in range(n + 1):
+            assert e[j] == K._release_edge(u, j, n) if 2 <= j <= n - 2 else e[j] == 0
+            if e[j] != 0:  # one neighbour at rest, the other moving away from it, j at rest or with it
+                hb, mb = j + e[j], j - e[j]
+                assert u[hb] == 0.0 and u[mb] * (mb - j) > 0.0 and u[j] * (mb - j) >= 0.0
+    xi = np.array([0.0, 0.3, 0.5, 0.9, 1.0, 1.4])
+    h = 0.2 + 0.5 * (0.5 * (xi[1:] + xi[:-1]))  # linear in x: the extrapolation is exact
+    for j, side in ((2, -1), (3, -1), (2, 1), (3, 1)):
+        hf = K.face_thickness_np(xi, h, j, side)
+        assert hf == pytest.approx(0.2 + 0.5 * xi[j], rel=1e-14)
+        assert hf == K._face_thickness(xi, h, j, side)
+
+
+@pytest.mark.parametrize("pressure", ["paper", "energy"])
+def test_partly_held_dual_cell_at_a_release_edge(pressure):
+    """``friction_form="partly_held"``: at a release edge (boundary j with the neighbour on one side at rest, the
+    cell there held, and the other moving away; j at rest or moving with it) the held half of j's dual cell is
+    in static balance, so j feels the moving half only: its gravity, its kinetic friction ``w_m R``, the
+    pressure between the held cell's face (its h extrapolated along the slope from its other neighbour) and the
+    moving cell's centre, the viscous and shock terms, over ``M_j``. At rest it is released only where that
+    drives it away (``> w_m R``); elsewhere it is ``"dual"`` bit for bit, and the numba kernel equals its twin."""
+    scene = sh.scene_from_dict({  # F36's plane-cap-rear-rest-chain: a bed that holds a point at rest (R > g)
+        "name": "rest-edge", "units": "dimensionless", "scales": {"eps": 1.0},
+        "bed": {"type": "plane", "slope_deg": 11.0, "length": 6.0},
+        "material": {"bed_friction_deg": 11.25, "internal_friction_deg": 15.0},
+        "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 0.1},
+        "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, source="<test>")
+    n = 12
+    xi = np.linspace(0.0, 1.0, n + 1) + 0.005 * np.sin(np.arange(n + 1))  # non-uniform
+    xc = 0.5 * (xi[1:] + xi[:-1])
+    # a held wedge rising to boundary 8 (cells 0-7) and a drained stretch ahead: h peaks at the release edge
+    h = np.where(np.arange(n) < 8, 0.05 + 0.1 * xc, np.array([0.0] * 8 + [0.1, 0.08, 0.05, 0.02]))
+    mass = h * np.diff(xi)
+    moved = np.ones(n + 1, np.int8)
+    zeta = scene.bed.zeta(xi)
+    changed = 0
+    # edges: j with u_{j-1} = 0 and u_{j+1} > 0, u_j >= 0 (or the mirror image)
+    up = np.array([0.05, 0.1, 0.15, 0.2])
+    for u, edges, hh, xx in ((np.concatenate(([0.0] * 9, up)), [8, 9], h, xi),      # 8 at rest
+                             (np.concatenate(([0.0] * 8, [0.004], up)), [7, 8], h, xi),  # 8 moving slowly with 9
+                             (-np.concatenate(([0.0] * 9, up))[::-1], [3, 4], h[::-1], -xi[::-1])):  # mirrored
+        xi, h = xx, hh
+        mass = h * np.diff(xi)
+        out = {}
+        for ff in ("dual", "partly_held"):
+            terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", pressure_form=pressure,
+                                                     friction_form=ff, k_form="dual"))
+            a, r, cz = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+            K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz, 0.05)
+            a2, r2, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), 0.05)
+            np.testing.assert_allclose(a, a2, rtol=RTOL, atol=1e-14)
+            np.testing.assert_allclose(r, r2, rtol=RTOL, atol=1e-14)
+            out[ff] = a.copy(), r.copy(), terms
+        (ad, rd, td), (ap, rp, _) = out["dual"], out["partly_held"]
+        assert list(np.flatnonzero(K.release_edge_np(u))) == edges
+        others = np.ones(n + 1, bool)
+        others[edges] = False
+        assert np.all(ad[others] == ap[others]) and np.all(rd[others] == rp[others])
+        for j in edges:
+            side = int(K.release_edge_np(u)[j])
+            ih = j - 1 if side < 0 else j
+            hf = K.face_thickness_np(xi, h, j, side)
+            hm = h.copy()
+            hm[ih] = hf  # the pressure between the face and the moving cell's centre
+            am = K.node_forces_np(xi, u, hm, mass, moved, *td.bed, *td.force_args(), 0.05)[0][j]
+            mj = K.nodal_masses_np(mass)[j]
+            wh = 0.5 * mass[ih]
+            g = np.sin(zeta[j])
+            held_half = wh * g + mj * (ad[j] - am)  # its gravity and pressure
+            expect_a, expect_r = am - wh / mj * g, (mj - wh) / mj * rd[j]
+            if abs(held_half) > wh * rd[j] or (u[j] == 0.0 and -side * expect_a <= expect_r):
+                # the held half cannot be held, or the moving half does not drive j away: the block's forces
+                assert ap[j] == ad[j] and rp[j] == rd[j]
+            else:
+                assert ap[j] == pytest.approx(expect_a, rel=1e-12) and rp[j] == pytest.approx(expect_r, rel=1e-12)
+                changed += 1
+    assert changed >= 3  # the partly held reading applies at rest and in motion, and in the mirror image
+    # a deposit at rest: nothing changes
+    u0 = np.zeros(n + 1)
+    res = []
+    for ff in ("dual", "partly_held"):
+        terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", friction_form=ff))
+        res.append(K.node_forces_np(xi, u0, h, mass, moved, *terms.bed, *terms.force_args(), 0.05)[:2])
+    assert np.all(res[0][0] == res[1][0]) and np.all(res[0][1] == res[1][1])
