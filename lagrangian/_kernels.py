@@ -731,7 +731,7 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                         if abs(wh * szj + mj * kj * (qf - q)) <= wh * rj:  # the held half can be held
                             ap = aj + kj * (q - qf) - wh / mj * szj  # the moving half's forces over M_j
                             rp = wm / mj * rj  # its kinetic friction
-                            if u[j] != 0.0 or -side * ap > rp:  # moving, or released away from the held cell
+                            if -side * ap > rp:  # the moving half drives j away from the held cell
                                 aj = ap
                                 rj = rp
         if d_on:
@@ -779,7 +779,7 @@ def _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual):
         if abs(wh * g + mj * k[j] * (qf - q[j])) <= wh * r[j]:
             ap = a[j] + k[j] * (q[j] - qf) - wh / mj * g
             rp = wm / mj * r[j]
-            if u[j] != 0.0 or -side * ap > rp:
+            if -side * ap > rp:
                 a[j], r[j] = ap, rp
     return a, r
 

@@ -1201,17 +1201,20 @@ def test_release_edge_and_face_thickness_twins():
 @pytest.mark.parametrize("pressure", ["paper", "energy"])
 def test_partly_held_dual_cell_at_a_release_edge(pressure):
     """``friction_form="partly_held"``: at a release edge (boundary j with the neighbour on one side at rest, the
-    cell there held, and the other moving away; j at rest or moving with it) the held half of j's dual cell is
-    in static balance, so j feels the moving half only: its gravity, its kinetic friction ``w_m R``, the
-    pressure between the held cell's face (its h extrapolated along the slope from its other neighbour) and the
-    moving cell's centre, the viscous and shock terms, over ``M_j``. At rest it is released only where that
-    drives it away (``> w_m R``); elsewhere it is ``"dual"`` bit for bit, and the numba kernel equals its twin."""
-    scene = sh.scene_from_dict({  # F36's plane-cap-rear-rest-chain: a bed that holds a point at rest (R > g)
-        "name": "rest-edge", "units": "dimensionless", "scales": {"eps": 1.0},
-        "bed": {"type": "plane", "slope_deg": 11.0, "length": 6.0},
-        "material": {"bed_friction_deg": 11.25, "internal_friction_deg": 15.0},
-        "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 0.1},
-        "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, source="<test>")
+    cell there held, and the other moving away; j at rest or moving with it) where the held half of j's dual
+    cell is in static balance and the moving half drives j away (beyond its kinetic friction ``w_m R``), j feels
+    the moving half only: its gravity, that friction, the pressure between the held cell's face (its h
+    extrapolated along the slope from its other neighbour) and the moving cell's centre, the viscous and shock
+    terms, over ``M_j``. Elsewhere it is ``"dual"`` bit for bit, and the numba kernel equals its twin."""
+    def plane(slope_deg):  # F36's plane-cap-rear-rest-chain: a bed that holds a point at rest (R > g)
+        return sh.scene_from_dict({
+            "name": "rest-edge", "units": "dimensionless", "scales": {"eps": 1.0},
+            "bed": {"type": "plane", "slope_deg": slope_deg, "length": 6.0},
+            "material": {"bed_friction_deg": 11.25, "internal_friction_deg": 15.0},
+            "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 0.1},
+            "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, source="<test>")
+
+    scene, mirror = plane(11.0), plane(-11.0)
     n = 12
     xi = np.linspace(0.0, 1.0, n + 1) + 0.005 * np.sin(np.arange(n + 1))  # non-uniform
     xc = 0.5 * (xi[1:] + xi[:-1])
@@ -1219,18 +1222,19 @@ def test_partly_held_dual_cell_at_a_release_edge(pressure):
     h = np.where(np.arange(n) < 8, 0.05 + 0.1 * xc, np.array([0.0] * 8 + [0.1, 0.08, 0.05, 0.02]))
     mass = h * np.diff(xi)
     moved = np.ones(n + 1, np.int8)
-    zeta = scene.bed.zeta(xi)
     changed = 0
     # edges: j with u_{j-1} = 0 and u_{j+1} > 0, u_j >= 0 (or the mirror image)
     up = np.array([0.05, 0.1, 0.15, 0.2])
-    for u, edges, hh, xx in ((np.concatenate(([0.0] * 9, up)), [8, 9], h, xi),      # 8 at rest
-                             (np.concatenate(([0.0] * 8, [0.004], up)), [7, 8], h, xi),  # 8 moving slowly with 9
-                             (-np.concatenate(([0.0] * 9, up))[::-1], [3, 4], h[::-1], -xi[::-1])):  # mirrored
+    seen = {}
+    for u, edges, hh, xx, sc in ((np.concatenate(([0.0] * 9, up)), [8, 9], h, xi, scene),      # 8 at rest
+                                 (np.concatenate(([0.0] * 8, [0.004], up)), [7, 8], h, xi, scene),  # 8 moving with 9
+                                 (-np.concatenate(([0.0] * 9, up))[::-1], [3, 4], h[::-1], -xi[::-1], mirror)):
         xi, h = xx, hh
         mass = h * np.diff(xi)
+        zeta = sc.bed.zeta(xi)
         out = {}
         for ff in ("dual", "partly_held"):
-            terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", pressure_form=pressure,
+            terms = mm.build_terms(sc, mm.Options(viscosity_form="dissipative", pressure_form=pressure,
                                                      friction_form=ff, k_form="dual"))
             a, r, cz = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
             K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz, 0.05)
@@ -1255,13 +1259,16 @@ def test_partly_held_dual_cell_at_a_release_edge(pressure):
             g = np.sin(zeta[j])
             held_half = wh * g + mj * (ad[j] - am)  # its gravity and pressure
             expect_a, expect_r = am - wh / mj * g, (mj - wh) / mj * rd[j]
-            if abs(held_half) > wh * rd[j] or (u[j] == 0.0 and -side * expect_a <= expect_r):
+            if abs(held_half) > wh * rd[j] or -side * expect_a <= expect_r:
                 # the held half cannot be held, or the moving half does not drive j away: the block's forces
                 assert ap[j] == ad[j] and rp[j] == rd[j]
             else:
                 assert ap[j] == pytest.approx(expect_a, rel=1e-12) and rp[j] == pytest.approx(expect_r, rel=1e-12)
                 changed += 1
-    assert changed >= 3  # the partly held reading applies at rest and in motion, and in the mirror image
+        seen[edges[0]] = ap, rp
+    assert changed == 3  # at rest (8 of the first state), in motion (8 of the second), in the mirror image (4)
+    np.testing.assert_allclose(seen[3][0], -seen[8][0][::-1], rtol=1e-12)  # the mirror image of the first state
+    np.testing.assert_allclose(seen[3][1], seen[8][1][::-1], rtol=1e-12)
     # a deposit at rest: nothing changes
     u0 = np.zeros(n + 1)
     res = []
