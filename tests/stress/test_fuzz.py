@@ -444,13 +444,6 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                # session 10: a lagrangian-dissipative campaign (fuzzwide seed 1002, after 460 runs) on lag10 (F36)
                "plane-cap-rear-rest-chain": (_case(
                    _plane_bed(11.0), 11.25, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0), 16),
-               # session 11 (lag12, F36 session-11 addendum): the two F36 scenes at 22 cells, where the dissipative
-               # form fails with friction_form="partly_held" too (the scenes pass at their own 16)
-               "plane-cap-held-between-movers-22": (_case(
-                   _plane_bed(6.0), 0.0, 15.0, ("cap", 0.0, 2.0, 1.0), "active-passive", eps=1.0,
-                   variable_friction={"front_deg": 11.25, "rear_deg": 0.0}), 22),
-               "plane-cap-rear-rest-chain-22": (_case(
-                   _plane_bed(11.0), 11.25, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0), 22),
                # session 10: `python -m tests.stress.campaign lagrangian --examples 1000 --seed 1012` (after 214 runs)
                "chute-cap-delta-phi-wiggle": ({
                    "name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.3},
@@ -563,6 +556,18 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "16 / 20 / 24 / 32 / 48 cells. Found by a lagrangian-dissipative campaign (session 8, seed 82, 430 "
         "examples); NT 2, KT 3-4. shock_viscosity=0.5 passes it (4 / 3 / 3 / 3 / 4 / 4 / 2; lag8), not the paper "
         "form's default (test_shock_viscosity_closes_f34_rear_bores)"),
+    ("lagrangian-dissipative", "plane-cap-spread-wiggle"): (
+        "stress_findings.md F34 addenda (session 8, lag8; session 9, lag9, diagnosed, open at 16 cells): the "
+        "dissipative Lagrangian form, a cap against the wall on the 5 deg plane, eps 1, active-passive, variable "
+        "friction 0 deg at the front and 7.5 at the rear: the rear spreads upslope and comes to rest from the "
+        "stagnation point backwards, one dual cell at a time, and the pattern of h this leaves stays in the "
+        "spreading flow: at t = 6.6 a chain of signs (the rear margin cell, the held wedge, the kink at the "
+        "held/moving junction, its imprint ahead) alternates over 6 cells at 16 cells. Not the static balance "
+        "(the energy pressure at rest too: the same figures). friction_form='dual' (session 9: the stagnation "
+        "point no longer held as a block) leaves 2 / 5 / 6 / 5 / 4 / 3 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
+        "cells (failing at 16 alone of 8-24; 'node' 4 / 5 / 6 / 5 / 5 / 3 / 2, failing at 9, 16, 17); the "
+        "junction that grows by whole dual cells stays. Found by a lagrangian-dissipative campaign on lag8 "
+        "(seed 84, 405 examples)"),
     ("eulerian", "arc-near-threshold-cap"): (
         "stress_findings.md F31 family (open; session 9 addendum): a cap on the arc just inside its static threshold "
         "(delta 30.9 deg, isotropic, eps 0.01; its rear is held by its pressure gradient alone: the continuum static "
@@ -600,28 +605,26 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian-dissipative", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
         "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
+    ("lagrangian-dissipative", "plane-cap-held-between-movers"): (
+        "stress_findings.md F36 (session 10, lag11, open): the dissipative Lagrangian form, a cap of length 2 on the "
+        "6 deg plane, eps 1, active-passive, variable friction 0 deg at the rear and 11.25 at the front: the rear "
+        "slides upslope, the front down, and the stagnation region between them is held by friction and its "
+        "pressure gradient boundary by boundary (boundary 5 at t = 4.2-7.08, 4 at 5.16-9.0, 3 at 8.52-11.28, 16 "
+        "cells); cell 4 held whole while the cells ahead stretch leaves a bump of h (0.1826 beside 0.1727 and "
+        "0.1703 at t = 7.92): the second difference of h alternates over 6 cells at 16 cells; 4 / 4 / 6 / 6 / 6 / "
+        "6 / 6 / 8 / 8 / 8 / 8 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells, the same with k_form='dual'; NT and KT "
+        "pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1001)"),
     ("lagrangian", "plane-cap-held-between-movers"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 5 / 6 / 6 "
         "/ 6 / 6 / 7 / 6 / 8 / 8 / 8 / 6 / 7 / 4 at 8 / 12 / 16-24 / 32 / 48 cells"),
-    ("lagrangian-dissipative", "plane-cap-held-between-movers-22"): (
-        "stress_findings.md F36 session-11 addendum (lag12, open): the dissipative Lagrangian form, F36's "
-        "plane-cap-held-between-movers at 22 cells: with friction_form='partly_held' (the default since session 11: at a "
-        "release edge the held half of the dual cell in static balance) the scene passes at 16 (its own resolution) "
-        "and fails at 18, 22, 23 (alternation 6 at t = 9.24 at 22 cells); 4 / 6 / 4 / 4 / 6 / 5 / 4 / 4 / 6 / 6 / 4 / "
-        "4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells ('dual' 4 / 4 / 6 / 6 / 6 / 6 / 6 / 8 / 8 / 8 / 8 / 6 / 4). What is "
-        "left is the stopping edge: boundary 3 reverses and moves on where the fine solution holds it. NT and KT pass"),
-    ("lagrangian", "plane-cap-held-between-movers-22"): (
-        "stress_findings.md F36 (open): the Lagrangian paper form on plane-cap-held-between-movers at 22 cells "
-        "(alternation 8)"),
-    ("lagrangian-dissipative", "plane-cap-rear-rest-chain-22"): (
-        "stress_findings.md F36 session-11 addendum (lag12, open): the dissipative Lagrangian form, F36's "
-        "plane-cap-rear-rest-chain at 22 cells: with friction_form='partly_held' (the default since session 11) the "
-        "scene passes at 16 (its own resolution) and fails at 17 and 21-23 (alternation 6 at t = 10.8 at 22 cells); "
-        "4 / 5 / 5 / 6 / 4 / 4 / 4 / 6 / 6 / 6 / 4 / 4 / 2 at 8 / 12 / 16-24 / 32 / 48 cells ('dual' 4 / 5 / 7 / 7 / "
-        "7 / 8 / 6 / 6 / 5 / 5 / 5 / 4 / 2). NT and KT pass"),
-    ("lagrangian", "plane-cap-rear-rest-chain-22"): (
-        "stress_findings.md F36 (open): the Lagrangian paper form on plane-cap-rear-rest-chain at 22 cells "
-        "(alternation 7)"),
+    ("lagrangian-dissipative", "plane-cap-rear-rest-chain"): (
+        "stress_findings.md F36 (session 10, lag11, open): the dissipative Lagrangian form, a cap of length 1 on the "
+        "11 deg plane, delta 11.25 (just above the slope), eps 1, active-passive: the pile spreads, its rear comes "
+        "to rest from t ~ 4 one boundary at a time while the front flows on, and the sign chain runs from the "
+        "held wedge through the kink at the held/moving junction into the stretched cells ahead (lag9's "
+        "plane-cap-spread-wiggle family): alternation 7 at 16 cells; 4 / 5 / 7 / 7 / 7 / 8 / 6 / 6 / 5 / 5 / 5 / 4 "
+        "/ 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-21); isotropic pressure 7 at 16-24 (not the K "
+        "switch); NT and KT pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1002)"),
     ("lagrangian", "plane-cap-rear-rest-chain"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 6 / 7 / 7 "
         "/ 7 / 7 / 7 / 7 / 7 / 7 / 5 / 5 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-22)"),
@@ -730,16 +733,12 @@ def test_dual_update_k_closes_f35(case):
     passes every invariant at 16-24 and 32 cells; ``"dual"`` fails at the regression's own resolution.
     Measured (session 10), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: rest wiggle dual 2 / 4 / 4 /
     3 / 5 / 3 / 0 (6 at 17), dual_update 0 / 0 / 2 / 2 / 2 / 0 / 0; valley wiggle dual 0 / 3 / 6 / 4 / 4 / 6 /
-    3, dual_update 0 / 2 / 2 / 4 / 3 / 2 / 0. The control ("dual" fails) is taken with the session-10 friction
-    form ``friction_form="dual"``: with ``"partly_held"`` (the dissipative default since session 11, F36) the rest
-    wiggle with k_form "dual" passes at 17 too (2 / 4 / 3 / 3 / 3 / 3 / 2 / 0 at 8 / 12 / 16 / 17 / 20 / 24 / 32 /
-    48; "dual" friction 2 / 4 / 4 / 6 / 3 / 5 / 3 / 0)."""
+    3, dual_update 0 / 2 / 2 / 4 / 3 / 2 / 0."""
     data, own = REGRESSIONS[case]
     for cells in list(range(MIN_CELLS, 25)) + [32]:
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
     scene = sh.scene_from_dict(data, source="<fuzz>")
-    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", k_form="dual",
-                               friction_form="dual")
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", k_form="dual")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
@@ -758,10 +757,7 @@ def test_shock_viscosity_closes_f34_rear_bores(case):
     Session 10 (the dissipative form's k_form="dual_update", F35), dissipative c_q = 0 at 8 / 12 / 16-24 / 32 /
     48 cells: chute-cap-rear-bore 4 / 5 / 4 4 4 6 6 6 6 6 4 / 4 / 2 (the same with "dual"),
     profile-cap-rear-bore 6 / 5 / 4 6 3 4 3 4 3 3 2 / 2 / 2 ("dual": 6 / 5 / 6 6 6 4 4 4 4 4 3 / 2 / 2): the
-    control without the shock viscosity is taken at 17 cells for the profile scene (16 passes now), with the
-    session-10 friction form ``"dual"``: with ``"partly_held"`` (the dissipative default since session 11, F36)
-    profile-cap-rear-bore without the shock viscosity passes at 12-48 (6 / 5 / 5 4 3 3 3 3 2 3 4 / 2 / 2 at 8 /
-    12 / 16-24 / 32 / 48) and chute-cap-rear-bore still fails at 19-23 (4 / 5 / 4 4 4 6 6 6 6 6 4 / 4 / 2)."""
+    control without the shock viscosity is taken at 17 cells for the profile scene (16 passes now)."""
     import lagrangian.moving_mesh as mm
     assert mm.SHOCK_VISCOSITY_DEFAULTS["dissipative"] == 0.5 and mm.SHOCK_VISCOSITY_DEFAULTS["paper"] == 0.0
     data, _ = REGRESSIONS[case]
@@ -770,7 +766,7 @@ def test_shock_viscosity_closes_f34_rear_bores(case):
         fuzz_one("lagrangian", data, cells, {"shock_viscosity": 0.5}, energy=False)
     scene = sh.scene_from_dict(data, source="<fuzz>")
     res = _solve("lagrangian")(scene, 20 if case == "chute-cap-rear-bore" else 17, t_end=T_FUZZ,
-                               viscosity_form="dissipative", shock_viscosity=0.0, friction_form="dual")
+                               viscosity_form="dissipative", shock_viscosity=0.0)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     assert res.info["shock_viscosity"] == 0.0
 
@@ -799,11 +795,11 @@ def test_dual_friction_releases_the_stagnation_point():
     3.75 deg: the cap spreads on the 5 deg plane, its rear upslope. Under Coulomb's rule at the boundary
     (``friction_form="node"``) the boundary at the stagnation point (u_j = 0 between half-cells moving
     apart) is held as if its whole dual cell were at rest, the strains beside it jump, and h keeps the
-    pattern: the second difference alternates over 8 cells at 12 cells. ``"dual"`` (the mean kinetic friction of
-    the dual cell where u changes sign inside it; with the partly held dual cell, ``"partly_held"``, the
-    dissipative default since session 11) passes every invariant at 8-48 cells. Measured (session 9), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: node 5 / 8 / 7 /
+    pattern: the second difference alternates over 8 cells at 12 cells. ``"dual"`` (the dissipative default:
+    the mean kinetic friction of the dual cell where u changes sign inside it) passes every invariant at
+    8-48 cells. Measured (session 9), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: node 5 / 8 / 7 /
     6 / 4 / 3 / 2, dual 4 / 4 / 4 / 4 / 4 / 3 / 2. (The regression scene itself, with its variable friction,
-    failed at 16 cells with "dual"; it passes with "partly_held": test_partly_held_dual_cell_closes_f36_at_16_cells.)"""
+    still fails at 16 cells: its strict xfail.)"""
     data, _ = REGRESSIONS["plane-cap-spread-wiggle"]
     variant = {**data, "material": {**data["material"], "bed_friction_deg": 3.75},
                "effects": {k: v for k, v in data["effects"].items() if k != "variable_friction"}}
@@ -813,29 +809,7 @@ def test_dual_friction_releases_the_stagnation_point():
     scene = sh.scene_from_dict(variant, source="<fuzz>")
     res = solve(scene, 12, t_end=T_FUZZ, viscosity_form="dissipative", friction_form="node")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
-    assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "partly_held"
-
-
-def test_partly_held_dual_cell_closes_f36_at_16_cells():
-    """F36 session-11 addendum (stress_findings.md): the held region of a spreading cap shrinks by whole dual
-    cells, and its release edge comes late: the held cell is a frozen wedge, and the central difference of the
-    cells' means holds the edge boundary until the draining cell's mean has fallen to the held cell's. With
-    ``friction_form="partly_held"`` (the dissipative default since session 11: at a release edge the held half of
-    the dual cell is in static balance, and the boundary feels the moving half, with the pressure from the held
-    wedge's face) F36's two scenes and ``plane-cap-spread-wiggle`` pass at 16 cells (their regressions); with
-    ``"dual"`` (the session-10 default) each alternates over more than 5 cells there. Measured (session 11),
-    alternation at 8 / 12 / 16 / 17 / 18 / 19 / 20 / 21 / 22 / 23 / 24 / 32 / 48 cells, dual -> partly_held:
-    held-between-movers 4 4 6 6 6 6 6 8 8 8 8 6 4 -> 4 6 4 4 6 5 4 4 6 6 4 4 3; rear-rest-chain 4 5 7 7 7 8 6 6 5 5 5
-    4 2 -> 4 5 5 6 4 4 4 6 6 6 4 4 2; spread-wiggle 2 5 6 5 5 5 5 5 5 5 4 3 2 -> 2 3 4 4 3 4 4 4 3 4 4 2 2 (every
-    invariant at 16-24). The two F36 scenes still fail at some resolutions of 16-24 (their strict xfails at 22)."""
-    import lagrangian.moving_mesh as mm
-    assert mm.FRICTION_FORM_DEFAULTS["dissipative"] == "partly_held"
-    solve = _solve("lagrangian")
-    for case in ("plane-cap-held-between-movers", "plane-cap-rear-rest-chain", "plane-cap-spread-wiggle"):
-        data, cells = REGRESSIONS[case]
-        scene = sh.scene_from_dict(data, source="<fuzz>")
-        res = solve(scene, cells, t_end=T_FUZZ, viscosity_form="dissipative", friction_form="dual")
-        assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION, case
+    assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "dual"
 
 
 @pytest.mark.parametrize("cells", [18, 48, 96, 192])
