@@ -92,7 +92,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         F34's ``chute-cap-rear-bore`` and ``profile-cap-rear-bore``, and moves pluss87's front by 4e-3 at
         400 cells, 2e-4 at 3200), 0 with ``"dissipative_h2"``. Explicit (with its own step limit) in either
         viscosity mode. See :mod:`lagrangian.moving_mesh`, Shock viscosity (stress_findings.md F34).
-    friction_form : {None, "node", "dual"}
+    friction_form : {None, "node", "dual", "partly_held"}
         The basal (Coulomb) friction at the boundaries. ``"node"``: ``-R sgn(u_j)`` at the boundary with the
         stopping rule (the boundary's dual cell moves as one). ``"dual"``: the same wherever u has one sign
         on the boundary's dual cell; where it changes sign inside it (u linear in each interior cell), the
@@ -100,7 +100,10 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         stagnation point of a spreading pile the friction of the two halves moving apart cancels instead of
         holding the whole dual cell at rest. Its power stays <= 0. Where the other boundary of a half-cell
         is no faster than friction stops in one update (a deposit's stopping noise), Coulomb's rule is
-        kept. None (the default): ``"dual"`` with
+        kept. ``"partly_held"`` (an option): ``"dual"``, and at a release edge (a boundary with one neighbour
+        at rest and the other moving away) the held half of its dual cell in static balance, the boundary driven
+        by the moving half alone (its gravity, its kinetic friction, the pressure from the held cell's face),
+        where that drives it away (stress_findings.md F36, session-11 addendum). None (the default): ``"dual"`` with
         ``"dissipative"``, ``"node"`` otherwise (``moving_mesh.FRICTION_FORM_DEFAULTS``; the paper's scheme
         is unchanged). See :mod:`lagrangian.moving_mesh`, Friction of the dual cell (stress_findings.md F34,
         session-9 addendum).

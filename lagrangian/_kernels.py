@@ -21,7 +21,8 @@ Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`; ``on`` the 
                                                      :data:`PRESSURE_ENERGY`, ``kf`` :data:`K_NODE`,
                                                      :data:`K_DUAL` or :data:`K_DUAL_UPDATE` (below)
 ``coulomb``   ``(mu, ff, on)``                       constant tan delta; ``ff`` the friction form
-                                                     :data:`FRICTION_NODE` or :data:`FRICTION_DUAL`
+                                                     :data:`FRICTION_NODE`, :data:`FRICTION_DUAL` or
+                                                     :data:`FRICTION_PARTLY_HELD`
 ``variable``  ``(mu_f, mu_r, ff, on)``               Eq. (20) over the current pile; ``ff`` as above
 ``curvature`` ``(s, lam_kappa_segments, cum)``       curvature load lambda kappa u^2, lambda kappa
                                                      averaged over each boundary's dual cell
@@ -65,7 +66,14 @@ whose other boundary is slower than ``dt_prev R`` read with the boundary; elsewh
 ``FRICTION_NODE``: :func:`dual_friction_sign_np`, ``friction_form="dual"`` of :func:`lagrangian.solve`,
 stress_findings.md F34 session-9 addendum). :func:`node_forces` takes the previous step ``dt_prev`` for
 that bound (0 reads every half-cell; :func:`advance` passes its own; no default in the kernel: an omitted
-argument is another signature, another compile; the twin's default is 0).
+argument is another signature, another compile; the twin's default is 0). :data:`FRICTION_PARTLY_HELD` (2.0,
+``friction_form="partly_held"``, an option, stress_findings.md F36 session-11 addendum) is ``FRICTION_DUAL``
+and, at a release edge (:func:`release_edge_np`: an interior boundary 2 <= j <= n-2 with one neighbour at
+rest, the other moving away from it, j at rest or moving with it) where the held half of the dual cell is in
+static balance, the forces of the moving half alone over M_j: its gravity, its kinetic friction ``w_m R`` (as
+``r``), the pressure between the held cell's face thickness (:func:`face_thickness_np`) and the moving cell's
+centre, the viscous and shock terms; taken only where that drives j away from the held cell beyond ``w_m R``
+(see :mod:`lagrangian.moving_mesh`, The partly held dual cell).
 
 The ``shock`` term (``shock_viscosity`` of :func:`lagrangian.solve`, stress_findings.md F34) is a pressure
 ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` in every cell (the margin cells too), 0 where a cell extends;

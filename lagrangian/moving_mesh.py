@@ -206,6 +206,61 @@ Choices the paper leaves open, and why:
   same bit for bit with either: explicit, 100 / 200 cells, front 11.2633 / 11.2508, rear 7.5706 / 7.5792,
   stop 8.979 / 8.992, steps 2778 / 12716; implicit, 400 cells, 11.2338 / 7.5809 / 9.647 / 8507 steps. The
   time step plays no part in the mechanism (the node form's figures are the same with cfl 0.25 and 0.125).
+* **The partly held dual cell** (``friction_form="partly_held"``, an option, not a default: ``"dual"`` and the
+  release edge; session 11, stress_findings.md F36 session-11 addendum). Where a held region shrinks, its edge (the release edge)
+  moves through the material continuously; on the mesh a boundary is released when its drive exceeds R,
+  and that drive's pressure is the central difference of the two cells' means. At the edge the continuum h
+  has a kink: the held cell is a frozen wedge rising (or falling) to the edge, the cell beyond drains. The
+  mean of the held cell lies half a cell of wedge below its value at the edge, so the coarse pressure holds
+  the boundary until the draining cell's mean has fallen to the held cell's mean: the release comes late
+  (F36's ``plane-cap-rear-rest-chain``, 16 cells: boundary 5 at t = 3.84 against 3.1 in the 144-cell
+  solution at the same material point, 4 at 6.7 against 5.6, 3 after 12 against 10; at x_5 the fine
+  pressure falls from -0.21 to 0 within 0.36, the coarse one from -0.19 at 2.52 to 0 at 3.84), each late
+  release drains the cell ahead too long and holds the one behind too long, and h keeps the zigzag. The
+  release edge is where the held region cannot hold the material beyond it: a granular pile carries no
+  tension, so static friction on the held side does not hold back material that its own forces drive away;
+  only where the material beyond is driven into the held side does the dual cell act as one block. So at a
+  **release edge**, an interior boundary j (2 <= j <= n-2) whose neighbour on one side is at rest (the cell
+  there is held) and whose other neighbour moves away from it, j at rest or moving with it
+  (:func:`lagrangian._kernels.release_edge_np`), the dual cell is read as two halves: the held half is in
+  static balance (its gravity and the pressure between the held cell's centre and the face x_j, within its
+  static friction ``w_h R``); the face thickness is the held cell's h extrapolated to x_j along the slope
+  from its other neighbour (the frozen wedge; :func:`lagrangian._kernels.face_thickness_np`, not limited:
+  the peak at the edge is the physical profile, and a limiter to the two cells' range took the gain away);
+  the boundary then feels the moving half alone, over its lumped mass M_j: that half's gravity, its kinetic
+  friction ``w_m R`` (the resistance, with the stopping rule), the pressure between the face and the moving
+  cell's centre (in the pressure form of the boundary: Eq. (11)'s difference at rest, the energy form's
+  ``(h_m^2 - h_f^2) / (2 M_j)`` in motion), and the viscous and shock terms as they are. That reading is
+  taken only where it drives j away from the held cell beyond ``w_m R``; elsewhere, and wherever the held
+  half cannot be held, the forces are ``"dual"``'s bit for bit. A deposit at rest is unchanged (no
+  neighbour moves), and so is the end game's static test. Where the moving neighbour decelerates towards
+  rest (a deposit forming from behind), the reading does not drive j away and the edge keeps its full
+  friction: taken also there, it halved the friction of the boundary about to stop, the edge boundaries
+  stopped in pairs, and ``chute-cap-runout-wiggle`` failed at 17 cells (alternation 6; 3 without it). The
+  reading is not a potential force: where it acts the pressure forces do not sum to ``-dP/dxi`` (the held
+  half's pressure is balanced by its friction, not by the moving half); the fuzz's energy bound holds on
+  every regression scene at 16-24 cells. Measured (session 11), the fuzz's alternation, dissipative form, at
+  8 / 12 / 16 / 17 / 18 / 19 / 20 / 21 / 22 / 23 / 24 / 32 / 48 cells, ``"dual"`` -> ``"partly_held"``:
+  ``plane-cap-held-between-movers`` 4 / 4 / 6 / 6 / 6 / 6 / 6 / 8 / 8 / 8 / 8 / 6 / 4 -> 4 / 6 / 4 / 4 / 6 / 5 /
+  4 / 4 / 6 / 6 / 4 / 4 / 3; ``plane-cap-rear-rest-chain`` 4 / 5 / 7 / 7 / 7 / 8 / 6 / 6 / 5 / 5 / 5 / 4 / 2 -> 4 /
+  5 / 5 / 6 / 4 / 4 / 4 / 6 / 6 / 6 / 4 / 4 / 2; ``plane-cap-spread-wiggle`` 2 / 5 / 6 / 5 / 5 / 5 / 5 / 5 / 5 /
+  5 / 4 / 3 / 2 -> 2 / 3 / 4 / 4 / 3 / 4 / 4 / 4 / 3 / 4 / 4 / 2 / 2; ``plane-cap-spread-375`` 4 at 8-24 (5 at
+  19) / 3 / 2 -> 2-4 / 3 / 2. The paper's scheme with it (not its default): held-between-movers 5 / 6 / 6 / 6 / 6 /
+  7 / 6 / 8 / 8 / 8 / 6 / 7 / 4 -> 4 / 6 / 6 / 4 / 6 / 4 / 6 / 4 / 4 / 4 / 4 / 4 / 3, rear-rest-chain 6 / 7 / 7 / 7
+  / 7 / 7 / 7 / 7 / 7 / 5 / 5 / 4 / 3 -> 5 / 5 / 4 / 6 / 5 / 6 / 5 / 4 / 4 / 4 / 6 / 4 / 2, spread-375 5 / 8 / 7 /
+  6 / 7 / 7 / 6 / 6 / 5 / 5 / 5 / 3 / 2 -> 4 / 6 / 4 / 4 / 4 / 4 / 4 / 3 / 4 / 4 / 2 / 2 / 2. What is left is the
+  stopping edge: in held-between-movers boundary 3 (16 cells) reverses at t = 6.3 and moves on at 0.02-0.03
+  until 8.5 where the 144-cell solution holds the same material point from 6.5 (there the material just
+  behind it turns first and compresses against it, K_pass; the coarse cell behind still extends as a whole).
+  **Why it is not the default**: a fuzz campaign with it (seed 1203, after 435 runs) found a cap on the 5 deg
+  plane that friction holds (delta 7.5, eps 0.3) whose front creeps to rest: the face extrapolated through the
+  cap's top drives the edge boundary on (a stopping edge read as a release edge: the boundary moving at 0.005
+  behind one at 0.018, its ``"dual"`` drive 0.097 against R = 0.131, the moving half's 0.077 against 0.069),
+  the edge stick-slips, and h alternates over 6 cells at 16 cells (2 / 4 / 6 / 4 / 4 / 5 / 5 / 4 / 4 / 3 / 2 /
+  2 / 0 at 8 / 12 / 16-24 / 32 / 48; ``"dual"`` 3 / 3 / 3 / 3 / 3 / 3 / 2 / 2 / 2 / 2 / 2 / 2 / 0). A gate on the
+  material beyond accelerating away cures that cap and breaks ``plane-cap-rear-rest-chain`` (7 at 16 cells,
+  failing at 16 and 19-24): the release edge keeps moving back while the material ahead decelerates. The
+  paper's scheme keeps ``"node"``; ``test_partly_held_dual_cell_option`` holds these figures.
 * **Shock viscosity** (``shock_viscosity``, c_q). A bore narrower than the cells (the viscous width
   ``2 mu / [u]`` of mu = 0.02 is 0.03 where the frictionless rear of F34's ``chute-cap-rear-bore`` slides at
   [u] ~ 1.3 into the slow pile, against cells of 0.13-0.5 at 16 cells) rings: h behind it alternates. The
@@ -473,8 +528,10 @@ class Options:
         0 switches it off; **Shock viscosity**). None: the viscosity form's default,
         :data:`SHOCK_VISCOSITY_DEFAULTS` (the attribute then holds that number).
     friction_form : str or None
-        ``"node"`` (Coulomb's friction at the boundary, the dual cell moving as one) or ``"dual"`` (the mean
-        kinetic friction of the dual cell where u changes sign inside it; **Friction of the dual cell**).
+        ``"node"`` (Coulomb's friction at the boundary, the dual cell moving as one), ``"dual"`` (the mean
+        kinetic friction of the dual cell where u changes sign inside it; **Friction of the dual cell**) or
+        ``"partly_held"`` (``"dual"``, and at a release edge the held half of the dual cell in static balance;
+        **The partly held dual cell**, an option).
         None: the viscosity form's default, :data:`FRICTION_FORM_DEFAULTS` (the attribute then holds it).
     """
 

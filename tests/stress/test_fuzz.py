@@ -444,6 +444,11 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                # session 10: a lagrangian-dissipative campaign (fuzzwide seed 1002, after 460 runs) on lag10 (F36)
                "plane-cap-rear-rest-chain": (_case(
                    _plane_bed(11.0), 11.25, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=1.0), 16),
+               # session 11 (lag12): `python -m tests.stress.campaign lagrangian-dissipative --examples 2000 --seed
+               # 1202` (after 1294 runs) on lag12 with friction_form="partly_held"; it fails with "dual" (the default) too
+               "chute-box-held-middle-wiggle": (_case(
+                   _chute(20.0, 3.0, 1.0), 0.0, 28.5, ("box", 0.0, 2.0, 1.0), "active-passive", eps=0.3,
+                   variable_friction={"front_deg": 0.0, "rear_deg": 21.375}), 16),
                # session 10: `python -m tests.stress.campaign lagrangian --examples 1000 --seed 1012` (after 214 runs)
                "chute-cap-delta-phi-wiggle": ({
                    "name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.3},
@@ -625,6 +630,19 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "plane-cap-spread-wiggle family): alternation 7 at 16 cells; 4 / 5 / 7 / 7 / 7 / 8 / 6 / 6 / 5 / 5 / 5 / 4 "
         "/ 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-21); isotropic pressure 7 at 16-24 (not the K "
         "switch); NT and KT pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1002)"),
+    ("lagrangian-dissipative", "chute-box-held-middle-wiggle"): (
+        "stress_findings.md F36 session-11 addendum (lag12, open, not diagnosed): the dissipative Lagrangian form, a "
+        "box on the 20 deg chute, eps 0.3, active-passive, variable friction 0 deg at the front and 21.375 at the rear "
+        "(its rear margin held from the start): on the run-out a region in the middle of the pile comes to rest from "
+        "t ~ 9.3 while the rear still slides into it and the frictionless front slides away, and h in the held "
+        "region alternates over 7 cells at 16 cells. 5 / 5 / 7 / 4 / 4 / 5 / 3 / 3 / 4 / 5 / 2 / 4 / 2 at 8 / 12 / "
+        "16-24 / 32 / 48 cells, failing at 16 alone of 16-24 (friction_form='partly_held' 5 / 5 / 6 / 4 / 4 / 4 / 5 / 2 "
+        "/ 3 / 4 / 4 / 3 / 3); NT and KT pass. Probably F36's family (a held region inside a flowing pile, here with a "
+        "stopping edge). Found by a lagrangian-dissipative campaign on lag12 with friction_form='partly_held' "
+        "(session 11, seed 1202, after 1294 runs)"),
+    ("lagrangian", "chute-box-held-middle-wiggle"): (
+        "stress_findings.md F36 session-11 addendum (lag12, open): the Lagrangian paper form on the same scene: "
+        "alternation 7 / 7 / 9 / 7 / 7 / 7 / 6 / 6 / 6 at 16-24 cells"),
     ("lagrangian", "plane-cap-rear-rest-chain"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 6 / 7 / 7 "
         "/ 7 / 7 / 7 / 7 / 7 / 7 / 5 / 5 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-22)"),
@@ -810,6 +828,35 @@ def test_dual_friction_releases_the_stagnation_point():
     res = solve(scene, 12, t_end=T_FUZZ, viscosity_form="dissipative", friction_form="node")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "dual"
+
+
+#: a cap on the 5 deg plane that friction holds (delta 7.5), eps 0.3: a campaign find of session 11 (seed 1203,
+#: after 435 runs) with friction_form="partly_held", which "dual" passes at 16-24 (F36 session-11 addendum)
+PARTLY_HELD_CREEP_CAP = _case(_plane_bed(5.0), 7.5, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=0.3)
+
+
+def test_partly_held_dual_cell_option():
+    """F36 session-11 addendum (stress_findings.md): the held region of a spreading cap shrinks by whole dual
+    cells, and its release edge comes late: the held cell is a frozen wedge, and the central difference of the
+    cells' means holds the edge boundary until the draining cell's mean has fallen to the held cell's.
+    ``friction_form="partly_held"`` (an option: at a release edge the held half of the dual cell in static
+    balance, the boundary driven by the moving half, with the pressure from the held wedge's face) passes F36's
+    two scenes and ``plane-cap-spread-wiggle`` at their 16 cells (every invariant), where ``"dual"`` fails (their
+    strict xfails). It is not the default: on a cap whose front creeps to rest on a bed that holds it, the face
+    extrapolated through the cap's top drives the edge boundary on (a stopping edge read as a release edge), the
+    edge stick-slips and h alternates over 6 cells at 16 cells, where ``"dual"`` passes. Measured (session 11),
+    alternation at 8 / 12 / 16 / 17 / 18 / 19 / 20 / 21 / 22 / 23 / 24 / 32 / 48 cells, dual -> partly_held:
+    held-between-movers 4 4 6 6 6 6 6 8 8 8 8 6 4 -> 4 6 4 4 6 5 4 4 6 6 4 4 3; rear-rest-chain 4 5 7 7 7 8 6 6 5 5 5
+    4 2 -> 4 5 5 6 4 4 4 6 6 6 4 4 2; spread-wiggle 2 5 6 5 5 5 5 5 5 5 4 3 2 -> 2 3 4 4 3 4 4 4 3 4 4 2 2; the
+    creeping cap 3 3 3 3 3 3 2 2 2 2 2 2 0 -> 2 4 6 4 4 5 5 4 4 3 2 2 0."""
+    options = {"viscosity_form": "dissipative", "friction_form": "partly_held"}
+    for case in ("plane-cap-held-between-movers", "plane-cap-rear-rest-chain", "plane-cap-spread-wiggle"):
+        data, cells = REGRESSIONS[case]
+        fuzz_one("lagrangian", data, cells, options, energy=True)
+    fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, 16, {"viscosity_form": "dissipative"}, energy=True)
+    scene = sh.scene_from_dict(PARTLY_HELD_CREEP_CAP, source="<fuzz>")
+    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options)
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
 @pytest.mark.parametrize("cells", [18, 48, 96, 192])
