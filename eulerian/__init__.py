@@ -393,8 +393,8 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
           scheme: str = "nt", limiter: str = "minmod", cfl: float = 0.45, progress: bool = False,
           storage: str | Path | None = None, *, beta_gradient: str = "source", window: bool = True,
           h_dry: float = 1e-8, h_front: float = 1e-4, h_rest: float = 1e-4, strain_min: float = 1e-3,
-          k_slope: str | None = None, outlet: str = "outflow", specialize: bool = False,
-          t_max: float = 100.0, dt_out: float = 0.1, max_steps: int = 5_000_000) -> sh.Result:
+          k_slope: str | None = None, outlet: str = "outflow", nt_projection: str = "memory",
+          specialize: bool = False, t_max: float = 100.0, dt_out: float = 0.1, max_steps: int = 5_000_000) -> sh.Result:
     """Solve the conservative Savage-Hutter equations (Eqs. 2-3 of HSN89, NOTES.md) with NOC/TVD finite volumes.
 
     Parameters
@@ -439,6 +439,13 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         The lower end of the grid: ``"outflow"`` (default), what crosses it has left the bed and nothing
         re-enters; ``"transmissive"``, the state at the end continues beyond it (a uniform layer that
         flows in from below, as in the shock test). See the module docstring, "Boundaries".
+    nt_projection : {"memory", "limited"}
+        NT only: how the pair's second half step projects the staggered cells back onto the base grid.
+        ``"memory"`` (default): its slopes blend the limited slope with the one that gives back the base
+        cells' halves, by the local Courant number, so NT's numerical diffusion goes as the local speed
+        and a pile at rest or creeping keeps its volume where it is (``eulerian._kernels._nt_memory``;
+        stress_findings.md F29/F31, nt12 addendum). ``"limited"``: the limited slope, the scheme before
+        session 11 (its diffusion goes as dx^2/dt wherever a slope is limited).
     specialize : bool
         Compile the march for this scene's combination of scheme, limiter and effects, with every
         effect test a compile-time constant (``eulerian._kernels.advance_for``): KT about 20-30 %
@@ -485,11 +492,13 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         raise _bad("k_slope", f"must be one of {sorted(K.K_SLOPES)}, got {k_slope!r}")
     if not isinstance(outlet, str) or outlet not in K.OUTLETS:
         raise _bad("outlet", f"must be one of {sorted(K.OUTLETS)}, got {outlet!r}")
+    if not isinstance(nt_projection, str) or nt_projection not in K.NT_PROJECTIONS:
+        raise _bad("nt_projection", f"must be one of {sorted(K.NT_PROJECTIONS)}, got {nt_projection!r}")
     if not isinstance(specialize, (bool, np.bool_)):
         raise _bad("specialize", f"must be True or False, got {specialize!r}")
     opts = Options(scheme=scheme, limiter=limiter, cfl=cfl, beta_gradient=beta_gradient, window=window,
                    h_dry=h_dry, h_front=h_front, max_steps=max_steps, strain_min=strain_min, h_rest=h_rest,
-                   k_slope=k_slope, outlet=outlet)
+                   k_slope=k_slope, outlet=outlet, nt_projection=nt_projection)
     if t_end is None:
         t_end = scene.run.t_end
     times, t_final, to_rest = _output_times(t_end, output_times, t_max, dt_out)
@@ -534,7 +543,8 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
     info = {
         "scheme": scheme, "limiter": limiter, "cfl": cfl, "beta_gradient": beta_gradient,
         "window": window, "h_dry": h_dry, "h_front": h_front, "h_rest": h_rest, "strain_min": strain_min,
-        "k_slope": opts.k_slope_used, "outlet": outlet, "specialize": bool(specialize),
+        "k_slope": opts.k_slope_used, "outlet": outlet, "nt_projection": nt_projection,
+        "specialize": bool(specialize),
         "dx": setup.dx, "n_cells_grid": n, "grid_length": setup.length,
         "steps": steps,
         "output_steps": int(march.ist[K.ST_PARTIAL]),

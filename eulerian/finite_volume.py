@@ -78,6 +78,14 @@ class Options:
         the TVD-limited slope of the reconstruction (0, hence K_act, at every local extremum of u).
         None: the scheme's default, ``"central"`` for NT and ``"limited"`` for KT (with central K the
         KT deposits keep an odd-even velocity mode and do not come to rest; stress_findings.md F17).
+    nt_projection : {"memory", "limited"}
+        NT's projection of the staggered cells back onto the base grid
+        (:func:`eulerian._kernels._nt_memory`). ``"memory"``: the staggered slopes blend the limited
+        slope with the one that gives back the base cells' halves, by the local Courant number, so
+        the pair's numerical diffusion goes as the local speed and a pile at rest keeps its volume
+        where it is (stress_findings.md F29/F31, nt12 addendum). ``"limited"``: the limited slope
+        (the scheme before session 11; its diffusion goes as dx^2/dt wherever a slope is limited).
+        KT ignores it.
     """
 
     scheme: str = "nt"
@@ -92,6 +100,7 @@ class Options:
     h_rest: float = 1e-4
     k_slope: str | None = None
     outlet: str = "outflow"
+    nt_projection: str = "memory"
 
     @property
     def k_slope_used(self) -> str:
@@ -119,6 +128,8 @@ class Options:
             raise ValueError(f"k_slope must be one of {sorted(K.K_SLOPES)} or None, got {self.k_slope!r}")
         if self.outlet not in K.OUTLETS:
             raise ValueError(f"outlet must be one of {sorted(K.OUTLETS)}, got {self.outlet!r}")
+        if self.nt_projection not in K.NT_PROJECTIONS:
+            raise ValueError(f"nt_projection must be one of {sorted(K.NT_PROJECTIONS)}, got {self.nt_projection!r}")
         if self.max_steps < 1:
             raise ValueError("max_steps must be positive")
 
@@ -217,6 +228,7 @@ def build(scene: sh.Scene, cells: int, options: Options) -> Setup:
     par[K.P_HREST] = options.h_rest
     par[K.P_KSLOPE] = K.K_SLOPES[options.k_slope_used]
     par[K.P_OUTLET] = K.OUTLETS[options.outlet]
+    par[K.P_NTPROJ] = K.NT_PROJECTIONS[options.nt_projection]
     code = K.make_code(K.SCHEMES[options.scheme], K.LIMITERS[options.limiter], pressure,
                        0 if cf is not None else 1, int(bool(fr.curvature)), int(dr is not None),
                        K.BETA_GRADIENT[options.beta_gradient])
