@@ -2477,9 +2477,12 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     return h1, q1, dt, dt * fh[-1], drive, r, amax
 
 
-def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, geoB, par, rear, front, flowed=None):
+def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, geoB, par, rear, front, flowed=None,
+               memory=None):
     """Twin of :func:`nt_half`; returns (hB, qB, flim, half_r, half_l) as full-size arrays (B cells jlo..jhi).
-    ``flowed``: the base cells that have flowed (None: every cell)."""
+    ``flowed``: the base cells that have flowed (None: every cell). ``memory`` (nt_projection "memory"):
+    off = 0, an array the staggered cells' memory slopes are written into (the kernel's ``w[3]``);
+    off = -1, those slopes (None: zeros)."""
     lim = (code // 100000) % 10
     bg = code % 10
     dx = par[P_DX]
@@ -2532,10 +2535,19 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     hp[k], qp[k] = hpk, qpk
     Fph[k] = qpk
     Fpq[k] = qpk * up + 0.5 * bt[k] * hpk * hpk
+    ph, pq = sh, sq
+    if par[P_NTPROJ] != 0.0:
+        if off == 0:
+            if memory is not None:
+                kk = np.arange(k0, k1)
+                memory[kk] = 2.0 * (h[kk + 1] - h[kk]) - 0.5 * (sh[kk] + sh[kk + 1])
+        else:
+            ph, pq = nt_memory_np(code, h, uc, sh, sq, np.zeros(N) if memory is None else memory, k0, k1, umax,
+                                  geoA, par)
     th = np.zeros(N)
     j = np.arange(jlo - 1, jhi + 2)
     a, b = j + off, j + off + 1
-    c = 0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b])
+    c = 0.5 * (h[a] + h[b]) + 0.125 * (ph[a] - ph[b])
     o = lam * (np.maximum(Fph[b], 0.0) + np.maximum(-Fph[a], 0.0))
     with np.errstate(divide="ignore", invalid="ignore"):
         th[j] = np.where(o <= c, 1.0, c / np.where(o > 0, o, 1.0) * (1.0 - 1e-12))
@@ -2547,13 +2559,13 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     Fpq[kk] = np.where(f < 1.0, pk + f * (Fpq[kk] - pk), Fpq[kk])
     half_r = np.zeros(N)
     half_l = np.zeros(N)
-    half_r[kk] = 0.5 * h[kk] + 0.125 * sh[kk]
-    half_l[kk] = 0.5 * h[kk] - 0.125 * sh[kk]
+    half_r[kk] = 0.5 * h[kk] + 0.125 * ph[kk]
+    half_l[kk] = 0.5 * h[kk] - 0.125 * ph[kk]
     j = np.arange(jlo, jhi + 1)
     a, b = j + off, j + off + 1
-    h0 = 0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b])
+    h0 = 0.5 * (h[a] + h[b]) + 0.125 * (ph[a] - ph[b])
     hn = np.maximum(h0 - lam * (flim[b] - flim[a]), 0.0)
-    qa = 0.5 * (q[a] + q[b]) + 0.125 * (sq[a] - sq[b])
+    qa = 0.5 * (q[a] + q[b]) + 0.125 * (pq[a] - pq[b])
     hbar = 0.5 * (h0 + hn)
     drive = -(Fpq[b] - Fpq[a]) / dx + hbar * geoB[2, j]
     if bg == 1:
@@ -2570,3 +2582,29 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
     qB = np.zeros(N)
     hB[j], qB[j] = hn, qn
     return hB, qB, flim, half_r, half_l
+
+
+def nt_memory_np(code, h, uc, sh, sq, mh, k0, k1, umax, geo, par):
+    """Twin of :func:`_nt_memory`: returns the projection slopes (ph, pq) of the staggered cells k0..k1
+    (and their mirror images), full-size arrays equal to ``sh``, ``sq`` elsewhere."""
+    N = h.size
+    hf = par[P_HFRONT]
+    bf = par[P_EPS] * max(par[P_KACT], par[P_KPASS]) if (code // 10000) % 10 != 0 else 0.0
+    a = np.abs(uc) + np.sqrt(bf * geo[3] * np.maximum(h, 0.0))
+    au = np.abs(uc)
+    k = np.arange(max(k0, G - 1), k1 + 1)
+    kinked = ((k <= G) & (h[G - 1] < h[G])) | (h[k - 1] <= hf) | (h[k] <= hf) | (h[k + 1] <= hf)
+    al = np.where(kinked, np.maximum(np.maximum(au[k - 1], au[k]), au[k + 1]),
+                  np.maximum(np.maximum(a[k - 1], a[k]), a[k + 1]))
+    amx = 0.5 * umax
+    wt = np.minimum(al / amx, 1.0) if amx > 0.0 else np.ones(k.size)
+    ph = sh.copy()
+    pq = sq.copy()
+    p = mh[k] + wt * (sh[k] - mh[k])
+    p = np.clip(p, -4.0 * h[k], 4.0 * h[k])
+    ph[k] = p
+    pq[k] = sq[k] + uc[k] * (p - sh[k])
+    km = np.arange(k0, min(k1 + 1, G - 1))
+    ph[km] = -ph[2 * (G - 1) - km]
+    pq[km] = pq[2 * (G - 1) - km]
+    return ph, pq

@@ -224,17 +224,26 @@ def test_nt_half_twin(kind, k_slope):
         n, N = setup.n, h.size
         # cells that have flowed (the limiter's h slope) and not (the MC slope, F31): at random, and all
         for flowed in (rng.random(N) < 0.5, np.ones(N, dtype=np.bool_)):
+            mem = np.zeros(N)      # nt_projection "memory": the memory slopes of off = 0, read by off = -1
             for off in (0, -1):
                 # off = 0: base -> staggered (frozen cells kept); -1: staggered -> base
                 jlo, jhi = (K.G - 1, K.G + n - 1) if off == 0 else (K.G, K.G + n - 1)
                 hB, qB = np.zeros(N), np.zeros(N)
                 w = np.zeros((18, N))
+                if off == -1:
+                    w[3] = memk
                 hr, hl, fl = np.zeros(N), np.zeros(N), np.zeros(N)
                 dt, umax = 0.2 * setup.dx, 3.0
                 bad, clipped = K.nt_half(setup.code, h, q, hB, qB, frozen, flowed, off == 0, jlo, jhi, off, dt, umax,
                                          setup.geo, setup.geos, setup.par, w, hr, hl, fl, 1.0, 2.5)
                 hBn, qBn, fln, hrn, hln = K.nt_half_np(setup.code, h, q, frozen, off == 0, jlo, jhi, off, dt, umax,
-                                                       setup.geo, setup.geos, setup.par, 1.0, 2.5, flowed)
+                                                       setup.geo, setup.geos, setup.par, 1.0, 2.5, flowed,
+                                                       memory=mem)
+                if off == 0:
+                    memk = w[3].copy()
+                    ks = slice(jlo - 1, jhi + 2)
+                    np.testing.assert_allclose(memk[ks], mem[ks], rtol=1e-13, atol=1e-15)
+                    assert np.any(mem[ks] != 0.0)
                 sl = slice(jlo, jhi + 1)
                 assert bad == -1 and clipped == 0.0
                 np.testing.assert_allclose(hB[sl], hBn[sl], rtol=1e-13, atol=1e-15)
@@ -714,8 +723,9 @@ def test_nt_projection_of_a_parabolic_flank(flowed):
     the faces of the flanks; the cells at the top and the margin cells themselves move at most a small
     fraction of that. With the run's minmod slopes (cells that have flowed) every flank face carries a
     quarter of the second difference towards the margin: the transport that carried a creeping pile
-    down its thickness gradient whatever its velocity."""
-    setup = fv.build(_scene("cap"), 20, fv.Options(scheme="nt"))
+    down its thickness gradient whatever its velocity. (The limited projection, ``nt_projection =
+    "limited"``; the default's memory removes the rest: test_nt_memory_projection_at_rest.)"""
+    setup = fv.build(_scene("cap"), 20, fv.Options(scheme="nt", nt_projection="limited"))
     N, n, G = setup.h0.size, setup.n, K.G
     dx = setup.dx
     # the cap over cells 2 .. 17 (the margins at faces 2 and 18): exact cell averages of 1 - x^2
@@ -744,6 +754,61 @@ def test_nt_projection_of_a_parabolic_flank(flowed):
         np.testing.assert_allclose(T[2:8], -d2 / 8.0, rtol=1e-9)     # faces 2 | 3 ... 7 | 8: towards the rear
         np.testing.assert_allclose(T[11:17], d2 / 8.0, rtol=1e-9)    # faces 11 | 12 ... 16 | 17: the front
 
+
+
+@pytest.mark.parametrize("kind", ["cap", "no_pressure"])
+@pytest.mark.parametrize("wall", [False, True])
+def test_nt_memory_projection_at_rest(kind, wall):
+    """nt_projection "memory" (the default; stress_findings.md F29/F31, nt12 addendum): the pair's
+    projection onto the staggered grid and back, with no flux (dt -> 0), on a cap at rest whose slopes
+    are limited at the margins, at the top and (``wall``) at the mirror's flat wall cell, a cap's rear on
+    the wall. The net volume through a base face over the pair, ``T = R_i - L^s_i``, is
+    ``w (S - M)/8`` with S the limited staggered slope, M the memory slope (the base halves back) and w
+    the local Courant number over the pair's: no volume crosses a face where nothing moves and there is
+    no pressure wave speed (no earth pressure), nor at a margin or at the wall's kink (only |u| counts
+    there); with the limited (minmod) projection the flank faces carry an eighth of the second difference
+    (0.4 % of the cap's peak) per pair."""
+    G = K.G
+    n = 20
+    edges = (np.arange(n + 1) - (8.0 if wall else 10.0)) / 8.0    # the rear margin on the wall, or at cell 2
+    prim = np.clip(edges, -1.0, 1.0) - np.clip(edges, -1.0, 1.0) ** 3 / 3.0
+
+    def transfer(projection):
+        setup = fv.build(_scene(kind), n, fv.Options(scheme="nt", nt_projection=projection))
+        N = setup.h0.size
+        h = np.zeros(N)
+        h[G:G + n] = np.diff(prim) * 8.0
+        q = np.zeros(N)
+        K.fill_ghosts(h, q, n, True)
+        frozen = np.zeros(N, dtype=np.bool_)
+        fl = np.ones(N, dtype=np.bool_)
+        dt, umax = 1e-12 * setup.dx, 1.0
+        mem = np.zeros(N)
+        hs, qs, _, half_r, _ = K.nt_half_np(setup.code, h, q, frozen, True, G - 1, G + n - 1, 0, dt, umax,
+                                            setup.geo, setup.geos, setup.par, 1.0, 2.5, fl, memory=mem)
+        K.fill_ghosts_stag(hs, qs, n, True)
+        _, _, _, _, half_ls = K.nt_half_np(setup.code, hs, qs, frozen, False, G, G + n - 1, -1, dt, umax,
+                                           setup.geos, setup.geo, setup.par, 1.0, 2.5, fl, memory=mem)
+        T = (half_r - half_ls)[G:G + n]            # T[i]: the face between cells i and i+1
+        # the kinks: the staggered cell centred on face i, or a staggered neighbour, outside the pile
+        # (h <= h_front), and the wall's two staggered cells where h rises away from the wall
+        k = np.arange(G, G + n)
+        hf = setup.par[K.P_HFRONT]
+        kink = (hs[k - 1] <= hf) | (hs[k] <= hf) | (hs[k + 1] <= hf) | ((k <= G) & (hs[G - 1] < hs[G]))
+        return T, h[G:G + n], kink
+
+    T, h, kink = transfer("memory")
+    Tl, _, _ = transfer("limited")
+    assert np.max(np.abs(Tl[:-1])) > 3e-3 * h.max()
+    assert np.count_nonzero(kink & (np.abs(Tl) > 1e-4)) >= 2
+    if wall:
+        # the limited projection fills the flat wall cell from the next one, 3 % of the peak per pair (F29)
+        assert Tl[0] < -0.03 * h.max() and abs(T[0]) < 1e-15
+    if kind == "no_pressure":
+        np.testing.assert_allclose(T, 0.0, atol=1e-15)
+    else:
+        np.testing.assert_allclose(T[kink], 0.0, atol=1e-15)
+        assert np.all(np.abs(T) <= np.abs(Tl) + 1e-15)
 
 def _kt_stage_both(setup, h, q, held=None, flowed=None):
     """One KT stage of the kernel and of its twin (no cell frozen): (h1 kernel, h1 twin, faces of the kernel)."""
