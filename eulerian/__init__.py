@@ -30,6 +30,15 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   minmod's slope (the smaller one-sided difference) it carried a pile at rest or creeping down its
   thickness gradient by an eighth of the second difference per pair, along the whole flank, and on an
   arc bed its energy rose (0.18 of the released at 16 cells on ``arc-threshold-cap-rear``, 3e-3 now).
+  NT's projection back onto the base grid (option ``nt_projection``, session 11): where a slope is limited
+  (margins, the mirror's flat wall cell, extrema) the round trip base -> staggered -> base moves volume at
+  the rate dx^2/dt of the pair's largest speed (or the speed floor), also in cells at rest or creeping:
+  it filled a cap's rear cell at the wall while it slid downslope (F29), spread films into dry cells and
+  humps to both sides (F31). With ``"memory"`` (the default) the second half step's staggered slopes blend
+  the limited slope with the one that gives back the base halves the cell was made of, by the local
+  Courant number (``|u| + c`` over the pair's largest speed; ``|u|`` alone at a margin and at a cap's rear
+  on the wall): the diffusion goes as the local speed, as KT's, and the round trip is the identity where
+  nothing moves (:func:`eulerian._kernels._nt_memory`). ``"limited"`` is the scheme before.
 * ``beta_gradient``: ``"source"`` (default) adds ``h^2/2 dbeta/dxi`` so that the pressure force is
   that of Eq. (3), ``-beta h h_xi``: in KT as ``h_i^2/2 (beta_{i+1} - beta_{i-1})/(2 dx)``, in NT's
   corrector as ``(beta_b - beta_a)/dx (P_a + P_b)/2`` between the two predicted states (P = h^2/2;

@@ -1282,6 +1282,10 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
     projection creates no extremum; only the faces at the top, where every TVD slope is clipped (0.08 of
     the second difference on a parabola, minmod 0.14), and at the margin cell keep a transport. A flow's
     cells take the run's limiter once they have flowed (a release that starts slowly takes MC until then).
+    The projection (the B cells' start volumes and the A halves saved below) takes the reconstruction's
+    slopes, except with ``nt_projection = "memory"`` (``par[P_NTPROJ]``) in the second half step (off = -1):
+    there the staggered cells take the blend of :func:`_nt_memory`, with the memory slopes the first half
+    step leaves in ``w[3]`` (the q slopes in ``w[10]``).
     With ``use_frozen``, frozen A cells keep their state in the predictor and B cells
     between two frozen A cells get q = 0. Positivity: outgoing mass fluxes of a B cell are scaled so
     that it cannot empty below zero. For the exact bookkeeping of the transfers through the faces the
