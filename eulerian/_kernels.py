@@ -1452,7 +1452,7 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
 @_kernel
 def _nt_memory(code, h, uc, sh, sq, mh, mq, a, k0, k1, umax, geo, par):
     """NT's projection slopes of the staggered cells k0..k1 in the second half step (``nt_projection =
-    "memory"``, stress_findings.md F29/F31 nt12 addendum), in place: ``mh`` holds the memory slopes of
+    "memory"``, opt-in; stress_findings.md F29/F31 nt12 addendum), in place: ``mh`` holds the memory slopes of
     the first half step on entry and the h slopes of the projection on return, ``mq`` the q slopes.
     ``h, uc, sh, sq``: the staggered cells' thicknesses, velocities and reconstruction slopes; ``a``: work.
 

@@ -952,3 +952,19 @@ def test_fuzz_oscillation_invariant_tells_resolved_humps_from_grid_scale_modes()
         _fuzz_oscillation(_profiles(mode))
     with pytest.raises(inv.InvariantError, match="sign changes"):
         _fuzz_oscillation(_profiles(1.0 + 0.3 * np.sin(2 * np.pi * (i + 0.5) / 4.0)))
+
+
+#: The NT strict xfails that NT's memory projection (``nt_projection="memory"``, opt-in) passes at their own
+#: resolutions (stress_findings.md F29/F31 nt12 addendum; the first five at every one of 16-24 cells,
+#: wall-frictionless-rear-profile at 16-19, 23, 24, not 20-22).
+NT_MEMORY_FIXES = ["wall-frictionless-rear-cap", "wall-pressureless-rear-cap", "wall-frictionless-rear-profile",
+                   "arc-pressureless-rear-unheld", "arc-threshold-cap", "arc-near-threshold-cap"]
+
+
+@pytest.mark.parametrize("case", NT_MEMORY_FIXES)
+def test_nt_memory_projection_passes_the_creep_scenes(case):
+    """The F29/F31 NT creep scenes, every invariant asserted, with the memory projection; with the default
+    (limited) projection each is a strict xfail of test_fuzz_regression (the control)."""
+    assert ("eulerian", case) in KNOWN_BUGS
+    data, cells = REGRESSIONS[case]
+    fuzz_one("eulerian", data, cells, {"nt_projection": "memory"}, True)

@@ -217,8 +217,9 @@ def test_kt_no_passive_k_where_friction_stops_the_neighbourhood_within_a_cell(k_
 @pytest.mark.parametrize("k_slope", ["limited", "central"])
 def test_nt_half_twin(kind, k_slope):
     scene = _scene(kind)
-    for lim in LIMITERS:
-        setup = fv.build(scene, 20, fv.Options(scheme="nt", limiter=lim, k_slope=k_slope))
+    # the memory projection (nt_projection "memory") with minmod only (it reads the limiter's slopes the same way)
+    for lim, proj in [(lim, "limited") for lim in LIMITERS] + [("minmod", "memory")]:
+        setup = fv.build(scene, 20, fv.Options(scheme="nt", limiter=lim, k_slope=k_slope, nt_projection=proj))
         rng = np.random.default_rng(11)
         h, q, frozen = _random_state(setup, rng)
         n, N = setup.n, h.size
@@ -243,7 +244,7 @@ def test_nt_half_twin(kind, k_slope):
                     memk = w[3].copy()
                     ks = slice(jlo - 1, jhi + 2)
                     np.testing.assert_allclose(memk[ks], mem[ks], rtol=1e-13, atol=1e-15)
-                    assert np.any(mem[ks] != 0.0)
+                    assert np.any(mem[ks] != 0.0) == (proj == "memory")
                 sl = slice(jlo, jhi + 1)
                 assert bad == -1 and clipped == 0.0
                 np.testing.assert_allclose(hB[sl], hBn[sl], rtol=1e-13, atol=1e-15)
@@ -724,7 +725,7 @@ def test_nt_projection_of_a_parabolic_flank(flowed):
     fraction of that. With the run's minmod slopes (cells that have flowed) every flank face carries a
     quarter of the second difference towards the margin: the transport that carried a creeping pile
     down its thickness gradient whatever its velocity. (The limited projection, ``nt_projection =
-    "limited"``; the default's memory removes the rest: test_nt_memory_projection_at_rest.)"""
+    "limited"``, the default; the memory projection removes the rest: test_nt_memory_projection_at_rest.)"""
     setup = fv.build(_scene("cap"), 20, fv.Options(scheme="nt", nt_projection="limited"))
     N, n, G = setup.h0.size, setup.n, K.G
     dx = setup.dx
@@ -759,7 +760,7 @@ def test_nt_projection_of_a_parabolic_flank(flowed):
 @pytest.mark.parametrize("kind", ["cap", "no_pressure"])
 @pytest.mark.parametrize("wall", [False, True])
 def test_nt_memory_projection_at_rest(kind, wall):
-    """nt_projection "memory" (the default; stress_findings.md F29/F31, nt12 addendum): the pair's
+    """nt_projection "memory" (opt-in; stress_findings.md F29/F31, nt12 addendum): the pair's
     projection onto the staggered grid and back, with no flux (dt -> 0), on a cap at rest whose slopes
     are limited at the margins, at the top and (``wall``) at the mirror's flat wall cell, a cap's rear on
     the wall. The net volume through a base face over the pair, ``T = R_i - L^s_i``, is
