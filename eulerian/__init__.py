@@ -39,7 +39,7 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   base halves the cell was made of, by the local Courant number (``|u| + c`` over the pair's largest
   speed; ``|u|`` alone at a margin and at a cap's rear on the wall): the diffusion goes as the local
   speed, as KT's, and the round trip is the identity where nothing moves
-  (:func:`eulerian._kernels._nt_memory`; stress_findings.md F29/F31 nt12 addendum).
+  (:func:`eulerian._kernels.nt_half`; stress_findings.md F29/F31 nt12 addendum).
 * ``beta_gradient``: ``"source"`` (default) adds ``h^2/2 dbeta/dxi`` so that the pressure force is
   that of Eq. (3), ``-beta h h_xi``: in KT as ``h_i^2/2 (beta_{i+1} - beta_{i-1})/(2 dx)``, in NT's
   corrector as ``(beta_b - beta_a)/dx (P_a + P_b)/2`` between the two predicted states (P = h^2/2;
@@ -454,7 +454,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         ``"limited"`` (default): the limited slope (its diffusion goes as dx^2/dt wherever a slope is
         limited). ``"memory"``: its slopes blend the limited slope with the one that gives back the base
         cells' halves, by the local Courant number, so NT's numerical diffusion goes as the local speed
-        and a pile at rest or creeping keeps its volume where it is (``eulerian._kernels._nt_memory``;
+        and a pile at rest or creeping keeps its volume where it is (``eulerian._kernels.nt_half``;
         stress_findings.md F29/F31, nt12 addendum: it removes the F29/F31 creep of the fuzz scenes at
         16-24 cells; not the default because a drag-limited rear film then drains more slowly, and the
         400-cell drag_thin_margins run rests at t = 105 instead of 83).

@@ -127,7 +127,7 @@ P_SIZE = 17
 OUTLETS = {"transmissive": 0.0, "outflow": 1.0}
 #: values of par[P_KSLOPE]: which velocity difference's sign selects K (Eq. 13), see :func:`_kslope`
 K_SLOPES = {"limited": 0.0, "central": 1.0}
-#: values of par[P_NTPROJ]: NT's projection back onto the base grid (:func:`nt_half`, :func:`_nt_memory`)
+#: values of par[P_NTPROJ]: NT's projection back onto the base grid (the memory projection of :func:`nt_half`)
 NT_PROJECTIONS = {"limited": 0.0, "memory": 1.0}
 # indices into the persistent integer (ist) and float (fst) vectors of :func:`advance`
 ST_STEPS, ST_LO, ST_HI, ST_BAD, ST_UPDATES, ST_MAXSTEPS, ST_INIT, ST_PARTIAL, ST_REJECTED, ST_KEEP = range(10)
@@ -1284,8 +1284,27 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
     cells take the run's limiter once they have flowed (a release that starts slowly takes MC until then).
     The projection (the B cells' start volumes and the A halves saved below) takes the reconstruction's
     slopes, except with ``nt_projection = "memory"`` (``par[P_NTPROJ]``) in the second half step (off = -1):
-    there the staggered cells take the blend of :func:`_nt_memory`, with the memory slopes the first half
-    step leaves in ``w[3]`` (the q slopes in ``w[10]``).
+    there the staggered cells take the blend below (written over their slopes once the predictor has used
+    them), with the memory slopes the first half step leaves in ``w[3]``. The memory projection (opt-in; stress_findings.md
+    F29/F31 nt12 addendum):
+    The pair's projection (base -> staggered -> base) moves the volume ``(P_k - M_k)/8`` through the
+    base face at the centre of staggered cell k, whatever the velocity, where ``P_k`` is the slope the
+    second half step gives the cell and ``M_k = 2 (h_{k+1} - h_k) - (s_k + s_{k+1})/2`` (base cells,
+    first half step) the one whose halves are the base halves the cell was made of. That volume is the
+    scheme's numerical diffusion. With the limited slope it goes as ``dx^2/dt`` (set by the largest wave
+    speed, or the speed floor) wherever a slope is limited (margins, the mirror's flat wall cell, extrema),
+    also in a pile at rest or creeping: it fills margin and wall cells upslope, spreads films into dry
+    cells and humps to both sides (F23, F29, F31). Here ``P_k = M_k + w_k (S_k - M_k)``, S_k the limited
+    slope and ``w_k = min(1, a_k / a_max)`` the local Courant number over the pair's (cfl): the
+    diffusion goes as the local speed (as KT's), and the round trip is the identity where nothing
+    moves. ``a_k`` is the largest ``|u| + c`` of cells k-1..k+1; at a kink that a limited slope cannot
+    represent, where the cell or a neighbour is outside the pile (``h <= h_front``) or at the wall
+    when h rises away from it (the mirror's kink: a margin on the wall; where h falls towards the
+    interior, behind a shock reflected there, the wall cells keep ``|u| + c``), only ``|u|``: a margin or a
+    cap's rear on the wall at rest keeps its volume, and what moves it is its motion. ``|P_k| <= 4 h_k``
+    (both halves >= 0). The q slope follows by the chain rule, ``u_k P_k + h_k u'_k`` (a memory of q
+    made the energy of frictionless flows rise). The mirror images (k < G-1) are set from the cells
+    they mirror (h slopes odd, q slopes even). (Twin: :func:`nt_memory_np`.)
     With ``use_frozen``, frozen A cells keep their state in the predictor and B cells
     between two frozen A cells get q = 0. Positivity: outgoing mass fluxes of a B cell are scaled so
     that it cannot empty below zero. For the exact bookkeeping of the transfers through the faces the
@@ -1378,27 +1397,51 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
         Fph[k] = qpk
         Fpq[k] = qpk * up + 0.5 * bt[k] * hpk * hpk
     # the slopes of the projection (the B cells' start volumes and the halves): the reconstruction's, or
-    # with nt_projection "memory" in the second half step the staggered cells' blend of :func:`_nt_memory`
-    ph = sh
-    pq = sq
+    # with nt_projection "memory" in the second half step the staggered cells' blend (see the docstring),
+    # written over sh and sq (the predictor, above, was their last other use; a second pair of arrays read
+    # below made LLVM keep their loads in the loops: the half step 25 % slower)
     if par[P_NTPROJ] != 0.0:
+        mh = w[3]
         if off == 0:
             # the memory slope of staggered cell k (between base cells k and k+1): the slope whose halves
             # are the base cells' halves it was made of (kept in w[3] for the second half step)
-            mh = w[3]
             for k in range(k0, k1):
                 mh[k] = 2.0 * (h[k + 1] - h[k]) - 0.5 * (sh[k] + sh[k + 1])
         else:
-            _nt_memory(code, h, uc, sh, sq, w[3], w[10], th, k0, k1, umax, geoA, par)
-            ph = w[3]
-            pq = w[10]
+            amx = 0.5 * umax
+            bf = 0.0
+            if pr != 0:
+                bf = par[P_EPS] * max(par[P_KACT], par[P_KPASS])
+            for k in range(k0 - 1, k1 + 2):
+                th[k] = abs(uc[k]) + math.sqrt(bf * geoA[3, k] * max(h[k], 0.0))
+            wall = h[G - 1] < h[G]
+            for k in range(max(k0, G - 1), k1 + 1):
+                if (k <= G and wall) or h[k - 1] <= hf or h[k] <= hf or h[k + 1] <= hf:
+                    al = max(abs(uc[k - 1]), abs(uc[k]), abs(uc[k + 1]))
+                else:
+                    al = max(th[k - 1], th[k], th[k + 1])
+                wt = al / amx if amx > 0.0 else 1.0
+                if wt > 1.0:
+                    wt = 1.0
+                pk = mh[k] + wt * (sh[k] - mh[k])
+                bd = 4.0 * h[k]
+                if pk > bd:
+                    pk = bd
+                elif pk < -bd:
+                    pk = -bd
+                sq[k] = sq[k] + uc[k] * (pk - sh[k])
+                sh[k] = pk
+            for k in range(k0, min(k1 + 1, G - 1)):
+                # the mirror images: h slopes odd, q slopes even
+                sh[k] = -sh[2 * (G - 1) - k]
+                sq[k] = sq[2 * (G - 1) - k]
     # positivity: the volume leaving a staggered cell through its two ends may not exceed what the
     # reconstruction puts in it; outgoing mass fluxes are scaled by th (conservative: a flux leaves
     # exactly one cell)
     for j in range(jlo - 1, jhi + 2):
         a = j + off
         b = a + 1
-        c = 0.5 * (h[a] + h[b]) + 0.125 * (ph[a] - ph[b])
+        c = 0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b])
         o = lam * (max(Fph[b], 0.0) + max(-Fph[a], 0.0))
         th[j] = 1.0 if o <= c else c / o * (1.0 - 1e-12)
     for k in range(jlo + off, jhi + off + 2):
@@ -1410,8 +1453,8 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
             # emptied staggered cell keeps no momentum without volume
             pk = 0.5 * bt[k] * hp[k] * hp[k]
             Fpq[k] = pk + f * (Fpq[k] - pk)
-        half_r[k] = 0.5 * h[k] + 0.125 * ph[k]
-        half_l[k] = 0.5 * h[k] - 0.125 * ph[k]
+        half_r[k] = 0.5 * h[k] + 0.125 * sh[k]
+        half_l[k] = 0.5 * h[k] - 0.125 * sh[k]
     bad = -1
     clipped = 0.0
     for j in range(jlo, jhi + 1):
@@ -1419,12 +1462,12 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
         b = a + 1
         fa = flim[a]
         fb = flim[b]
-        h0 = 0.5 * (h[a] + h[b]) + 0.125 * (ph[a] - ph[b])   # the B cell's average at the start
+        h0 = 0.5 * (h[a] + h[b]) + 0.125 * (sh[a] - sh[b])   # the B cell's average at the start
         hn = h0 - lam * (fb - fa)
         if hn < 0.0:
             clipped -= hn
             hn = 0.0
-        qa = 0.5 * (q[a] + q[b]) + 0.125 * (pq[a] - pq[b])
+        qa = 0.5 * (q[a] + q[b]) + 0.125 * (sq[a] - sq[b])
         # gravity on the B cell's own volume, averaged over the step (F26)
         hbar = 0.5 * (h0 + hn)
         drive = -(Fpq[b] - Fpq[a]) / dx + hbar * geoB[2, j]
@@ -1447,61 +1490,6 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
         hB[j] = hn
         qB[j] = qn
     return bad, clipped
-
-
-@_kernel
-def _nt_memory(code, h, uc, sh, sq, mh, mq, a, k0, k1, umax, geo, par):
-    """NT's projection slopes of the staggered cells k0..k1 in the second half step (``nt_projection =
-    "memory"``, opt-in; stress_findings.md F29/F31 nt12 addendum), in place: ``mh`` holds the memory slopes of
-    the first half step on entry and the h slopes of the projection on return, ``mq`` the q slopes.
-    ``h, uc, sh, sq``: the staggered cells' thicknesses, velocities and reconstruction slopes; ``a``: work.
-
-    The pair's projection (base -> staggered -> base) moves the volume ``(P_k - M_k)/8`` through the
-    base face at the centre of staggered cell k, whatever the velocity, where ``P_k`` is the slope the
-    second half step gives the cell and ``M_k = 2 (h_{k+1} - h_k) - (s_k + s_{k+1})/2`` (base cells,
-    first half step) the one whose halves are the base halves the cell was made of. That volume is the
-    scheme's numerical diffusion. With the limited slope it goes as ``dx^2/dt`` (set by the largest wave
-    speed, or the speed floor) wherever a slope is limited (margins, the mirror's flat wall cell, extrema),
-    also in a pile at rest or creeping: it fills margin and wall cells upslope, spreads films into dry
-    cells and humps to both sides (F23, F29, F31). Here ``P_k = M_k + w_k (S_k - M_k)``, S_k the limited
-    slope and ``w_k = min(1, a_k / a_max)`` the local Courant number over the pair's (cfl): the
-    diffusion goes as the local speed (as KT's), and the round trip is the identity where nothing
-    moves. ``a_k`` is the largest ``|u| + c`` of cells k-1..k+1; at a kink that a limited slope cannot
-    represent, where the cell or a neighbour is outside the pile (``h <= h_front``) or at the wall
-    when h rises away from it (the mirror's kink: a margin on the wall; where h falls towards the
-    interior, behind a shock reflected there, the wall cells keep ``|u| + c``), only ``|u|``: a margin or a
-    cap's rear on the wall at rest keeps its volume, and what moves it is its motion. ``|P_k| <= 4 h_k``
-    (both halves >= 0). The q slope follows by the chain rule, ``u_k P_k + h_k u'_k`` (a memory of q
-    made the energy of frictionless flows rise). The mirror images (k < G-1) are set from the cells
-    they mirror (h slopes odd, q slopes even).
-    """
-    hf = par[P_HFRONT]
-    amx = 0.5 * umax
-    bf = 0.0
-    if (code // 10000) % 10 != 0:
-        bf = par[P_EPS] * max(par[P_KACT], par[P_KPASS])
-    for k in range(k0 - 1, k1 + 2):
-        a[k] = abs(uc[k]) + math.sqrt(bf * geo[3, k] * max(h[k], 0.0))
-    wall = h[G - 1] < h[G]
-    for k in range(max(k0, G - 1), k1 + 1):
-        if (k <= G and wall) or h[k - 1] <= hf or h[k] <= hf or h[k + 1] <= hf:
-            al = max(abs(uc[k - 1]), abs(uc[k]), abs(uc[k + 1]))
-        else:
-            al = max(a[k - 1], a[k], a[k + 1])
-        wt = al / amx if amx > 0.0 else 1.0
-        if wt > 1.0:
-            wt = 1.0
-        p = mh[k] + wt * (sh[k] - mh[k])
-        bd = 4.0 * h[k]
-        if p > bd:
-            p = bd
-        elif p < -bd:
-            p = -bd
-        mh[k] = p
-        mq[k] = sq[k] + uc[k] * (p - sh[k])
-    for k in range(k0, min(k1 + 1, G - 1)):
-        mh[k] = -mh[2 * (G - 1) - k]
-        mq[k] = mq[2 * (G - 1) - k]
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -2589,7 +2577,7 @@ def nt_half_np(code, h, q, frozen, use_frozen, jlo, jhi, off, dt, umax, geoA, ge
 
 
 def nt_memory_np(code, h, uc, sh, sq, mh, k0, k1, umax, geo, par):
-    """Twin of :func:`_nt_memory`: returns the projection slopes (ph, pq) of the staggered cells k0..k1
+    """Twin of the memory projection of :func:`nt_half` (second half step): returns the projection slopes (ph, pq) of the staggered cells k0..k1
     (and their mirror images), full-size arrays equal to ``sh``, ``sq`` elsewhere."""
     N = h.size
     hf = par[P_HFRONT]

@@ -80,7 +80,7 @@ class Options:
         KT deposits keep an odd-even velocity mode and do not come to rest; stress_findings.md F17).
     nt_projection : {"memory", "limited"}
         NT's projection of the staggered cells back onto the base grid
-        (:func:`eulerian._kernels._nt_memory`). ``"limited"`` (default): the limited slope (its
+        (:func:`eulerian._kernels.nt_half`). ``"limited"`` (default): the limited slope (its
         diffusion goes as dx^2/dt wherever a slope is limited). ``"memory"``: the staggered slopes
         blend the limited slope with the one that gives back the base cells' halves, by the local
         Courant number, so the pair's numerical diffusion goes as the local speed and a pile at rest
