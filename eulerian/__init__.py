@@ -34,7 +34,7 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   (margins, the mirror's flat wall cell, extrema) the round trip base -> staggered -> base moves volume at
   the rate dx^2/dt of the pair's largest speed (or the speed floor), also in cells at rest or creeping:
   it filled a cap's rear cell at the wall while it slid downslope (F29), spread films into dry cells and
-  humps to both sides (F31). With ``"memory"`` (opt-in; ``"limited"``, the default, is the scheme as it
+  humps to both sides (F31). With ``"memory"`` (the default; ``"limited"`` is the scheme as it
   was) the second half step's staggered slopes blend the limited slope with the one that gives back the
   base halves the cell was made of, by the local Courant number (``|u| + c`` over the pair's largest
   speed; ``|u|`` alone at a margin and at a cap's rear on the wall): the diffusion goes as the local
@@ -403,7 +403,7 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
           scheme: str = "nt", limiter: str = "minmod", cfl: float = 0.45, progress: bool = False,
           storage: str | Path | None = None, *, beta_gradient: str = "source", window: bool = True,
           h_dry: float = 1e-8, h_front: float = 1e-4, h_rest: float = 1e-4, strain_min: float = 1e-3,
-          k_slope: str | None = None, outlet: str = "outflow", nt_projection: str = "limited",
+          k_slope: str | None = None, outlet: str = "outflow", nt_projection: str = "memory",
           specialize: bool = False, t_max: float = 100.0, dt_out: float = 0.1, max_steps: int = 5_000_000) -> sh.Result:
     """Solve the conservative Savage-Hutter equations (Eqs. 2-3 of HSN89, NOTES.md) with NOC/TVD finite volumes.
 
@@ -449,15 +449,13 @@ def solve(scene: sh.Scene | str, cells: int, t_end: float | None = None, output_
         The lower end of the grid: ``"outflow"`` (default), what crosses it has left the bed and nothing
         re-enters; ``"transmissive"``, the state at the end continues beyond it (a uniform layer that
         flows in from below, as in the shock test). See the module docstring, "Boundaries".
-    nt_projection : {"limited", "memory"}
+    nt_projection : {"memory", "limited"}
         NT only: how the pair's second half step projects the staggered cells back onto the base grid.
-        ``"limited"`` (default): the limited slope (its diffusion goes as dx^2/dt wherever a slope is
-        limited). ``"memory"``: its slopes blend the limited slope with the one that gives back the base
+        ``"memory"`` (default): its slopes blend the limited slope with the one that gives back the base
         cells' halves, by the local Courant number, so NT's numerical diffusion goes as the local speed
         and a pile at rest or creeping keeps its volume where it is (``eulerian._kernels.nt_half``;
-        stress_findings.md F29/F31, nt12 addendum: it removes the F29/F31 creep of the fuzz scenes at
-        16-24 cells; not the default because a drag-limited rear film then drains more slowly, and the
-        400-cell drag_thin_margins run rests at t = 105 instead of 83).
+        stress_findings.md F29/F31, nt12 addendum). ``"limited"``: the limited slope, the scheme before
+        session 11 (its diffusion goes as dx^2/dt wherever a slope is limited).
     specialize : bool
         Compile the march for this scene's combination of scheme, limiter and effects, with every
         effect test a compile-time constant (``eulerian._kernels.advance_for``): KT about 20-30 %

@@ -1285,7 +1285,7 @@ def nt_half(code, h, q, hB, qB, frozen, flowed, use_frozen, jlo, jhi, off, dt, u
     The projection (the B cells' start volumes and the A halves saved below) takes the reconstruction's
     slopes, except with ``nt_projection = "memory"`` (``par[P_NTPROJ]``) in the second half step (off = -1):
     there the staggered cells take the blend below (written over their slopes once the predictor has used
-    them), with the memory slopes the first half step leaves in ``w[3]``. The memory projection (opt-in; stress_findings.md
+    them), with the memory slopes the first half step leaves in ``w[3]``. The memory projection (the default; stress_findings.md
     F29/F31 nt12 addendum):
     The pair's projection (base -> staggered -> base) moves the volume ``(P_k - M_k)/8`` through the
     base face at the centre of staggered cell k, whatever the velocity, where ``P_k`` is the slope the

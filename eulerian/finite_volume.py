@@ -80,12 +80,11 @@ class Options:
         KT deposits keep an odd-even velocity mode and do not come to rest; stress_findings.md F17).
     nt_projection : {"memory", "limited"}
         NT's projection of the staggered cells back onto the base grid
-        (:func:`eulerian._kernels.nt_half`). ``"limited"`` (default): the limited slope (its
-        diffusion goes as dx^2/dt wherever a slope is limited). ``"memory"``: the staggered slopes
-        blend the limited slope with the one that gives back the base cells' halves, by the local
-        Courant number, so the pair's numerical diffusion goes as the local speed and a pile at rest
-        keeps its volume where it is (stress_findings.md F29/F31, nt12 addendum; not the default: a
-        slow rest test's drag-limited film drains more slowly, at rest at t = 105 instead of 83).
+        (:func:`eulerian._kernels.nt_half`). ``"memory"`` (default): the staggered slopes blend the
+        limited slope with the one that gives back the base cells' halves, by the local Courant number,
+        so the pair's numerical diffusion goes as the local speed and a pile at rest keeps its volume
+        where it is (stress_findings.md F29/F31, nt12 addendum). ``"limited"``: the limited slope (the
+        scheme before session 11; its diffusion goes as dx^2/dt wherever a slope is limited).
         KT ignores it.
     """
 
@@ -101,7 +100,7 @@ class Options:
     h_rest: float = 1e-4
     k_slope: str | None = None
     outlet: str = "outflow"
-    nt_projection: str = "limited"
+    nt_projection: str = "memory"
 
     @property
     def k_slope_used(self) -> str:

@@ -465,10 +465,23 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "release": {"shape": "profile", "s": [0.0, 0.25, 0.75, 1.0], "h": [0.0, 1.0, 1.0, 0.0]},
                    "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
                                "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16)}
+# session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
+# own 16 cells and at 17-19, 23, 24)
+REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
+    ("eulerian", "wall-frictionless-rear-profile-20"): (
+        "stress_findings.md F29 / F31 nt12 addendum (session 11, open): wall-frictionless-rear-profile (F29's scene "
+        "with a trapezoid release: a 5 deg plane, isotropic pressure, friction 0 deg at the rear on the wall to 15 at "
+        "the front, eps 0.01) at 20 cells: with NT's memory projection the rear margin leaves the wall and its last "
+        "cell (a sliver, h 0.018) is pushed upslope (u -0.003 to -0.011 over t = 5.8-12) while the held cells "
+        "behind it exchange volume by the pressure-speed share of the projection (h 0.342 -> 0.379 in the first of "
+        "them): the energy rises by 1.92e-2 of the 5.1e-4 released (> 0.2/20); it fails at 20, 21 and 22 of 16-24 "
+        "(1.9e-2, 2.0e-2, 1.6e-2); the limited projection (the scheme before session 11) failed at every one of "
+        "16-24 (0.19 at 16 cells). Making the faces between two held cells memory-only passes it at 16-24 but "
+        "breaks chute-threshold-box at 19 (not taken); KT and both Lagrangian forms pass at 20"),
     ("lagrangian", "chute-cap-delta-phi-wiggle"): (
         "session 10 (open in the paper form's default; found by `python -m tests.stress.campaign lagrangian --seed 1012` after 214 "
         "runs): the Lagrangian paper form, a cap of length 2 on the 20 deg chute, delta = phi = 15 deg, eps 0.3: the "
@@ -478,21 +491,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "cells in the paper form too (alternation 5 / 5 / 6 / 6 / 6 / 5 / 4 / 4 / 3 at 8 / 12 / 16 / 18 / 19 / 20 / "
         "24 / 32 / 48 cells without it, 4 / 3 / 3 / 4 / 3 / 3 / 2 / 2 / 2 with it); the paper form keeps the "
         "published scheme (test_shock_viscosity_closes_paper_form_runout_wiggles)"),
-    ("eulerian", "wall-frictionless-rear-profile"): (
-        "session 10 (open; found by `python -m tests.stress.campaign eulerian --seed 1013` after 747 runs): F29's "
-        "scene with a profile release (a trapezoid, h 0 -> 1 over 0.25, 1 to 0.75, -> 0 at 1) instead of the cap: a "
-        "5 deg plane, isotropic pressure, variable friction 0 deg at the rear (on the wall) to 15 deg at the front, "
-        "eps 0.01: NT's energy rises by 0.19 of the 2.1e-4 released at 16 cells (> 0.2/16), and fails at every "
-        "resolution of 16-24; KT fails at 21 and 23 (not at 16, its own resolution); both Lagrangian forms pass. "
-        "The F29 / F23 family (a frictionless rear margin at the wall)"),
-    ("eulerian", "wall-frictionless-rear-cap"): (
-        "stress_findings.md F29 (session 6, open; the F23 family; wall8 addendum): a cap whose rear margin is at "
-        "the wall, variable friction 0 deg at the rear: the energy rises by 0.21 of the 2.5e-4 released at 16 "
-        "cells (> 0.2/16); 4.9 / 0.18 / 0.18 / 6.0e-2 at 8 / 12 / 20 / 24 cells. NT's projection moves volume into "
-        "the wall cell, flat by the mirror (9/64 h_xi dx^2 per pair for a linear h). With the wall rules in NT's "
-        "projection too (tried, not taken: they make NT roughen piles at coarse meshes where they turn back, a new "
-        "fuzz failure) 3.6e-2 at 16 cells, 20 and 24 pass; the rest is not the wall's: the same cap off the wall "
-        "rises by 4.9e-2 at 16 cells (its rear margin cells fill while the frictionless rear slows)"),
     ("eulerian-kt", "wall-frictionless-rear-cap"): (
         "stress_findings.md F29 (session 6, open; the F23 family; wall8 addendum): KT on the same scene, with the "
         "wall rules: 1.8e-2 of the released at 16 cells (> 0.2/16), 3.3e-2 / 3.8e-2 at 8 / 12; 20-32 cells pass "
@@ -502,25 +500,9 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "diffusion out of the held cell balances the advection into it, so no mass moves while u stays (4.0e-6 of "
         "the 6.0e-6 rise). Clipping that face's mass flux at 0 passes here (9.8e-3) but fails the slow "
         "drag_thin_margins KT 400 rest test (with the wall rules) and can itself leave u != 0 with no mass flux"),
-    ("eulerian", "wall-pressureless-rear-cap"): (
-        "stress_findings.md F29 wall8 addendum (session 8, open, the same on main): F29's cap without earth "
-        "pressure, rear friction 3.75 deg (found by an NT campaign, seed 96, after 507 examples): the pile hardly "
-        "moves (4.1e-7 released at 16 cells) and the energy rises 2.1e2 times that at 16 cells, 25 times at 20, "
-        "0.135 of the 3.6e-5 released at 24; the Lagrangian forms end in a SolverError (a tangled mesh)"),
     ("eulerian-kt", "wall-pressureless-rear-cap"): (
         "stress_findings.md F29 wall8 addendum (session 8, open): KT on the same scene: 0.108 of the 2.0e-4 "
         "released at 16 cells (main 0.103); 20 and 24 cells pass (main: 24 fails, 3.1e-2)"),
-    ("eulerian", "arc-pressureless-rear-unheld"): (
-        "stress_findings.md F31 (session 6, open; f31b addendum): NT, no earth pressure, a cap whose rear lies on "
-        "the arc steeper than delta (28.4 > 27 deg): the rear slides into the held front part and piles up in a "
-        "hump (h 2.2 over 3 cells) that NT's projection spreads, upslope too, as u -> 0 (the clipped extremum; "
-        "dt set by the speed floor): the energy rises by 1.56e-2 of the released at 24 cells (> 0.2/24), "
-        "1.69e-2 at 32, 3.9e-3 at 64; 8-16 pass (before the F31 slopes: 1.75e-2, 2.2e-2, 1.25e-2); KT passes"),
-    ("eulerian", "arc-threshold-cap"): (
-        "stress_findings.md F31 (session 6, open; the F23 family; f31b addendum): NT, a cap on the arc at its "
-        "static threshold: the energy rises by 7.0e-2 of the 5.1e-6 released at 16 cells (> 0.2/16), at its "
-        "unheld rear margin; 24-64 cells pass (before the F31 slopes: 443x the released at 16 cells, 2.6e2x at "
-        "32, 0.56 at 64)"),
     ("eulerian-kt", "arc-threshold-cap"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 0.21 of the released "
         "at 16 cells, 0.40 at 24, 8.1e-2 at 32; the same before F26"),
@@ -573,16 +555,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "cells (failing at 16 alone of 8-24; 'node' 4 / 5 / 6 / 5 / 5 / 3 / 2, failing at 9, 16, 17); the "
         "junction that grows by whole dual cells stays. Found by a lagrangian-dissipative campaign on lag8 "
         "(seed 84, 405 examples)"),
-    ("eulerian", "arc-near-threshold-cap"): (
-        "stress_findings.md F31 family (open; session 9 addendum): a cap on the arc just inside its static threshold "
-        "(delta 30.9 deg, isotropic, eps 0.01; its rear is held by its pressure gradient alone: the continuum static "
-        "margin is 1.02e-3 with it and -3.3e-2 without it, so since session 9 the fuzz no longer asserts that "
-        "nothing moves, and KT and both Lagrangian forms pass). NT at 12 / 18 / 24 cells (16, 20, 32 are held): "
-        "the rear margin cell, which sees part of the gradient, slides; NT's projection spreads a film (h 1e-5, "
-        "below h_rest) into the dry cells upslope, where the bed (37 deg) is steeper than delta, so the film slides "
-        "back (u up to 7.6e-2 at 24 cells) and is spread again: the run never rests by t = 12, and the energy "
-        "rises by 5.7e-6, 2.0e4 times the 2.8e-10 released at 18 cells. Found by an NT campaign (session 8, "
-        "seed 111, after ~600 examples)"),
     ("lagrangian", "plane-cap-spread-375"): (
         "stress_findings.md F34 session-9 addendum (lag9, open for the paper form): the spreading cap with a "
         "constant friction of 3.75 deg: Coulomb's rule holds the boundary at the stagnation point as if its "
@@ -952,19 +924,3 @@ def test_fuzz_oscillation_invariant_tells_resolved_humps_from_grid_scale_modes()
         _fuzz_oscillation(_profiles(mode))
     with pytest.raises(inv.InvariantError, match="sign changes"):
         _fuzz_oscillation(_profiles(1.0 + 0.3 * np.sin(2 * np.pi * (i + 0.5) / 4.0)))
-
-
-#: The NT strict xfails that NT's memory projection (``nt_projection="memory"``, opt-in) passes at their own
-#: resolutions (stress_findings.md F29/F31 nt12 addendum; the first five at every one of 16-24 cells,
-#: wall-frictionless-rear-profile at 16-19, 23, 24, not 20-22).
-NT_MEMORY_FIXES = ["wall-frictionless-rear-cap", "wall-pressureless-rear-cap", "wall-frictionless-rear-profile",
-                   "arc-pressureless-rear-unheld", "arc-threshold-cap", "arc-near-threshold-cap"]
-
-
-@pytest.mark.parametrize("case", NT_MEMORY_FIXES)
-def test_nt_memory_projection_passes_the_creep_scenes(case):
-    """The F29/F31 NT creep scenes, every invariant asserted, with the memory projection; with the default
-    (limited) projection each is a strict xfail of test_fuzz_regression (the control)."""
-    assert ("eulerian", case) in KNOWN_BUGS
-    data, cells = REGRESSIONS[case]
-    fuzz_one("eulerian", data, cells, {"nt_projection": "memory"}, True)

@@ -725,7 +725,7 @@ def test_nt_projection_of_a_parabolic_flank(flowed):
     fraction of that. With the run's minmod slopes (cells that have flowed) every flank face carries a
     quarter of the second difference towards the margin: the transport that carried a creeping pile
     down its thickness gradient whatever its velocity. (The limited projection, ``nt_projection =
-    "limited"``, the default; the memory projection removes the rest: test_nt_memory_projection_at_rest.)"""
+    "limited"``; the default memory projection removes the rest: test_nt_memory_projection_at_rest.)"""
     setup = fv.build(_scene("cap"), 20, fv.Options(scheme="nt", nt_projection="limited"))
     N, n, G = setup.h0.size, setup.n, K.G
     dx = setup.dx
@@ -760,7 +760,7 @@ def test_nt_projection_of_a_parabolic_flank(flowed):
 @pytest.mark.parametrize("kind", ["cap", "no_pressure"])
 @pytest.mark.parametrize("wall", [False, True])
 def test_nt_memory_projection_at_rest(kind, wall):
-    """nt_projection "memory" (opt-in; stress_findings.md F29/F31, nt12 addendum): the pair's
+    """nt_projection "memory" (the default; stress_findings.md F29/F31, nt12 addendum): the pair's
     projection onto the staggered grid and back, with no flux (dt -> 0), on a cap at rest whose slopes
     are limited at the margins, at the top and (``wall``) at the mirror's flat wall cell, a cap's rear on
     the wall. The net volume through a base face over the pair, ``T = R_i - L^s_i``, is
