@@ -349,6 +349,12 @@ def _medium_rest_rows():
 def test_medium_mesh_rest(solver, options, name):
     """At 400 cells the run to rest ends at rest: a stop time, and u exactly 0 at the last output."""
     scene = S.build(name)
+    if name == "drag_thin_margins" and solver == "eulerian" and options.get("scheme", "nt") == "nt":
+        # F24 (stress_findings.md; nt12 addendum, session 11): the rear film drains at the drag-limited speed
+        # of its thickness, so its stop time grows with the resolution. NT's memory projection (the default
+        # since session 11) no longer drains it by the limited projection's dx^2/dt diffusion: at 400 cells
+        # it rests at t = 105.2 (limited: 83.0), past the solvers' default t_max of 100. The run gets 200.
+        options = {**options, "t_max": 200.0}
     res = _solve(solver)(scene, 400, **options)
     assert res.stop_time is not None, f"not at rest by t = {res.t[-1]:.4g}: max |u| {np.abs(res.u[-1]).max():.2e}"
     assert np.all(np.asarray(res.u[-1]) == 0.0)
