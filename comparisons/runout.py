@@ -189,7 +189,9 @@ def rung_options(options, cells: int) -> tuple:
 
 
 PLANS = MappingProxyType({
-    "default": Plan("default", tuple(ladder.doubling(25, 5)), tuple(ladder.doubling(25, 5)), (100, 200),
+    # the Eulerian ladder to 800 cells: to 400 its three finest rungs showed the 99 % point converged to 0.4 mm,
+    # which then moved +5 mm to 1600 cells (harness_findings H-session11); its error bar covers that from 800 on
+    "default": Plan("default", tuple(ladder.doubling(25, 5)), tuple(ladder.doubling(25, 6)), (100, 200),
                     audit_rungs=1, audit_grids=(24.0, 48.0), run_limit=60.0, audit_limit=150.0,
                     extra_ladders=(("lagrangian_implicit", "lagrangian", (("mu", 0.02), ("viscosity", "implicit")),
                                     tuple(ladder.doubling(25, 6))),
