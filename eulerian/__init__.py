@@ -250,8 +250,12 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   once faster than the speed friction removes in one step, the stopping criterion's flag). A rigid face
   there gave the held cell all that arrived until the neighbour stopped in turn, and switched its face
   flux at the hold: the shock's phase relative to the grid was locked into the deposit as an odd-even
-  staircase. Where either cell has not flowed (a creeping pile at its static threshold, a dry cell
-  wetted by the first stage) the face stays rigid. Without this the central
+  staircase. The same holds at its face to a neighbour that has flowed and moves away from it, where
+  the central flux carries volume out of the held cell after the neighbour (session 11): a rigid face
+  there kept the held cell's volume while its neighbour drained (F33's rear hump, and a deposit held
+  from its rear forwards quantized to the steps of the march). Where either cell has not flowed (a
+  creeping pile at its static threshold, a dry cell wetted by the first stage) the face stays rigid.
+  Without this the central
   diffusion ``a (h_R - h_L)/2`` lifts volume out of a held deposit onto a margin on a slope steeper
   than delta, from where it slides back: a stationary state of the scheme with zero mass flux but
   u != 0 (slow_start, counter_slope with and without K = 1 and drag_thin_margins never came to rest).

@@ -1050,13 +1050,26 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
                 # static threshold: fuzz arc-threshold-cap, 8x the energy rise, F31), and a cell held
                 # because it was dry at the step's start that the first stage wetted (an advancing front
                 # in the second stage, as before).
+                # The other side of the layer (session 11, kt12): a held side that has flowed is not rigid
+                # either at its face to a wet neighbour that has flowed and moves away from it, where the
+                # central flux carries volume out of the held side after it (fc: its sign is that of the
+                # neighbour's velocity). A rigid face let nothing out of the held cell while its neighbour
+                # drained, and the cells held in turn kept the volume they had at their hold (F33's
+                # profile-box-rear-hump and chute-cap-front-staircase: a hump, and the deposit quantized to
+                # the steps of the march). Where the central flux would carry volume into the held cell,
+                # against the neighbour's motion, the face stays rigid: that is diffusion lifting volume
+                # from the thicker moving side into the held one (wall-frictionless-rear-profile: the energy
+                # rose by 2.4e-2 of the released at 16 cells without this condition, 1.1e-2 with it, as
+                # before). Without the flags (f33's away experiment, session 7) drag_thin_margins KT 400
+                # crept for ever; with them it rests (test_medium_mesh_rest).
                 dryl = hl <= hd and h[j] <= hd
                 dryr = hr <= hd and h[i] <= hd
                 # (an isolated held cell inside a moving region is no static region: not rigid)
+                fc = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
                 rigl = held[j] and not dryl and (held[j - 1] or held[i]) and not (
-                    q[i] < 0.0 and h[i] > hrs and flowed[i] and flowed[j])
+                    (q[i] < 0.0 or (q[i] > 0.0 and fc > 0.0)) and h[i] > hrs and flowed[i] and flowed[j])
                 rigr = held[i] and not dryr and (held[j] or held[i + 1]) and not (
-                    q[j] > 0.0 and h[j] > hrs and flowed[j] and flowed[i])
+                    (q[j] > 0.0 or (q[j] < 0.0 and fc < 0.0)) and h[j] > hrs and flowed[j] and flowed[i])
                 if (frozen[j] or frozen[i] or (rigl and (rigr or dryr or (q[i] == 0.0 and h[i] > hrs)))
                         or (rigr and (dryl or (q[j] == 0.0 and h[j] > hrs)))):
                     fh[j] = 0.0
@@ -2421,9 +2434,13 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     nb = hp[:-2] | hp[2:]
     hrs = par[P_HREST]
     # (a held side that has flowed is not rigid at a face to a wet neighbour that has flowed and moves into
-    # it: a stopping shock's layer, F33)
-    rigl = held[j] & ~dryl & nb[j] & ~((q[j + 1] < 0.0) & (h[j + 1] > hrs) & flowed[j + 1] & flowed[j])
-    rigr = held[j + 1] & ~dryr & nb[j + 1] & ~((q[j] > 0.0) & (h[j] > hrs) & flowed[j] & flowed[j + 1])
+    # it: a stopping shock's layer, F33;
+    # it, or that moves away from it where the central flux carries volume out of the held side, after it)
+    fc = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
+    rigl = held[j] & ~dryl & nb[j] & ~(((q[j + 1] < 0.0) | ((q[j + 1] > 0.0) & (fc > 0.0))) & (h[j + 1] > hrs)
+                                       & flowed[j + 1] & flowed[j])
+    rigr = held[j + 1] & ~dryr & nb[j + 1] & ~(((q[j] > 0.0) | ((q[j] < 0.0) & (fc < 0.0))) & (h[j] > hrs)
+                                               & flowed[j] & flowed[j + 1])
     zero = (frozen[j] | frozen[j + 1] | (rigl & (rigr | dryr | ((q[j + 1] == 0.0) & (h[j + 1] > hrs))))
             | (rigr & (dryl | ((q[j] == 0.0) & (h[j] > hrs)))))
     onlyr = ~zero & rigr

@@ -464,7 +464,15 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "profile", "s": [0.0, 0.25, 0.75, 1.0], "h": [0.0, 1.0, 1.0, 0.0]},
                    "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
-                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16)}
+                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16),
+               # session 11: `python -m tests.stress.campaign eulerian-kt --examples 400 --seed 1211` (after 862 runs)
+               # on kt12; KT fails it on main too (at 17-19, 21, 22)
+               "profile-box-pressureless-staircase": ({
+                   "name": "fuzz-profile-box", "units": "dimensionless", "scales": {"eps": 1.0},
+                   "bed": {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [29.0, 29.0, 2.0, 2.0]},
+                   "material": {"bed_friction_deg": 11.25, "internal_friction_deg": 15.0},
+                   "release": {"shape": "box", "rear": 0.75, "length": 0.75, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.002}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -618,27 +626,20 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "plane-cap-rear-rest-chain"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 6 / 7 / 7 "
         "/ 7 / 7 / 7 / 7 / 7 / 7 / 5 / 5 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-22)"),
-    ("eulerian-kt", "profile-box-rear-hump"): (
-        "stress_findings.md F33 (session 7 addendum, f33, open): KT, a box (eps 0.3) on a profile bed of 20 deg, "
-        "isotropic pressure: at the rear a held cell next to one that drains away keeps its volume (a rigid face "
-        "to a neighbour moving away lets nothing out), a hump of 0.163 beside 0.154 and a ripple behind it: the "
-        "second difference alternates over 6 cells at t = 5.52 at 16 cells (> 5; 3 and 2 at the outputs before "
-        "and after), 4 at 8, 12, 20, 24, 32 cells; 10 / 9 / 11 at 16 / 24 / 32 before F33's shock-layer rule; "
-        "NT and the Lagrangian pass"),
-    ("eulerian-kt", "chute-cap-front-staircase"): (
-        "stress_findings.md F33 (session 7 addendum, f33, open): KT, a cap down a 56 deg chute with drag, delta "
-        "10.3 deg: the deposit in the run-out is held from its rear towards its front while the cells ahead still "
-        "move away (u 0.01-0.08), two cells per step of the march (dt = 0.138, the deposit nearly at rest: cells "
-        "96-97 are held from t = 9.876, 98-99 from 10.014, 100-101 from 10.152, ...), and each keeps the volume it "
-        "had when held (a rigid face to a neighbour moving away lets nothing out): the final h is h at the stop "
-        "time quantized to the steps, and the increments alternate within and between the pairs (0.0041, "
-        "0.0014, 0.0040, -0.0033, 0.0003, -0.0075 ...), the second difference over 7 cells at t = 10.44 at 16 "
-        "cells (> 5); 2, 2, 3, 3, 5 at 8, 12, 20, 24, 32; the same before F33's shock-layer rule; NT and the "
-        "Lagrangian pass"),
     ("eulerian-kt", "chute-threshold-box"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
         "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
         "pass"),
+    ("eulerian-kt", "profile-box-pressureless-staircase"): (
+        "stress_findings.md kt12 addendum (session 11, open, not diagnosed further; found by `python -m "
+        "tests.stress.campaign eulerian-kt --seed 1211` after 862 runs on kt12): KT, a pressureless box (eps 1, "
+        "drag 0.002, delta 11.25) down a profile bed of 29 deg onto a 2 deg run-out: the deposit, a film of h "
+        "0.0014-0.0033, is held from its rear while its front still moves (u 0.006-0.024), and the second "
+        "difference alternates over 7 cells at t = 10.44 at 16 cells (> 5; increments of ~1e-5 against the peak "
+        "0.0033); 7 / 7 / 4 / 5 / 4 / 6 / 5 / 3 / 6 at 16-24, failing at 16, 17, 21, 24; on main (before "
+        "session 11) 5 / 12 / 22 / 16 / 5 / 6 / 6 / 5 / 5, failing at 17-19, 21, 22. F33's family (a deposit "
+        "held from its rear forwards); beta = 0, so the excess diffusion does not act. NT and both Lagrangian "
+        "forms pass at 8-32"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
         "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "
