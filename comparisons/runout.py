@@ -118,7 +118,8 @@ class Plan:
         ``beta_gradient = "none"``, and with a ten times wider dead band of the velocity slope below which
         Eq. (13) takes K_act, ``strain_min = 1e-2``, and with K chosen by the limited velocity slope
         instead of the central difference, ``k_slope = "limited"``: the K choice where the flow is
-        nearly rigid moves the runout; the Lagrangian with the dissipative forms of the viscosity,
+        nearly rigid moves the runout; NT with the limited projection of sessions 1-10,
+        ``nt_projection = "limited"``; the Lagrangian with the dissipative forms of the viscosity,
         ``viscosity_form = "dissipative"`` and ``"dissipative_h2"``).
     extra_ladders : tuple
         Further ladders: ``(label, solver, options, cells)`` each (default: the Lagrangian scheme with
@@ -150,6 +151,7 @@ class Plan:
     variants: tuple = (("eulerian", (("beta_gradient", "none"),)),
                        ("eulerian", (("strain_min", 1e-2),)),
                        ("eulerian", (("k_slope", "limited"),)),
+                       ("eulerian", (("nt_projection", "limited"),)),
                        ("lagrangian", (("viscosity_form", "dissipative"),)),
                        ("lagrangian", (("viscosity_form", "dissipative_h2"),)))
     extra_ladders: tuple = ()

@@ -120,6 +120,6 @@ def test_study_in_process_with_one_job():
             if "max_l1" in a} == {8.0}
     assert material["finest"]["lagrangian"] is not None
     assert [v["changed"] for v in rep["variants"]] == [{"beta_gradient": "none"}, {"strain_min": 1e-2},
-                                                       {"k_slope": "limited"},
+                                                       {"k_slope": "limited"}, {"nt_projection": "limited"},
                                                        {"viscosity_form": "dissipative"},
                                                        {"viscosity_form": "dissipative_h2"}]

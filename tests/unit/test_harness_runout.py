@@ -171,7 +171,7 @@ def test_viscosity_rows_measure_from_the_converged_eulerian_runout():
 def _assembled(scene_name="pluss87"):
     scene = sh.load_scene(scene_name)
     plan = runout.PLANS["quick"]
-    assert [v[0] for v in plan.variants] == ["eulerian", "eulerian", "eulerian", "lagrangian", "lagrangian"]
+    assert [v[0] for v in plan.variants] == ["eulerian"] * 4 + ["lagrangian"] * 2
     t = np.linspace(0.0, 9.0, 46)
     s = np.clip(t / 9.0, 0, 1)
     ladders = {}
