@@ -472,7 +472,16 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "bed": {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [29.0, 29.0, 2.0, 2.0]},
                    "material": {"bed_friction_deg": 11.25, "internal_friction_deg": 15.0},
                    "release": {"shape": "box", "rear": 0.75, "length": 0.75, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.002}}, 16)}
+                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.002}}, 16),
+               # session 11 (lead): `python -m tests.stress.campaign lagrangian-dissipative --examples 1500 --seed 1114`
+               # (after 987 runs) on main 2187233
+               "chute-cap-runout-drag-wiggle": ({
+                   "name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.3},
+                   "bed": {"type": "chute", "slope_deg": 34.0, "inclined_length": 5.0, "radius": 3.0,
+                           "runout_length": 4.0},
+                   "material": {"bed_friction_deg": 6.938, "internal_friction_deg": 37.0},
+                   "release": {"shape": "cap", "rear": 1.5, "length": 2.0, "height": 1.0},
+                   "effects": {"curvature": True, "earth_pressure": "active-passive", "drag": 0.01}}, 17)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -610,6 +619,18 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "plane-cap-spread-wiggle family): alternation 7 at 16 cells; 4 / 5 / 7 / 7 / 7 / 8 / 6 / 6 / 5 / 5 / 5 / 4 "
         "/ 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-21); isotropic pressure 7 at 16-24 (not the K "
         "switch); NT and KT pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1002)"),
+    ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle"): (
+        "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--seed 1114` after 987 runs): the dissipative Lagrangian form, a cap of length 2 on the 34 deg chute (radius "
+        "3), delta 6.9 deg, phi 37, eps 0.3, active-passive, curvature, drag 0.01: at t ~ 5.2 the second "
+        "difference of h alternates over 6 cells at 17 cells; 3 / 4 / 3 / 6 / 3 / 6 / "
+        "6 / 5 / 2 / 4 / 4 / 6 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 17, 19, 20 and 32); the paper form "
+        "4 / 4 / 4 / 6 / 5 / 4 / 5 / 4 / 6 / 6 / 6 / 6 / 3, with shock_viscosity=0.5 4 / 4 / 4 / 6 / 5 / 4 / 5 / 6 / 6 / "
+        "6 / 6 / 6 / 3 (so not an unresolved bore); NT "
+        "and KT pass at 8-48"),
+    ("lagrangian", "chute-cap-runout-drag-wiggle"): (
+        "session 11 (lead, open, not diagnosed): the Lagrangian paper form on the same scene: fails at 17, 22-24 and "
+        "32 cells (alternation 6); shock_viscosity=0.5 does not cure it"),
     ("lagrangian-dissipative", "chute-box-held-middle-wiggle"): (
         "stress_findings.md F36 session-11 addendum (lag12, open, not diagnosed): the dissipative Lagrangian form, a "
         "box on the 20 deg chute, eps 0.3, active-passive, variable friction 0 deg at the front and 21.375 at the rear "
