@@ -481,7 +481,16 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                            "runout_length": 4.0},
                    "material": {"bed_friction_deg": 6.938, "internal_friction_deg": 37.0},
                    "release": {"shape": "cap", "rear": 1.5, "length": 2.0, "height": 1.0},
-                   "effects": {"curvature": True, "earth_pressure": "active-passive", "drag": 0.01}}, 17)}
+                   "effects": {"curvature": True, "earth_pressure": "active-passive", "drag": 0.01}}, 17),
+               # session 11 (lead): `python -m tests.stress.campaign lagrangian --examples 1500 --seed 1116` (after 191
+               # runs) on main
+               "plane-arc-cap-stretch-wiggle": ({
+                   "name": "fuzz-arc-cap", "units": "dimensionless", "scales": {"eps": 1.0},
+                   "bed": {"type": "arc", "slope_deg": 20.0, "a": 0.0, "length": 8.0},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0,
+                               "variable_friction": {"front_deg": 0.0, "rear_deg": 15.0}}}, 17)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -619,6 +628,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "plane-cap-spread-wiggle family): alternation 7 at 16 cells; 4 / 5 / 7 / 7 / 7 / 8 / 6 / 6 / 5 / 5 / 5 / 4 "
         "/ 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-21); isotropic pressure 7 at 16-24 (not the K "
         "switch); NT and KT pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1002)"),
+    ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
+        "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian --seed 1116` "
+        "after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with a = 0), eps 1, "
+        "active-passive, variable friction 0 deg at the front and 15 at the rear: at t = 1.8 the second difference of "
+        "h alternates over 6 cells at 17 cells; 5 / 5 / 4 / 6 / 5 / 4 / 4 / 4 / 3 / 4 / 4 / 2 / 2 at 8 / 12 / 16-24 / "
+        "32 / 48 cells (failing at 17 alone); the same with shock_viscosity=0.5 and with k_form='node'; the "
+        "dissipative form 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 2 / 2; NT and KT pass at 8-48"),
     ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle"): (
         "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1114` after 987 runs): the dissipative Lagrangian form, a cap of length 2 on the 34 deg chute (radius "
