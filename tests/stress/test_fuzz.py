@@ -490,7 +490,16 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 1.0},
                    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0,
-                               "variable_friction": {"front_deg": 0.0, "rear_deg": 15.0}}}, 17)}
+                               "variable_friction": {"front_deg": 0.0, "rear_deg": 15.0}}}, 17),
+               # session 11 (lead): `python -m tests.stress.campaign eulerian-kt --examples 3000 --seed 1115` (after
+               # 1402 runs) on main; F29's family (a frictionless rear margin at the wall)
+               "wall-frictionless-rear-small-cap": ({
+                   "name": "fuzz-plane-cap", "units": "dimensionless", "scales": {"eps": 0.05},
+                   "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "cap", "rear": 0.0, "length": 0.75, "height": 0.5},
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
+                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -628,6 +637,17 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "plane-cap-spread-wiggle family): alternation 7 at 16 cells; 4 / 5 / 7 / 7 / 7 / 8 / 6 / 6 / 5 / 5 / 5 / 4 "
         "/ 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-21); isotropic pressure 7 at 16-24 (not the K "
         "switch); NT and KT pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1002)"),
+    ("eulerian-kt", "wall-frictionless-rear-small-cap"): (
+        "session 11 (lead, open, F29's family; found by `python -m tests.stress.campaign eulerian-kt --seed 1115` "
+        "after 1402 runs): a small cap (length 0.75, height 0.5, eps 0.05) with its rear at the wall of a 5 deg "
+        "plane, isotropic pressure, variable friction 0 deg at the rear to 15 at the front: the pile hardly moves "
+        "(2.4e-7 released at 16 cells, of a total energy of 5.7e-3) and KT's energy rises by 1.22 times that at 16 "
+        "cells; it fails at 16, 17, 18 and 23 of 8-48. NT passes at 16-24 but fails at 12 (193 times the 2.4e-9 "
+        "released), 32 and 48 (2.4e-2 and 2.0e-2 of the released, against 0.2/cells); the paper form passes at 8-48"),
+    ("lagrangian-dissipative", "wall-frictionless-rear-small-cap"): (
+        "session 11 (lead, open, F29's family): the dissipative Lagrangian form on the same scene fails at every "
+        "resolution of 8-48: its energy rises by 10.5 times the 1.25e-7 released at 16 cells, 4.2e-2 of it at 48 "
+        "(> 0.2/48); not diagnosed"),
     ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
         "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian --seed 1116` "
         "after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with a = 0), eps 1, "
