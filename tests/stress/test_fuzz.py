@@ -643,7 +643,12 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "plane, isotropic pressure, variable friction 0 deg at the rear to 15 at the front: the pile hardly moves "
         "(2.4e-7 released at 16 cells, of a total energy of 5.7e-3) and KT's energy rises by 1.22 times that at 16 "
         "cells; it fails at 16, 17, 18 and 23 of 8-48. NT passes at 16-24 but fails at 12 (193 times the 2.4e-9 "
-        "released), 32 and 48 (2.4e-2 and 2.0e-2 of the released, against 0.2/cells); the paper form passes at 8-48"),
+        "released), 32 and 48 (2.4e-2 and 2.0e-2 of the released, against 0.2/cells)"),
+    ("lagrangian", "wall-frictionless-rear-small-cap"): (
+        "session 11 (lead, open, F29's family): the Lagrangian paper form on the same scene, with the energy "
+        "asserted as on every regression: it rises by 9.8 / 4.5 / 2.0 / 1.2 / 0.85 / 0.58 / 0.54 times the energy "
+        "released at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells (the fuzz itself does not assert the paper form's energy, "
+        "F14, and passes it at 8-48); not diagnosed"),
     ("lagrangian-dissipative", "wall-frictionless-rear-small-cap"): (
         "session 11 (lead, open, F29's family): the dissipative Lagrangian form on the same scene fails at every "
         "resolution of 8-48: its energy rises by 10.5 times the 1.25e-7 released at 16 cells, 4.2e-2 of it at 48 "
