@@ -518,23 +518,24 @@ THRESHOLD_FACTOR = 10.0
 def threshold_margins(x, h, level: float) -> tuple[float, float] | None:
     """(rear, front) where the cell values ``h`` at the uniform cell centres ``x`` cross ``level``.
 
-    The Eulerian solver's margin rule (:func:`eulerian._kernels.margins`) at another threshold: linear
-    interpolation between the centres of the first (last) cell above ``level`` and its outer neighbour,
-    h = 0 beyond the grid's ends, the result kept within the grid. None where no cell exceeds ``level``.
+    The Eulerian solver's own margin rule at another threshold (:func:`eulerian._kernels.margins`, called
+    on ``h`` padded with its ghost cells): linear interpolation between the centres of the first (last)
+    cell above ``level`` and its outer neighbour, h = 0 beyond the grid's ends, the result kept within the
+    grid. None where no cell exceeds ``level``.
     """
+    from eulerian import _kernels as EK
+
     x = np.asarray(x, dtype=float)
     h = np.asarray(h, dtype=float)
-    wet = np.flatnonzero(h > level)
-    if wet.size == 0 or x.size < 2:
+    n = h.size
+    if n < 2 or not np.any(h > level):
         return None
     dx = float(x[1] - x[0])
-    i, j = int(wet[0]), int(wet[-1])
-    hm = float(h[i - 1]) if i > 0 else 0.0
-    hp = float(h[j + 1]) if j < h.size - 1 else 0.0
-    rear = float(x[i]) - dx * (float(h[i]) - level) / (float(h[i]) - hm)
-    front = float(x[j]) + dx * (float(h[j]) - level) / (float(h[j]) - hp)
-    lo, hi = float(x[0]) - 0.5 * dx, float(x[-1]) + 0.5 * dx
-    return max(rear, lo), min(front, hi)
+    padded = np.zeros(n + 2 * EK.G)
+    padded[EK.G:EK.G + n] = h
+    rear, front = EK.margins(padded, n, dx, float(level), EK.G, EK.G + n - 1)
+    origin = float(x[0]) - 0.5 * dx
+    return origin + float(rear), origin + float(front)
 
 
 def margins_at_thresholds(res: sh.Result, factor: float = THRESHOLD_FACTOR) -> dict | None:
