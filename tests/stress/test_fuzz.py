@@ -654,12 +654,17 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "resolution of 8-48: its energy rises by 10.5 times the 1.25e-7 released at 16 cells, 4.2e-2 of it at 48 "
         "(> 0.2/48); not diagnosed"),
     ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
-        "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian --seed 1116` "
-        "after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with a = 0), eps 1, "
-        "active-passive, variable friction 0 deg at the front and 15 at the rear: at t = 1.8 the second difference of "
+        "session 11 (lead, open in the paper form's default; found by `python -m tests.stress.campaign lagrangian "
+        "--seed 1116` after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with "
+        "a = 0), eps 1, active-passive, variable friction 0 deg at the front and 15 at the rear: at t = 1.8 the second difference of "
         "h alternates over 6 cells at 17 cells; 5 / 5 / 4 / 6 / 5 / 4 / 4 / 4 / 3 / 4 / 4 / 2 / 2 at 8 / 12 / 16-24 / "
         "32 / 48 cells (failing at 17 alone); the same with shock_viscosity=0.5 and with k_form='node'; the "
-        "dissipative form 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 2 / 2; NT and KT pass at 8-48"),
+        "dissipative form 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 3 / 2 / 2; NT and KT pass at 8-48. Diagnosed "
+        "(session 12, lead): the family of plane-cap-spread-375 (F34 session-9 addendum): the rear spreads upslope "
+        "(u -0.56 .. 1.18 at t = 0.72) and Coulomb's rule holds the boundary at the stagnation point as if its whole "
+        "dual cell were at rest (one boundary at u = 0 at t = 1.8); friction_form='dual' passes every invariant in "
+        "the paper form at 8-48 cells (alternation 2-3; test_dual_friction_closes_paper_form_stretch_wiggle); the "
+        "paper form keeps the published rule"),
     ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle"): (
         "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1114` after 987 runs): the dissipative Lagrangian form, a cap of length 2 on the 34 deg chute (radius "
@@ -863,6 +868,24 @@ def test_dual_friction_releases_the_stagnation_point():
     res = solve(scene, 12, t_end=T_FUZZ, viscosity_form="dissipative", friction_form="node")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "dual"
+
+
+def test_dual_friction_closes_paper_form_stretch_wiggle():
+    """``plane-arc-cap-stretch-wiggle`` (session 12 diagnosis): a cap on the 20 deg plane, frictionless at its
+    front, 15 deg at its rear, eps 1. Its rear spreads upslope while the front runs away, and in the paper form
+    (Coulomb's rule at the boundary, ``friction_form="node"``) the boundary at the stagnation point is held as
+    if its whole dual cell were at rest: h rings over 6 cells at 17 cells, as in ``plane-cap-spread-375``.
+    With the dissipative form's ``friction_form="dual"`` the paper form passes every invariant, the energy
+    too, at 8-48 cells. The paper form keeps the published rule (its strict xfail). Measured (session 12),
+    alternation at 8 / 12 / 16 / 17 / 18 / 19 / 20 / 24 / 32 / 48 cells: node 5 / 5 / 4 / 6 / 5 / 4 / 4 / 4 / 2 /
+    2, dual 3 / 3 / 3 / 2 / 3 / 2 / 2 / 2 / 2 / 2."""
+    data, own = REGRESSIONS["plane-arc-cap-stretch-wiggle"]
+    for cells in (8, 12, 16, 17, 20, 24, 32, 48):
+        fuzz_one("lagrangian", data, cells, {"friction_form": "dual"}, energy=True)
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ)
+    assert res.info["friction_form"] == "node"
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
 #: a cap on the 5 deg plane that friction holds (delta 7.5), eps 0.3: a campaign find of session 11 (seed 1203,
