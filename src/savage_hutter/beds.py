@@ -108,16 +108,16 @@ class Bed:
         dZ = -_int_sin(z0, z1, ds)
         Xn = np.concatenate([[0.0], np.cumsum(dX)])
         Zn = np.concatenate([[0.0], np.cumsum(dZ)])
-        idx = np.clip(np.searchsorted(self.s, x, side="right") - 1, 0, ds.size - 1)
-        sl = x - self.s[idx]
+        xc = np.clip(x, self.s[0], self.s[-1])
+        idx = np.clip(np.searchsorted(self.s, xc, side="right") - 1, 0, ds.size - 1)
         za = self.zeta_nodes[idx]
-        zb = self.zeta(np.clip(x, self.s[0], self.s[-1]))
-        # beyond the ends: straight continuation at the end angle
-        zb = np.where(x > self.s[-1], self.zeta_nodes[-1], zb)
-        zb = np.where(x < self.s[0], self.zeta_nodes[0], zb)
-        za = np.where(x < self.s[0], self.zeta_nodes[0], za)
-        X = Xn[idx] + _int_cos(za, zb, sl)
-        Z = Zn[idx] - _int_sin(za, zb, sl)
+        X = Xn[idx] + _int_cos(za, self.zeta(xc), xc - self.s[idx])
+        Z = Zn[idx] - _int_sin(za, self.zeta(xc), xc - self.s[idx])
+        # beyond the ends: the straight continuation at the end angle (as zeta), from the end point
+        beyond = x - xc
+        ze = np.where(x > self.s[-1], self.zeta_nodes[-1], self.zeta_nodes[0])
+        X = X + np.cos(ze) * beyond
+        Z = Z - np.sin(ze) * beyond
         if np.ndim(xi) == 0:
             return float(X[0]), float(Z[0])
         return X, Z

@@ -499,7 +499,17 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "cap", "rear": 0.0, "length": 0.75, "height": 0.5},
                    "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
-                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16)}
+                               "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16),
+               # session 12 (lead): `python -m tests.stress.campaign lagrangian-dissipative --seed 1362` (after 337
+               # runs) on main: a frictionless cap that runs past the lower end of an arc bed (zeta -27.9 deg there)
+               # and back; the bed's drawing (Bed.xy) beyond the end was wrong, so the energy of the mass beyond it
+               # rose by 1.4e-2 of the released at every resolution (both Lagrangian forms; fixed in Bed.xy)
+               "arc-cap-past-the-end": ({
+                   "name": "fuzz-arc-cap", "units": "dimensionless", "scales": {"eps": 0.1},
+                   "bed": {"type": "arc", "slope_deg": 30.0, "a": 0.1484375, "length": 13.0},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)

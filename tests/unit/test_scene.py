@@ -80,6 +80,24 @@ def test_xy_matches_quadrature():
         np.testing.assert_allclose(Z, Zq, atol=1e-6)
 
 
+def test_xy_beyond_the_ends_is_the_straight_continuation():
+    """Beyond its ends the bed continues straight at its end angles (as zeta does): a mass that runs off an arc
+    bed that ends on a ramp (Fig. 7's, and the fuzz's arcs) is weighed on that line. Session 12: beyond the lower
+    end xy stretched the last segment's ramp of zeta over the extra length instead, and the Lagrangian energy of
+    a pile that ran past the end of an arc rose by 1.4e-2 of the released at every resolution."""
+    for name in ("pluss87", "fig7"):
+        bed = sh.load_scene(name).bed
+        for end, sign in ((bed.end, 1.0), (bed.start, -1.0)):
+            Xe, Ze = bed.xy(end)
+            ze = float(bed.zeta(end))
+            d = sign * np.array([1e-9, 0.1, 0.9, 3.0])
+            X, Z = bed.xy(end + d)
+            np.testing.assert_allclose(X, Xe + np.cos(ze) * d, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(Z, Ze - np.sin(ze) * d, rtol=0, atol=1e-12)
+            assert bed.xy(float(end + d[1])) == pytest.approx((X[1], Z[1]), abs=1e-12)
+    assert sh.load_scene("fig7").bed.zeta(sh.load_scene("fig7").bed.end) < 0  # a ramp at the end: the case that broke
+
+
 def test_arc_bed_fig7():
     bed = sh.load_scene("fig7").bed
     zeta0 = math.radians(40)
