@@ -509,7 +509,11 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "bed": {"type": "arc", "slope_deg": 30.0, "a": 0.1484375, "length": 13.0},
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 16)}
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, 16),
+               # session 12 (lead): `python -m tests.stress.campaign lagrangian --seed 1361` (after 686 runs) on main
+               "profile-box-stop-bore": (_case({"type": "profile", "s": [0.0, 3.0, 4.0, 7.0],
+                                                "zeta_deg": [20.0, 20.0, 0.0, 0.0]}, 15.0, 15.0,
+                                               ("box", 0.0, 1.0, 1.0), "active-passive", eps=0.3), 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -675,6 +679,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "dual cell were at rest (one boundary at u = 0 at t = 1.8); friction_form='dual' passes every invariant in "
         "the paper form at 8-48 cells (alternation 2-3; test_dual_friction_closes_paper_form_stretch_wiggle); the "
         "paper form keeps the published rule"),
+    ("lagrangian", "profile-box-stop-bore"): (
+        "session 12 (lead, open in the paper form's default; found by `python -m tests.stress.campaign lagrangian "
+        "--seed 1361` after 686 runs): the Lagrangian paper form, a box on a 20 deg slope that turns to the flat over "
+        "one unit, delta = phi = 15 deg (K constant), eps 0.3: the front stops on the flat while the rear comes down "
+        "into it, and at t = 11.76 h alternates over 6 cells at 16 cells; 3 / 5 / 6 / 5 / 5 / 5 / 5 / 5 / 4 / 4 / 4 / "
+        "3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells. The bores' family (F34): shock_viscosity=0.5 gives 3 / 4 / 4 / 4 / "
+        "3 / 3 / 3 / 3 / 3 / 2 / 2 / 2 / 2 (its energy at 48 cells still rises by 6.1e-3 of the released, > 0.2/48, "
+        "as without it: the paper form's energy is asserted on regressions alone, F14); the dissipative form "
+        "(3 / 3 / 3 / 3 / 3 / 4 / 2 ... 2), NT and KT pass every invariant at 8-48"),
     ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle"): (
         "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1114` after 987 runs): the dissipative Lagrangian form, a cap of length 2 on the 34 deg chute (radius "
