@@ -26,6 +26,9 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         source terms.
     cells : int
         Cells across the released pile (>= 2), of equal initial length, each with its exact initial mass.
+        The mesh is not bounded by the bed: past the bed's lower end it carries on along the straight
+        continuation at the end angle (``scene.bed.zeta`` is constant beyond the ends), where the Eulerian
+        grid lets the mass out; :func:`savage_hutter.diagnostics.health` names a front past the end.
     t_end : float, optional
         Dimensionless end time. None: ``scene.run.t_end`` if set, else run until every boundary is at
         rest (confirmed by one more step), bounded by :func:`moving_mesh.time_limit`.

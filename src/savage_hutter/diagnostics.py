@@ -23,6 +23,10 @@ issue 7) holds both solvers to:
 * **rest**: a result with a stop time has ``u`` exactly 0 at its end, and its deposit is a static
   equilibrium (:func:`equilibrium_excess`: every interface between wet cells held by friction for some K in
   [K_act, K_pass]).
+* **the bed's end**: a front past the bed's lower end (``beyond_end`` > 0) is a concern. The Eulerian grid
+  ends there and lets the mass out (``mass_out``, booked at the outlet); the Lagrangian mesh is not bounded by
+  the bed and carries on along its straight continuation at the end angle, so past the end the two solvers no
+  longer solve the same problem, and the deposit is not on the scene's bed.
 
 The stress suite asserts these (``tests/stress/invariants.py`` uses the measures of this module); the
 run-out harness (``python -m comparisons.runout``) reports them for its runs.
@@ -221,6 +225,7 @@ class Health:
     at_rest: bool                      # a stop time, and u exactly 0 at the last output
     equilibrium_excess: float | None   # of the last output, for a result at rest (<= 0: held)
     equilibrium_xi: float | None
+    beyond_end: float = 0.0            # how far the front went past the bed's lower end (0: never)
     concerns: list[str] = field(default_factory=list)
 
     @property
@@ -244,7 +249,7 @@ def health(res, scene, form: str | None = None) -> Health:
     bound = ENERGY_C / cells
     if not finite:
         return Health(solver, cells, False, math.nan, math.nan, ck, None, bound, 0, 0, None, False, None, None,
-                      ["not finite: NaN or inf in the result"])
+                      concerns=["not finite: NaN or inf in the result"])
     concerns = []
     h = np.asarray(res.h, float)
     min_h = float(np.min(h))
@@ -277,6 +282,12 @@ def health(res, scene, form: str | None = None) -> Health:
     at_rest = res.stop_time is not None and bool(np.all(np.asarray(res.u[-1], float) == 0.0))
     if res.stop_time is not None and not at_rest:
         concerns.append(f"a stop time ({res.stop_time:.4g}) but max |u| = {np.max(np.abs(res.u[-1])):.3e} at the end")
+    front = np.asarray(res.front, float)
+    beyond = max(0.0, float(np.max(front)) - float(scene.bed.end)) if front.size else 0.0
+    if beyond > 0.0:
+        k = int(np.argmax(front))
+        concerns.append(f"the front went {beyond:.4g} past the bed's lower end (xi = {scene.bed.end:.4g}, at t = "
+                        f"{res.t[k]:.4g}): the mesh carried on along the bed's straight continuation")
     ex = where = None
     if at_rest:
         ex, where = equilibrium_excess(res, scene)
@@ -284,7 +295,7 @@ def health(res, scene, form: str | None = None) -> Health:
             concerns.append(f"the deposit is not held by static friction at xi = {where:.4g}: the drive exceeds "
                             f"mu cos zeta by {ex:.3e} for every K in [K_act, K_pass]")
     return Health(solver, cells, True, min_h, mass_error, ck, rel_rise, bound, osc["sign_changes"],
-                  osc["alternation"], osc["alternation_t"], at_rest, ex, where, concerns)
+                  osc["alternation"], osc["alternation_t"], at_rest, ex, where, beyond, concerns)
 
 
 def _span(res, k: int) -> str:

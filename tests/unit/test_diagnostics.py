@@ -139,3 +139,28 @@ def test_the_alternation_bound_follows_the_resolution(isotropic_cap, cells, flag
     assert (flagged_from is None) == (not any(f for _, f in seen))
     if flagged_from is not None:
         assert min(g for g, f in seen if f) == flagged_from
+
+
+def test_a_front_past_the_bed_end_is_a_concern():
+    """A frictionless cap on an arc bed that ends on a ramp (the stress regression ``arc-cap-past-the-end``): the
+    Lagrangian mesh runs past the lower end along the bed's straight continuation and back, and health names it;
+    the Eulerian grid lets the mass out at the end instead (mass_out > 0) and its front never passes it."""
+    lagrangian = pytest.importorskip("lagrangian")
+    scene = sh.scene_from_dict({
+        "name": "arc-cap-past-the-end", "units": "dimensionless", "scales": {"eps": 0.1},
+        "bed": {"type": "arc", "slope_deg": 30.0, "a": 0.1484375, "length": 13.0},
+        "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+        "release": {"shape": "cap", "rear": 0.0, "length": 1.0, "height": 1.0},
+        "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, source="<test>")
+    lag = d.health(lagrangian.solve(scene, 16, t_end=12.0, viscosity_form="dissipative"), scene)
+    assert 0.5 < lag.beyond_end < 1.5, lag.beyond_end  # the front reaches xi = 13.98
+    assert [c for c in lag.concerns if "past the bed's lower end" in c], lag.concerns
+    eul = eulerian.solve(scene, 64, t_end=12.0)
+    assert np.max(eul.mass_out) > 0.0
+    hl = d.health(eul, scene)
+    assert hl.beyond_end == 0.0 and not [c for c in hl.concerns if "lower end" in c], hl.concerns
+
+
+def test_a_sound_result_stays_on_its_bed(isotropic_cap):
+    scene, res = isotropic_cap
+    assert d.health(res, scene).beyond_end == 0.0
