@@ -513,7 +513,16 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                # session 12 (lead): `python -m tests.stress.campaign lagrangian --seed 1361` (after 686 runs) on main
                "profile-box-stop-bore": (_case({"type": "profile", "s": [0.0, 3.0, 4.0, 7.0],
                                                 "zeta_deg": [20.0, 20.0, 0.0, 0.0]}, 15.0, 15.0,
-                                               ("box", 0.0, 1.0, 1.0), "active-passive", eps=0.3), 16)}
+                                               ("box", 0.0, 1.0, 1.0), "active-passive", eps=0.3), 16),
+               # session 12 (lead): `python -m tests.stress.campaign lagrangian-dissipative --seed 1365` (after 1319
+               # runs) on main
+               "chute-profile-held-rear-bore": ({
+                   "name": "fuzz-chute-profile", "units": "dimensionless", "scales": {"eps": 1.0},
+                   "bed": {"type": "chute", "slope_deg": 20.0, "inclined_length": 3.0, "radius": 1.0,
+                           "runout_length": 4.0},
+                   "material": {"bed_friction_deg": 9.5, "internal_friction_deg": 19.0},
+                   "release": {"shape": "profile", "s": [0.0, 0.5, 1.5, 2.0], "h": [0.0, 0.875, 0.875, 0.0]},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 17)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -688,6 +697,19 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "3 / 3 / 3 / 3 / 3 / 2 / 2 / 2 / 2 (its energy at 48 cells still rises by 6.1e-3 of the released, > 0.2/48, "
         "as without it: the paper form's energy is asserted on regressions alone, F14); the dissipative form "
         "(3 / 3 / 3 / 3 / 3 / 4 / 2 ... 2), NT and KT pass every invariant at 8-48"),
+    ("lagrangian-dissipative", "chute-profile-held-rear-bore"): (
+        "session 12 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--seed 1365` after 1319 runs): the dissipative Lagrangian form, a trapezoid release (eps 1, active-passive, "
+        "delta 9.5, phi 19) on the 20 deg chute with a bend of radius 1 (L units): the middle of the pile comes to "
+        "rest on the run-out from t ~ 10 while its rear still comes down at u ~ 0.8 into it and its front flows on "
+        "(past the bed's end, along the Lagrangian's straight continuation): at t = 10.56 the second difference of h "
+        "alternates over 6 cells at the rear at 17 cells; 3 / 4 / 4 / 6 / 4 / 3 / 4 / 3 / 4 / 5 / 4 / 3 / 2 at 8 / 12 / "
+        "16-24 / 32 / 48 cells (failing at 17 alone); NT and KT pass at 8-48"),
+    ("lagrangian", "chute-profile-held-rear-bore"): (
+        "session 12 (lead, open, not diagnosed): the Lagrangian paper form on the same scene: 5 / 7 / 7 / 10 / 7 / 6 / "
+        "6 / 6 / 6 / 6 / 6 / 6 / 5 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 12-32); with shock_viscosity=0.5 "
+        "5 / 4 / 6 / 6 / 5 / 6 / 6 / 6 / 7 / 8 / 9 / 9 / 4: at 24 cells the held middle keeps an odd-even pattern of "
+        "h (0.301, 0.282, 0.304, 0.288, 0.297, 0.283 at t = 10.68), so not the bores' family alone"),
     ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle"): (
         "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1114` after 987 runs): the dissipative Lagrangian form, a cap of length 2 on the 34 deg chute (radius "
