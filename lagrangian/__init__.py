@@ -26,9 +26,10 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         source terms.
     cells : int
         Cells across the released pile (>= 2), of equal initial length, each with its exact initial mass.
-        The mesh is not bounded by the bed: past the bed's lower end it carries on along the straight
+        The mesh is not bounded by the bed: past either end it carries on along the bed's straight
         continuation at the end angle (``scene.bed.zeta`` is constant beyond the ends), where the Eulerian
-        grid lets the mass out; :func:`savage_hutter.diagnostics.health` names a front past the end.
+        grid has a wall (the top, xi = 0) or an outlet (the lower end); :func:`savage_hutter.diagnostics.health`
+        names a rear above the top or a front past the lower end.
     t_end : float, optional
         Dimensionless end time. None: ``scene.run.t_end`` if set, else run until every boundary is at
         rest (confirmed by one more step), bounded by :func:`moving_mesh.time_limit`.

@@ -23,10 +23,11 @@ issue 7) holds both solvers to:
 * **rest**: a result with a stop time has ``u`` exactly 0 at its end, and its deposit is a static
   equilibrium (:func:`equilibrium_excess`: every interface between wet cells held by friction for some K in
   [K_act, K_pass]).
-* **the bed's end**: a front past the bed's lower end (``beyond_end`` > 0) is a concern. The Eulerian grid
-  ends there and lets the mass out (``mass_out``, booked at the outlet); the Lagrangian mesh is not bounded by
-  the bed and carries on along its straight continuation at the end angle, so past the end the two solvers no
-  longer solve the same problem, and the deposit is not on the scene's bed.
+* **the bed's ends**: a front past the bed's lower end (``beyond_end`` > 0) or a rear above its top
+  (``beyond_top`` > 0) is a concern. The Eulerian grid ends at both: a wall at the top, an outlet at the
+  lower end that lets the mass out (``mass_out``, booked at the outlet). The Lagrangian mesh is not bounded by
+  the bed and carries on along the bed's straight continuations at the end angles, so there the two solvers
+  no longer solve the same problem, and the mass is not on the scene's bed.
 
 The stress suite asserts these (``tests/stress/invariants.py`` uses the measures of this module); the
 run-out harness (``python -m comparisons.runout``) reports them for its runs.
@@ -226,6 +227,7 @@ class Health:
     equilibrium_excess: float | None   # of the last output, for a result at rest (<= 0: held)
     equilibrium_xi: float | None
     beyond_end: float = 0.0            # how far the front went past the bed's lower end (0: never)
+    beyond_top: float = 0.0            # how far the rear went above the bed's top (0: never)
     concerns: list[str] = field(default_factory=list)
 
     @property
@@ -288,6 +290,13 @@ def health(res, scene, form: str | None = None) -> Health:
         k = int(np.argmax(front))
         concerns.append(f"the front went {beyond:.4g} past the bed's lower end (xi = {scene.bed.end:.4g}, at t = "
                         f"{res.t[k]:.4g}): the mesh carried on along the bed's straight continuation")
+    rear = np.asarray(res.rear, float)
+    above = max(0.0, float(scene.bed.start) - float(np.min(rear))) if rear.size else 0.0
+    if above > 0.0:
+        k = int(np.argmin(rear))
+        concerns.append(f"the rear went {above:.4g} above the bed's top (xi = {scene.bed.start:.4g}, at t = "
+                        f"{res.t[k]:.4g}): the mesh carried on along the bed's straight continuation, where the "
+                        f"Eulerian grid has a wall")
     ex = where = None
     if at_rest:
         ex, where = equilibrium_excess(res, scene)
@@ -295,7 +304,7 @@ def health(res, scene, form: str | None = None) -> Health:
             concerns.append(f"the deposit is not held by static friction at xi = {where:.4g}: the drive exceeds "
                             f"mu cos zeta by {ex:.3e} for every K in [K_act, K_pass]")
     return Health(solver, cells, True, min_h, mass_error, ck, rel_rise, bound, osc["sign_changes"],
-                  osc["alternation"], osc["alternation_t"], at_rest, ex, where, beyond, concerns)
+                  osc["alternation"], osc["alternation_t"], at_rest, ex, where, beyond, above, concerns)
 
 
 def _span(res, k: int) -> str:

@@ -161,6 +161,26 @@ def test_a_front_past_the_bed_end_is_a_concern():
     assert hl.beyond_end == 0.0 and not [c for c in hl.concerns if "lower end" in c], hl.concerns
 
 
+def test_a_rear_above_the_bed_top_is_a_concern():
+    """A cap at the top of a gentle plane whose frictionless rear spreads upslope (the stress regression
+    ``wall-frictionless-rear-small-cap``): the Lagrangian rear goes above xi = 0 (no wall), the Eulerian rear
+    stays at its wall."""
+    lagrangian = pytest.importorskip("lagrangian")
+    scene = sh.scene_from_dict({
+        "name": "small-cap-at-the-top", "units": "dimensionless", "scales": {"eps": 0.05},
+        "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+        "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+        "release": {"shape": "cap", "rear": 0.0, "length": 0.75, "height": 0.5},
+        "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
+                    "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, source="<test>")
+    lag = d.health(lagrangian.solve(scene, 16, t_end=12.0), scene)
+    assert 0.01 < lag.beyond_top < 0.1 and lag.beyond_end == 0.0, (lag.beyond_top, lag.beyond_end)
+    assert [c for c in lag.concerns if "above the bed's top" in c], lag.concerns
+    hl = d.health(eulerian.solve(scene, 32, t_end=12.0), scene)
+    assert hl.beyond_top == 0.0 and not [c for c in hl.concerns if "top" in c], hl.concerns
+
+
 def test_a_sound_result_stays_on_its_bed(isotropic_cap):
     scene, res = isotropic_cap
-    assert d.health(res, scene).beyond_end == 0.0
+    hl = d.health(res, scene)
+    assert hl.beyond_end == 0.0 and hl.beyond_top == 0.0
