@@ -191,9 +191,10 @@ def rung_options(options, cells: int) -> tuple:
 
 
 PLANS = MappingProxyType({
-    # the Eulerian ladder to 800 cells: to 400 its three finest rungs showed the 99 % point converged to 0.4 mm,
-    # which then moved +5 mm to 1600 cells (harness_findings H-session11); its error bar covers that from 800 on
-    "default": Plan("default", tuple(ladder.doubling(25, 5)), tuple(ladder.doubling(25, 6)), (100, 200),
+    # both ladders to 800 cells: to 400 the Eulerian three finest rungs showed the 99 % point converged to 0.4 mm,
+    # which then moved +5 mm to 1600 cells (harness_findings H-session11); its error bar covers that from 800 on.
+    # The Lagrangian 99 % point's bar to 400 (0.3 mm) missed its 800/1600-cell values by 0.6-0.7 mm (session 12)
+    "default": Plan("default", tuple(ladder.doubling(25, 6)), tuple(ladder.doubling(25, 6)), (100, 200),
                     audit_rungs=1, audit_grids=(24.0, 48.0), run_limit=60.0, audit_limit=150.0,
                     extra_ladders=(("lagrangian_implicit", "lagrangian", (("mu", 0.02), ("viscosity", "implicit")),
                                     tuple(ladder.doubling(25, 6))),
