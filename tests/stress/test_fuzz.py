@@ -522,7 +522,13 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                            "runout_length": 4.0},
                    "material": {"bed_friction_deg": 9.5, "internal_friction_deg": 19.0},
                    "release": {"shape": "profile", "s": [0.0, 0.5, 1.5, 2.0], "h": [0.0, 0.875, 0.875, 0.0]},
-                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 17)}
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 17),
+               # session 12 (lead): `python -m tests.stress.campaign lagrangian-dissipative --seed 1370` (after 1161
+               # runs) on main
+               "profile-box-reversal-dual-wiggle": (_case({"type": "profile", "s": [0.0, 3.0, 4.0, 7.0],
+                                                           "zeta_deg": [33.0, 33.0, -14.0, -14.0]}, 8.0, 16.0,
+                                                          ("box", 0.0, 1.0, 0.5), "active-passive", eps=0.3,
+                                                          variable_friction={"front_deg": 4.0, "rear_deg": 0.0}), 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -710,6 +716,16 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "6 / 6 / 6 / 6 / 6 / 6 / 5 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 12-32); with shock_viscosity=0.5 "
         "5 / 4 / 6 / 6 / 5 / 6 / 6 / 6 / 7 / 8 / 9 / 9 / 4: at 24 cells the held middle keeps an odd-even pattern of "
         "h (0.301, 0.282, 0.304, 0.288, 0.297, 0.283 at t = 10.68), so not the bores' family alone"),
+    ("lagrangian-dissipative", "profile-box-reversal-dual-wiggle"): (
+        "session 12 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--seed 1370` after 1161 runs): the dissipative Lagrangian form, a box (eps 0.3, active-passive, delta 8, "
+        "variable friction 4 deg at the front and 0 at the rear) down a 33 deg slope onto a -14 deg counter-slope "
+        "(past the bed's end at xi = 7, along the Lagrangian's straight continuation): the pile climbs and "
+        "reverses, and as the point where u changes sign sweeps back through it h alternates over 7 cells at "
+        "t = 10.08 at 16 cells; 2 / 2 / 7 / 3 / 7 / 2 / 5 / 5 / 3 / 5 / 3 / 5 / 2 at 8 / 12 / 16-24 / 32 / 48 cells "
+        "(failing at 16 and 18). The dual friction does it: with friction_form='node' the form passes at 8-48 "
+        "(alternation 2 everywhere); k_form='dual' and 'partly_held' the same as the default, without the shock "
+        "viscosity 17 fails (7). The paper form, NT and KT pass at 8-48"),
     ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle"): (
         "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1114` after 987 runs): the dissipative Lagrangian form, a cap of length 2 on the 34 deg chute (radius "
