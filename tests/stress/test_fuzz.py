@@ -723,7 +723,10 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "(past the bed's end at xi = 7, along the Lagrangian's straight continuation): the pile climbs and "
         "reverses, and as the point where u changes sign sweeps back through it h alternates over 7 cells at "
         "t = 10.08 at 16 cells; 2 / 2 / 7 / 3 / 7 / 2 / 5 / 5 / 3 / 5 / 3 / 5 / 2 at 8 / 12 / 16-24 / 32 / 48 cells "
-        "(failing at 16 and 18). The dual friction does it: with friction_form='node' the form passes at 8-48 "
+        "(failing at 16 and 18). The pattern forms at once between t = 9.84 and 10.08, while the sign change "
+        "sweeps the front five boundaries (one of them at u = 0 exactly at t = 9.96), and it depends on the step "
+        "sequence (outputs every 0.06 instead of 0.12 give none). The dual friction does it: with "
+        "friction_form='node' the form passes at 8-48 "
         "(alternation 2 everywhere); k_form='dual' and 'partly_held' the same as the default, without the shock "
         "viscosity 17 fails (7). The paper form, NT and KT pass at 8-48"),
     ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle"): (
