@@ -545,7 +545,10 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "them): the energy rises by 1.92e-2 of the 5.1e-4 released (> 0.2/20); it fails at 20, 21 and 22 of 16-24 "
         "(1.9e-2, 2.0e-2, 1.6e-2); the limited projection (the scheme before session 11) failed at every one of "
         "16-24 (0.19 at 16 cells). Making the faces between two held cells memory-only passes it at 16-24 but "
-        "breaks chute-threshold-box at 19 (not taken); KT and both Lagrangian forms pass at 20"),
+        "breaks chute-threshold-box at 19 (not taken); KT and both Lagrangian forms pass at 20. Session 12 (nt13, "
+        "stress_findings.md F29/F31 nt13 addendum): the rise is the held cells 2 and 3 exchanging 2.7e-3 per pair "
+        "through staggered cell 2|3, whose weight is c/a_max ~ 0.4 at u = 0; nine weight variants that pass it at "
+        "16-24 each break one or two other regression scenes"),
     ("lagrangian", "chute-cap-delta-phi-wiggle"): (
         "session 10 (open in the paper form's default; found by `python -m tests.stress.campaign lagrangian --seed 1012` after 214 "
         "runs): the Lagrangian paper form, a cap of length 2 on the 20 deg chute, delta = phi = 15 deg, eps 0.3: the "
