@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 
 import savage_hutter as sh
 from savage_hutter.diagnostics import energy_form
+from savage_hutter.energy import energy_budget
 
 from . import invariants as inv
 from . import scenes as S
@@ -680,11 +681,18 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "session 11 (lead, open, F29's family): the Lagrangian paper form on the same scene, with the energy "
         "asserted as on every regression: it rises by 9.8 / 4.5 / 2.0 / 1.2 / 0.85 / 0.58 / 0.54 times the energy "
         "released at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells (the fuzz itself does not assert the paper form's energy, "
-        "F14, and passes it at 8-48); not diagnosed"),
+        "F14, and passes it at 8-48). Session 12 (lag13): of that, the margin cells' potential (the dissipative "
+        "form's reason) is half at 16 cells; with the scheme's lumped potential it is still 0.95 / 0.74 / 0.60 at "
+        "16 / 20 / 24 cells, the paper pressure's own work next to the margins (F32)"),
     ("lagrangian-dissipative", "wall-frictionless-rear-small-cap"): (
         "session 11 (lead, open, F29's family): the dissipative Lagrangian form on the same scene fails at every "
         "resolution of 8-48: its energy rises by 10.5 times the 1.25e-7 released at 16 cells, 4.2e-2 of it at 48 "
-        "(> 0.2/48); not diagnosed"),
+        "(> 0.2/48). Diagnosed (session 12, lag13; test_small_cap_energy_rise_is_the_margin_cells_potential): the "
+        "suite's potential (masses at the cell centres) against the scheme's (lumped masses at the boundaries), "
+        "which differ by sin zeta (m_0 dl_0 - m_{n-1} dl_{n-1}) / 4: the frictionless rear runs up the slope and "
+        "back, its margin cell 0.0469 -> 0.0685 long at 16 cells, while the front is held; the scheme's own "
+        "energy does not rise (1.0e-5 of the released at 16 cells, 0 at 20-48). Open: a question of the measure "
+        "for the lead, /work/notes/lag13.md"),
     ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
         "session 11 (lead, open in the paper form's default; found by `python -m tests.stress.campaign lagrangian "
         "--seed 1116` after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with "
@@ -999,6 +1007,38 @@ def test_box_slump_energy_does_not_rise_at_any_resolution(cells):
     rise, scale, summary = inv.energy_rise(res, scene, "eq3")
     assert scale > 1e-3, summary
     assert rise <= ENERGY_C / cells * scale, (rise / scale, summary)
+
+
+@pytest.mark.parametrize("cells", [16, 24])
+def test_small_cap_energy_rise_is_the_margin_cells_potential(cells):
+    """``wall-frictionless-rear-small-cap``, dissipative form (a strict xfail; session 12, lag13): what the
+    suite's energy sees rise is the difference of two potentials of the margin cells, not energy the scheme
+    makes. The suite puts each cell's mass at its centre, ``sum m_i Z(x_i)``; the scheme's gravity acts on the
+    lumped masses at the boundaries (M_0 = m_0 / 4, ...), whose potential is ``sum M_j Z(x_j)``. On a plane the
+    two differ by exactly ``sin zeta (m_0 dl_0 - m_{n-1} dl_{n-1}) / 4``. The frictionless rear margin runs up
+    the slope and back (its cell 0.0469 -> 0.0685 long at 16 cells) while the front is held, so the suite's E
+    rises by m_0 sin zeta dl_0 / 4 against the scheme's: 1.32e-6 at 16 cells, 10.5 times the 1.25e-7 released.
+    The scheme's own energy (that potential, ``sum M_j u_j^2 / 2`` and the pressure energy) does not rise
+    (measured 1.0e-5 of the released at 16 cells, 0 at 20-48). Asserted: the suite's rise fails its bound,
+    the two potentials differ by the formula, and with the lumped potential the rise is within the bound."""
+    data, _ = REGRESSIONS["wall-frictionless-rear-small-cap"]
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    res = _solve("lagrangian")(scene, cells, t_end=T_FUZZ, viscosity_form="dissipative")
+    budget = energy_budget(res, scene, "eq3")
+    rise, scale, summary = inv.energy_rise(res, scene, "eq3", budget=budget)
+    assert rise > ENERGY_C / cells * scale, summary
+    edges = np.asarray(res.info["edges"])
+    lumped = np.asarray(res.info["nodal_masses"])
+    _, z = scene.bed.xy(edges.ravel())
+    v_lumped = (z.reshape(edges.shape) * lumped).sum(axis=1)
+    dl = np.diff(edges, axis=1)
+    m = res.h * dl
+    sz = math.sin(math.radians(data["bed"]["slope_deg"]))
+    np.testing.assert_allclose(budget.series.potential - v_lumped,
+                               sz * (m[:, 0] * dl[:, 0] - m[:, -1] * dl[:, -1]) / 4.0, rtol=0.0, atol=1e-15)
+    own = budget.corrected - budget.series.potential + v_lumped
+    own_rise = float(np.max(own - np.minimum.accumulate(own)))
+    assert own_rise <= ENERGY_C / cells * scale, (own_rise / scale, summary)
 
 
 def test_energy_pressure_closes_f32():
