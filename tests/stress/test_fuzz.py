@@ -748,10 +748,16 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "6 / 5 / 2 / 4 / 4 / 6 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 17, 19, 20 and 32); the paper form "
         "4 / 4 / 4 / 6 / 5 / 4 / 5 / 4 / 6 / 6 / 6 / 6 / 3, with shock_viscosity=0.5 4 / 4 / 4 / 6 / 5 / 4 / 5 / 6 / 6 / "
         "6 / 6 / 6 / 3 (so not an unresolved bore); NT "
-        "and KT pass at 8-48"),
+        "and KT pass at 8-48. Diagnosed (session 12, lag13, /work/notes/lag13.md): Eq. (13)'s K switch, K_pass / "
+        "K_act = 4.0 / 0.273 = 14.6, in a flow the drag holds near a terminal speed (strains +0.005..+0.02 per "
+        "cell): a weak compression wave from the arc runs back through the pile (t ~ 3.1-5) and on the coarse mesh "
+        "is an odd-even pattern of passive and active cells (17 cells, t = 4.58, cells 3-8: du -23 / +17 / -8 / -9 / "
+        "+10 e-3), which h follows; the 136-cell solution has a passive zone 3 fine cells wide there. With K held "
+        "at K_act in the solver: alternation 2 at every one of 16-24 and 32; drag 0: at most 3; isotropic: 3"),
     ("lagrangian", "chute-cap-runout-drag-wiggle"): (
         "session 11 (lead, open, not diagnosed): the Lagrangian paper form on the same scene: fails at 17, 22-24 and "
-        "32 cells (alternation 6); shock_viscosity=0.5 does not cure it"),
+        "32 cells (alternation 6); shock_viscosity=0.5 does not cure it. The dissipative form's mechanism (session "
+        "12, lag13): with K held at K_act in the solver 2 / 2 / 2 / 2 / 2 / 2 / 2 / 2 / 2 / 3 at 16-24 / 32"),
     ("lagrangian-dissipative", "chute-box-held-middle-wiggle"): (
         "stress_findings.md F36 session-11 addendum (lag12, open, not diagnosed): the dissipative Lagrangian form, a "
         "box on the 20 deg chute, eps 0.3, active-passive, variable friction 0 deg at the front and 21.375 at the rear "
