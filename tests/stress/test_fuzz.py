@@ -529,7 +529,15 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                "profile-box-reversal-dual-wiggle": (_case({"type": "profile", "s": [0.0, 3.0, 4.0, 7.0],
                                                            "zeta_deg": [33.0, 33.0, -14.0, -14.0]}, 8.0, 16.0,
                                                           ("box", 0.0, 1.0, 0.5), "active-passive", eps=0.3,
-                                                          variable_friction={"front_deg": 4.0, "rear_deg": 0.0}), 16)}
+                                                          variable_friction={"front_deg": 4.0, "rear_deg": 0.0}), 16),
+               # session 12 (lag13): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed
+               # 1340` with shock_viscosity=1.0 (/work/notes/lag13/camp_opt.py); main (c_q 0.5) fails it the same way
+               "plane-cap-spread-eps05": ({
+                   "name": "fuzz-plane-cap", "units": "dimensionless", "scales": {"eps": 0.5},
+                   "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+                   "material": {"bed_friction_deg": 3.75, "internal_friction_deg": 15.0},
+                   "release": {"shape": "cap", "rear": 0.0, "length": 2.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -693,6 +701,16 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "back, its margin cell 0.0469 -> 0.0685 long at 16 cells, while the front is held; the scheme's own "
         "energy does not rise (1.0e-5 of the released at 16 cells, 0 at 20-48). Open: a question of the measure "
         "for the lead, /work/notes/lag13.md"),
+    ("lagrangian-dissipative", "plane-cap-spread-eps05"): (
+        "session 12 (lag13, open, F36's family; found by a lagrangian-dissipative campaign, seed 1340, with "
+        "shock_viscosity=1.0, which main's 0.5 fails the same way): a cap of length 2 spreading on the 5 deg plane, "
+        "constant friction 3.75 deg, eps 0.5, active-passive (plane-cap-spread-375's family): the second difference "
+        "of h alternates over 6 cells at t = 6.84 at 16 cells; 4 / 4 / 6 / 6 / 6 / 6 / 6 / 4 / 6 / 6 / 4 / 3 / 2 at 8 "
+        "/ 12 / 16-24 / 32 / 48 cells (the same with c_q 1.0); friction_form='partly_held' 4 / 4 / 4 / 4 / 3 / 4 / "
+        "4 / 4 / 3 / 3 / 3 / 3 / 2; NT and KT pass at 16-24"),
+    ("lagrangian", "plane-cap-spread-eps05"): (
+        "session 12 (lag13, open): the paper form on the same scene: 5 / 6 / 7 / 7 / 6 / 7 / 6 / 6 / 6 / 6 / 6 / 4 / "
+        "2 at 8 / 12 / 16-24 / 32 / 48 cells (the same with shock_viscosity=0.5)"),
     ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
         "session 11 (lead, open in the paper form's default; found by `python -m tests.stress.campaign lagrangian "
         "--seed 1116` after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with "
