@@ -537,7 +537,16 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
                    "material": {"bed_friction_deg": 3.75, "internal_friction_deg": 15.0},
                    "release": {"shape": "cap", "rear": 0.0, "length": 2.0, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)}
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16),
+               # session 12 (lag13): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed
+               # 1341` with shock_viscosity=1.0 (after 608 runs); main (c_q 0.5) fails it the same way
+               "profile-drag-counter-slope": ({
+                   "name": "fuzz-profile-profile", "units": "dimensionless", "scales": {"eps": 0.3},
+                   "bed": {"type": "profile", "s": [0.0, 4.0, 8.0, 11.0], "zeta_deg": [34.0, 34.0, -15.0, -15.0]},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "profile", "s": [0.0, 0.5, 1.5, 2.0], "h": [0.0, 1.0, 1.0, 0.0]},
+                   "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.01,
+                               "variable_friction": {"front_deg": 0.0, "rear_deg": 0.0}}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -711,6 +720,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "plane-cap-spread-eps05"): (
         "session 12 (lag13, open): the paper form on the same scene: 5 / 6 / 7 / 7 / 6 / 7 / 6 / 6 / 6 / 6 / 6 / 4 / "
         "2 at 8 / 12 / 16-24 / 32 / 48 cells (the same with shock_viscosity=0.5)"),
+    ("lagrangian-dissipative", "profile-drag-counter-slope"): (
+        "session 12 (lag13, open, not diagnosed; found by a lagrangian-dissipative campaign, seed 1341, with "
+        "shock_viscosity=1.0, which main's 0.5 fails the same way): a frictionless trapezoid (eps 0.3, isotropic, "
+        "drag 0.01) down 34 deg onto a -15 deg counter-slope: at t = 12 the second difference of h alternates over "
+        "6 cells at 16 cells; 3 / 5 / 6 / 4 / 4 / 3 / 4 / 4 / 4 / 4 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells "
+        "(failing at 16 alone; c_q 1.0 the same at 16, cfl 0.25 too, mu 0.04 4); NT and KT pass at 16-24"),
+    ("lagrangian", "profile-drag-counter-slope"): (
+        "session 12 (lag13, open, not diagnosed): the paper form on the same scene: 3 / 5 / 6 / 4 / 3 / 4 / 4 / 4 / "
+        "4 / 3 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone)"),
     ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
         "session 11 (lead, open in the paper form's default; found by `python -m tests.stress.campaign lagrangian "
         "--seed 1116` after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with "
