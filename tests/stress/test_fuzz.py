@@ -546,7 +546,25 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "profile", "s": [0.0, 0.5, 1.5, 2.0], "h": [0.0, 1.0, 1.0, 0.0]},
                    "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.01,
-                               "variable_friction": {"front_deg": 0.0, "rear_deg": 0.0}}}, 16)}
+                               "variable_friction": {"front_deg": 0.0, "rear_deg": 0.0}}}, 16),
+               # session 12 (lag13): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed
+               # 1342` on main (after 347 runs)
+               "arc-box-frictionless-energy": ({
+                   "name": "fuzz-arc-box", "units": "dimensionless", "scales": {"eps": 1.0},
+                   "bed": {"type": "arc", "slope_deg": 20.0, "a": 0.140625, "length": 12.0},
+                   "material": {"bed_friction_deg": 15.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0,
+                               "variable_friction": {"front_deg": 0.0, "rear_deg": 0.0}}}, 16),
+               # session 12 (lag13): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed
+               # 1343` on lag13 (c_q 1.0, after 393 runs); main (c_q 0.5) fails it the same way at 16 cells
+               "plane-box-slump-held-wiggle": ({
+                   "name": "fuzz-plane-box", "units": "dimensionless", "scales": {"eps": 0.3},
+                   "bed": {"type": "plane", "slope_deg": 17.0, "length": 6.0},
+                   "material": {"bed_friction_deg": 18.75, "internal_friction_deg": 25.0},
+                   "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0,
+                               "variable_friction": {"front_deg": 25.0, "rear_deg": 18.75}}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -729,6 +747,21 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "profile-drag-counter-slope"): (
         "session 12 (lag13, open, not diagnosed): the paper form on the same scene: 3 / 5 / 6 / 4 / 3 / 4 / 4 / 4 / "
         "4 / 3 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone)"),
+    ("lagrangian-dissipative", "arc-box-frictionless-energy"): (
+        "session 12 (lag13, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--seed 1342` after 347 runs on main): a frictionless box (eps 1, delta = phi = 15 deg, so K constant) on "
+        "an arc bed (20 deg, a = 0.14): the corrected energy rises by 1.40e-2 of the 1.80 released or in motion at "
+        "16 cells (> 0.2/16), 1.23e-2 at 17; 4.1e-2 / 2.2e-2 at 8 / 12, 1.1e-2 .. 6.6e-3 at 18-24 (pass), 3.5e-3 / "
+        "1.1e-3 at 32 / 48: first order, just over the bound at 16-17; the same with c_q 0.5 and 1.0; the paper "
+        "form 1.18e-2 at 16 (passes); NT and KT pass at 16-24"),
+    ("lagrangian-dissipative", "plane-box-slump-held-wiggle"): (
+        "session 12 (lag13, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--seed 1343` after 393 runs on lag13, c_q 1.0; main's 0.5 fails it the same way at 16): a box slumping on "
+        "a 17 deg plane that friction holds (18.75 deg at the rear to 25 at the front), eps 0.3, active-passive: "
+        "at t = 8.04 the second difference of h alternates over 7 cells at 16 cells; c_q 1.0: 4 / 5 / 7 / 3 / 6 / 3 "
+        "/ 5 / 3 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 and 18); c_q 0.5: 4 / 5 / 7 / "
+        "3 / 4 / 3 / 4 / 4 / 4 / 4 / 4 / 4 / 3 (failing at 16 alone); the paper form fails at 18 (passes at 16); NT "
+        "and KT pass at 16-24"),
     ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
         "session 11 (lead, open in the paper form's default; found by `python -m tests.stress.campaign lagrangian "
         "--seed 1116` after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with "
