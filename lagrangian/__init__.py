@@ -91,11 +91,13 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         the same in meaning at every resolution: a bore is spread over a number of cells set by c_q, not
         by mu / dxi, while in smooth flow q is O(dxi^2). It conserves momentum and its power is <= 0.
         0 switches it off. None (the default): the viscosity form's value,
-        ``moving_mesh.SHOCK_VISCOSITY_DEFAULTS``: 0 with ``"paper"`` (the paper's scheme), 0.5 with
-        ``"dissipative"`` (it removes the ringing of the bores where a fast rear slides into the pile,
-        F34's ``chute-cap-rear-bore`` and ``profile-cap-rear-bore``, and moves pluss87's front by 4e-3 at
-        400 cells, 2e-4 at 3200), 0 with ``"dissipative_h2"``. Explicit (with its own step limit) in either
-        viscosity mode. See :mod:`lagrangian.moving_mesh`, Shock viscosity (stress_findings.md F34).
+        ``moving_mesh.SHOCK_VISCOSITY_DEFAULTS``: 0 with ``"paper"`` (the paper's scheme), 1.0 with
+        ``"dissipative"`` (0.5 in sessions 8-11: it removes the ringing of the bores where a fast rear slides
+        into the pile, F34's ``chute-cap-rear-bore`` and ``profile-cap-rear-bore``, and moves pluss87's front
+        by 4e-3 at 400 cells, 2e-4 at 3200; 1.0 since session 12 also the bore that runs back from a region of
+        the pile that has come to rest, ``chute-box-held-middle-wiggle``), 0 with ``"dissipative_h2"``.
+        Explicit (with its own step limit) in either viscosity mode. See :mod:`lagrangian.moving_mesh`, Shock
+        viscosity (stress_findings.md F34).
     friction_form : {None, "node", "dual", "partly_held"}
         The basal (Coulomb) friction at the boundaries. ``"node"``: ``-R sgn(u_j)`` at the boundary with the
         stopping rule (the boundary's dual cell moves as one). ``"dual"``: the same wherever u has one sign

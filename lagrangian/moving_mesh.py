@@ -282,7 +282,8 @@ Choices the paper leaves open, and why:
   (dq_i / d du_i: 2 over the Gershgorin bound of the linearized term; with cfl <= 1 an update by it
   alone lowers ``sum M u^2 / 2``). ``shock_viscosity=None`` (the default) takes :data:`SHOCK_VISCOSITY_DEFAULTS`:
   0 for the paper's scheme (Eqs. 6-13 with the paper's viscosity; adding c_q moves its deposit's rear,
-  below: a decision), 0.5 for ``"dissipative"``, 0 for ``"dissipative_h2"``. The end game's inviscid
+  below: a decision), 1.0 for ``"dissipative"`` (0.5 in sessions 8-11; session 12, below), 0 for
+  ``"dissipative_h2"``. The end game's inviscid
   finish (**Rest**) keeps it (q vanishes with the compression). Measured (session 8, stress_findings.md
   F34 lag8 addendum; ``"dissipative"`` with its default ``pressure_form="energy"``): the fuzz's alternation
   at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells, ``chute-cap-rear-bore`` ``"dissipative"``: c_q = 0: 4 / 5 / 4 /
@@ -304,6 +305,22 @@ Choices the paper leaves open, and why:
   7.3351 at 100 / 200 / 400 cells with 0, 7.5814 / 7.4575 / 7.3714 with 0.5 (the shift 0.27 / 0.13 / 0.04
   shrinks), 7.6593 / 7.6060 / 7.4851 with 1, 7.6468 / 7.6699 / 7.6223 with 2; its front within 3e-3
   (11.4278 / 11.4202 / 11.4185 -> 11.4250 / 11.4231 / 11.4188 with 0.5).
+  *Session 12: c_q = 1 for ``"dissipative"``.* Session 8 took the smallest c_q of 0.25 / 0.5 / 1 / 2 that
+  closed the rear bores; the same rule over the bores found since, at the fuzz's resolutions (16-24 cells
+  since session 10), gives 1. ``chute-box-held-middle-wiggle`` (a box on the 20 deg chute whose rear slides
+  into a region of the pile that has come to rest): the material arriving at the held region makes a bore one
+  cell wide that runs back cell by cell (16 cells, t = 9.0: du = -0.45 across cell 4 while the held cells
+  5-10 are frozen), and h alternates over 7 cells at 16 cells with 0.5. Alternation at 8 / 12 / 16-24 / 32 /
+  48 cells, c_q = 0.5 -> 1: 5 / 5 / 7 4 4 5 3 3 4 5 2 / 4 / 2 -> 5 / 3 / 4 3 2 3 3 3 4 4 4 / 4 / 4 (2:
+  3 3 4 2 2 2 3 2 2 / 4 at 16-24 / 32); ``chute-box-front-wiggle`` (the drag head above) 6 / 5 / 6 4 4 4 4 4 4 4 4 /
+  4 / 3 -> 6 / 5 / 4 4 4 4 4 4 4 4 4 / 4 / 3: at 16 cells the last output's 6 falls to 4, the head itself is
+  not touched (8 and 12 cells unchanged); the other regression scenes pass at 16-24 with either, and
+  ``chute-cap-runout-drag-wiggle`` (Eq. (13)'s K switch, not a bore) fails with either (17, 19, 20 ->
+  19, 20, 21). pluss87 at rest (session 12, the present defaults; explicit at 100 / 200, implicit at 400):
+  front 11.2644 / 11.2515 / 11.2344 -> 11.2558 / 11.2562 / 11.2367, rear 7.5706 / 7.5792 / 7.5809 -> 7.5687 /
+  7.5795 / 7.5806, stop 8.979 / 8.994 / 9.647 -> 8.981 / 8.994 / 9.647; implicit at 800 / 1600 cells front
+  11.2290 / 11.2257 -> 11.2298 / 11.2261, rear 7.5863 / 7.5884 -> 7.5862 / 7.5883 (the shift 8.6e-3 / 4.7e-3 /
+  2.3e-3 / 8e-4 / 4e-4 from 100 to 1600 cells: the same limit).
 * **Rest.** A velocity update that leaves every boundary exactly at rest, followed by a second one
   (after a drift that moves nothing) that does too; the stop time is the level of the first. From then
   on the state is the same for ever, so with ``t_end`` given the remaining outputs hold it. Also a
@@ -485,7 +502,7 @@ K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL, "dual_update": K.K_DUAL_UPDATE}
 #: the K form of each viscosity form when ``k_form`` is None (K of the dual cell)
 K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_update", "dissipative_h2": "dual"}
 #: the shock viscosity c_q of each viscosity form when ``shock_viscosity`` is None (Shock viscosity)
-SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 0.5, "dissipative_h2": 0.0}
+SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 1.0, "dissipative_h2": 0.0}
 #: the friction forms and their kernel codes (Friction of the dual cell)
 FRICTION_FORMS = {"node": K.FRICTION_NODE, "dual": K.FRICTION_DUAL, "partly_held": K.FRICTION_PARTLY_HELD}
 #: the friction form of each viscosity form when ``friction_form`` is None (Friction of the dual cell)

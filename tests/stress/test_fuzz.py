@@ -568,6 +568,9 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
+# session 12 (lag13): the run-out drag wiggle at 20 cells, where the dissipative form with c_q = 1.0 still fails (it
+# passes at its own 17 cells and at 16, 18, 22-24)
+REGRESSIONS["chute-cap-runout-drag-wiggle-20"] = (REGRESSIONS["chute-cap-runout-drag-wiggle"][0], 20)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -612,16 +615,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "arc-threshold-cap-rear"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 6.9e-2 of the released "
         "at 16 cells; 0.11 / 0.22 / 1.3e-2 at 8 / 12 / 24; 32 cells pass; the same before this session"),
-    ("lagrangian-dissipative", "chute-box-front-wiggle"): (
-        "stress_findings.md F34 (session 7, open): the dissipative Lagrangian form, a box on the 20 deg chute "
-        "(variable friction 0 deg at the front, 15 at the rear; drag): at t = 11.76 on the run-out the front "
-        "cells compress (u 0.33 -> 0.23) and h wiggles there (0.417, 0.422, 0.606, 0.565, 0.594, 0.482; second "
-        "differences 30-37 % of the peak): alternation over 6 cells (> 5) at 16 cells; 5 at 12, 3-4 at 20-48; "
-        "the paper form 3-5, NT and KT 2-3. Diagnosed (session 7, F34 addendum): eps = 0.01, so nearly "
-        "pressureless (K, the time step, implicit viscosity, the pressure form change nothing); the drag "
-        "(c/eps = 1) brakes the thin front and builds a head, and the dissipative form has no stress in the "
-        "margin cell, so the cell behind it takes the compression alone; with stress in the front margin cell "
-        "3-4 at 8-32 cells, but that brakes a dam-break margin without bound (rejected before)"),
     ("lagrangian", "profile-box-isotropic-wiggle"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a box on a 34.4 deg slope "
         "with a short bend to the flat, isotropic pressure (K = 1: not the K switching), curvature: at t = 5.52 "
@@ -809,10 +802,12 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "friction_form='node' the form passes at 8-48 "
         "(alternation 2 everywhere); k_form='dual' and 'partly_held' the same as the default, without the shock "
         "viscosity 17 fails (7). The paper form, NT and KT pass at 8-48"),
-    ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle"): (
-        "session 11 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
-        "--seed 1114` after 987 runs): the dissipative Lagrangian form, a cap of length 2 on the 34 deg chute (radius "
-        "3), delta 6.9 deg, phi 37, eps 0.3, active-passive, curvature, drag 0.01: at t ~ 5.2 the second "
+    ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle-20"): (
+        "session 11 (lead, open; at 20 cells since session 12, where c_q = 1.0 still fails: 3 / 4 / 3 / 3 / 3 / 6 / 6 "
+        "/ 6 / 2 / 4 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells, passing at its own 17; found by `python -m "
+        "tests.stress.campaign lagrangian-dissipative --seed 1114` after 987 runs): the dissipative Lagrangian form, "
+        "a cap of length 2 on the 34 deg chute (radius 3), delta 6.9 deg, phi 37, eps 0.3, active-passive, "
+        "curvature, drag 0.01: at t ~ 5.2 the second "
         "difference of h alternates over 6 cells at 17 cells; 3 / 4 / 3 / 6 / 3 / 6 / "
         "6 / 5 / 2 / 4 / 4 / 6 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 17, 19, 20 and 32); the paper form "
         "4 / 4 / 4 / 6 / 5 / 4 / 5 / 4 / 6 / 6 / 6 / 6 / 3, with shock_viscosity=0.5 4 / 4 / 4 / 6 / 5 / 4 / 5 / 6 / 6 / "
@@ -827,19 +822,12 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "session 11 (lead, open, not diagnosed): the Lagrangian paper form on the same scene: fails at 17, 22-24 and "
         "32 cells (alternation 6); shock_viscosity=0.5 does not cure it. The dissipative form's mechanism (session "
         "12, lag13): with K held at K_act in the solver 2 / 2 / 2 / 2 / 2 / 2 / 2 / 2 / 2 / 3 at 16-24 / 32"),
-    ("lagrangian-dissipative", "chute-box-held-middle-wiggle"): (
-        "stress_findings.md F36 session-11 addendum (lag12, open, not diagnosed): the dissipative Lagrangian form, a "
-        "box on the 20 deg chute, eps 0.3, active-passive, variable friction 0 deg at the front and 21.375 at the rear "
-        "(its rear margin held from the start): on the run-out a region in the middle of the pile comes to rest from "
-        "t ~ 9.3 while the rear still slides into it and the frictionless front slides away, and h in the held "
-        "region alternates over 7 cells at 16 cells. 5 / 5 / 7 / 4 / 4 / 5 / 3 / 3 / 4 / 5 / 2 / 4 / 2 at 8 / 12 / "
-        "16-24 / 32 / 48 cells, failing at 16 alone of 16-24 (friction_form='partly_held' 5 / 5 / 6 / 4 / 4 / 4 / 5 / 2 "
-        "/ 3 / 4 / 4 / 3 / 3); NT and KT pass. Probably F36's family (a held region inside a flowing pile, here with a "
-        "stopping edge). Found by a lagrangian-dissipative campaign on lag12 with friction_form='partly_held' "
-        "(session 11, seed 1202, after 1294 runs)"),
     ("lagrangian", "chute-box-held-middle-wiggle"): (
         "stress_findings.md F36 session-11 addendum (lag12, open): the Lagrangian paper form on the same scene: "
-        "alternation 7 / 7 / 9 / 7 / 7 / 7 / 6 / 6 / 6 at 16-24 cells"),
+        "alternation 7 / 7 / 9 / 7 / 7 / 7 / 6 / 6 / 6 at 16-24 cells. Session 12 (lag13): the bore that runs back "
+        "from the held region (the dissipative form passes with its c_q = 1.0); the paper form with "
+        "shock_viscosity=1.0 4 / 4 / 4 / 4 / 4 / 4 / 4 / 3 / 3 at 16-24 (0.5: 5 / 4 / 5 / 6 / 5 / 4 / 5 / 4 / 4), "
+        "not its default (the published scheme, session 9)"),
     ("lagrangian", "plane-cap-rear-rest-chain"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 6 / 7 / 7 "
         "/ 7 / 7 / 7 / 7 / 7 / 7 / 5 / 5 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-22)"),
@@ -946,7 +934,32 @@ def test_dual_update_k_closes_f35(case):
     for cells in list(range(MIN_CELLS, 25)) + [32]:
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
     scene = sh.scene_from_dict(data, source="<fuzz>")
-    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", k_form="dual")
+    # the control at session 10's c_q = 0.5: with the session-12 default c_q = 1.0 "dual" passes the valley
+    # wiggle at its 17 cells too (5)
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", k_form="dual",
+                               shock_viscosity=0.5)
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
+
+
+@pytest.mark.parametrize("case", ["chute-box-held-middle-wiggle", "chute-box-front-wiggle"])
+def test_shock_viscosity_one_closes_the_dissipative_held_middle_and_front(case):
+    """Session 12 (lag13; lagrangian.moving_mesh, Shock viscosity): the dissipative form's c_q is 1.0 (0.5 in
+    sessions 8-11), the smallest of 0.25 / 0.5 / 1 / 2 that closes the bores of the regression set at the
+    fuzz's 16-24 cells. ``chute-box-held-middle-wiggle``: the rear slides into a region of the pile that has come
+    to rest and the material arriving there makes a bore one cell wide that runs back cell by cell (16 cells,
+    t = 9.0: du = -0.45 across one cell), h alternating over 7 cells with c_q = 0.5. ``chute-box-front-wiggle``
+    (F34's drag head, not touched as such): 6 at its 16 cells at the last output with 0.5, 4 with 1.0. Asserted:
+    every invariant at 16-24 cells with the default, and the alternation over the bound at 16 cells with 0.5.
+    Measured, alternation at 8 / 12 / 16-24 / 32 / 48 cells, 0.5 -> 1.0: held middle 5 / 5 / 7 4 4 5 3 3 4 5 2 /
+    4 / 2 -> 5 / 3 / 4 3 2 3 3 3 4 4 4 / 4 / 4; front 6 / 5 / 6 4 4 4 4 4 4 4 4 / 4 / 3 -> 6 / 5 / 4 4 4 4 4 4 4
+    4 4 / 4 / 3."""
+    import lagrangian.moving_mesh as mm
+    assert mm.SHOCK_VISCOSITY_DEFAULTS["dissipative"] == 1.0
+    data, own = REGRESSIONS[case]
+    for cells in range(MIN_CELLS, 25):
+        fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", shock_viscosity=0.5)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
@@ -955,7 +968,8 @@ def test_shock_viscosity_closes_f34_rear_bores(case):
     """F34 (stress_findings.md, lag8 addendum): a rear that slides into a slower or resting pile makes a bore
     far narrower than the cells, and h rings ahead of it. The shock viscosity (a quadratic viscosity in
     compression, ``q_i = c_q h_i min(du_i, 0)^2``: the bore spread over a number of cells set by c_q at every
-    resolution) is the dissipative form's default (c_q = 0.5); with it every invariant holds at 8-48 cells
+    resolution) is the dissipative form's default (c_q = 0.5 in sessions 8-11, 1.0 since session 12); with it
+    every invariant holds at 8-48 cells
     on both scenes, without it the alternation is 6 (at 20 cells, resp. 16). The paper form passes with it
     too (its default stays 0: the strict xfails). Measured (session 8, on the energy pressure of the
     dissipative default), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: chute-cap-rear-bore
@@ -967,7 +981,7 @@ def test_shock_viscosity_closes_f34_rear_bores(case):
     profile-cap-rear-bore 6 / 5 / 4 6 3 4 3 4 3 3 2 / 2 / 2 ("dual": 6 / 5 / 6 6 6 4 4 4 4 4 3 / 2 / 2): the
     control without the shock viscosity is taken at 17 cells for the profile scene (16 passes now)."""
     import lagrangian.moving_mesh as mm
-    assert mm.SHOCK_VISCOSITY_DEFAULTS["dissipative"] == 0.5 and mm.SHOCK_VISCOSITY_DEFAULTS["paper"] == 0.0
+    assert mm.SHOCK_VISCOSITY_DEFAULTS["dissipative"] == 1.0 and mm.SHOCK_VISCOSITY_DEFAULTS["paper"] == 0.0
     data, _ = REGRESSIONS[case]
     for cells in (8, 12, 16, 20, 24, 32, 48):
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
@@ -1063,7 +1077,9 @@ def test_partly_held_dual_cell_option():
         fuzz_one("lagrangian", data, cells, options, energy=True)
     fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, 16, {"viscosity_form": "dissipative"}, energy=True)
     scene = sh.scene_from_dict(PARTLY_HELD_CREEP_CAP, source="<fuzz>")
-    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options)
+    # the control at session 11's c_q = 0.5: with the session-12 default c_q = 1.0 partly_held passes the creeping
+    # cap at 16 cells too (4; /work/notes/lag13.md, not yet measured at 17-24)
+    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options, shock_viscosity=0.5)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 

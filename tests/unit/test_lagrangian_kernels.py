@@ -959,11 +959,12 @@ def test_shock_viscosity_is_second_order_small_where_the_flow_is_smooth():
 
 
 def test_shock_viscosity_defaults_by_viscosity_form_and_info():
-    """``shock_viscosity=None`` (the default) takes the viscosity form's c_q: 0 for the paper's scheme, 0.5
-    for ``"dissipative"`` (stress_findings.md F34, lag8 addendum), 0 for ``"dissipative_h2"``; the terms
-    carry it (the flag OFF when 0) and ``info["shock_viscosity"]`` records the number used."""
+    """``shock_viscosity=None`` (the default) takes the viscosity form's c_q: 0 for the paper's scheme, 1.0
+    for ``"dissipative"`` (stress_findings.md F34, lag8 addendum; 0.5 until session 12), 0 for
+    ``"dissipative_h2"``; the terms carry it (the flag OFF when 0) and ``info["shock_viscosity"]`` records the
+    number used."""
     import lagrangian
-    assert mm.SHOCK_VISCOSITY_DEFAULTS == {"paper": 0.0, "dissipative": 0.5, "dissipative_h2": 0.0}
+    assert mm.SHOCK_VISCOSITY_DEFAULTS == {"paper": 0.0, "dissipative": 1.0, "dissipative_h2": 0.0}
     scene = sh.load_scene("cap_plane")
     for form, cq in mm.SHOCK_VISCOSITY_DEFAULTS.items():
         opts = mm.Options(viscosity_form=form)
