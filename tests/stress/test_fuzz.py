@@ -564,7 +564,15 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "material": {"bed_friction_deg": 18.75, "internal_friction_deg": 25.0},
                    "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
                    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0,
-                               "variable_friction": {"front_deg": 25.0, "rear_deg": 18.75}}}, 16)}
+                               "variable_friction": {"front_deg": 25.0, "rear_deg": 18.75}}}, 16),
+               # session 12 (lag13): a lagrangian-dissipative campaign (seed 1344, after 628 runs) with
+               # friction_form="partly_held" on lag13; the default ("dual") fails it the same way, with c_q 0.5 too
+               "profile-box-runout-k-wiggle": ({
+                   "name": "fuzz-profile-box", "units": "dimensionless", "scales": {"eps": 0.1},
+                   "bed": {"type": "profile", "s": [0.0, 3.0, 6.0, 9.0], "zeta_deg": [21.0, 21.0, 0.0, 0.0]},
+                   "material": {"bed_friction_deg": 4.0, "internal_friction_deg": 32.0},
+                   "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -755,6 +763,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "/ 5 / 3 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 and 18); c_q 0.5: 4 / 5 / 7 / "
         "3 / 4 / 3 / 4 / 4 / 4 / 4 / 4 / 4 / 3 (failing at 16 alone); the paper form fails at 18 (passes at 16); NT "
         "and KT pass at 16-24"),
+    ("lagrangian-dissipative", "profile-box-runout-k-wiggle"): (
+        "session 12 (lag13, open, not diagnosed; found by a lagrangian-dissipative campaign, seed 1344, with "
+        "friction_form='partly_held'; the default fails it the same way, on main too): a box down 21 deg onto the "
+        "run-out, delta 4, phi 32 (K_pass / K_act = 3.25 / 0.32 = 10.3), eps 0.1: at t = 6.96 the second difference of h "
+        "alternates over 6 cells at 16 cells; 4 / 4 / 6 / 4 / 4 / 4 / 4 / 3 / 3 / 3 / 3 / 3 / 2 at 8 / 12 / 16-24 / "
+        "32 / 48 cells (failing at 16 alone; c_q 0.5 and partly_held the same at 16); the paper form, NT and KT "
+        "pass at 16"),
     ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
         "session 11 (lead, open in the paper form's default; found by `python -m tests.stress.campaign lagrangian "
         "--seed 1116` after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with "
