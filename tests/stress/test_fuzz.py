@@ -572,7 +572,15 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "bed": {"type": "profile", "s": [0.0, 3.0, 6.0, 9.0], "zeta_deg": [21.0, 21.0, 0.0, 0.0]},
                    "material": {"bed_friction_deg": 4.0, "internal_friction_deg": 32.0},
                    "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
-                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)}
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16),
+               # session 12 (lag13): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed
+               # 1345` on lag13 (after 172 runs); main's defaults fail it the same way
+               "arc-box-drag-head": ({
+                   "name": "fuzz-arc-box", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "arc", "slope_deg": 28.0, "a": 0.0, "length": 8.0},
+                   "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+                   "release": {"shape": "box", "rear": 0.0, "length": 1.0, "height": 0.375},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.002}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -762,6 +770,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "alternates over 6 cells at 16 cells; 4 / 4 / 6 / 4 / 4 / 4 / 4 / 3 / 3 / 3 / 3 / 3 / 2 at 8 / 12 / 16-24 / "
         "32 / 48 cells (failing at 16 alone; c_q 0.5 and partly_held the same at 16); the paper form, NT and KT "
         "pass at 16"),
+    ("lagrangian-dissipative", "arc-box-drag-head"): (
+        "session 12 (lag13, open, F34's drag-head family, not diagnosed further; found by `python -m "
+        "tests.stress.campaign lagrangian-dissipative --seed 1345` after 172 runs on lag13; main's defaults, c_q 0.5 "
+        "and friction_form 'dual', give the same figures): a frictionless box on a 28 deg plane (an arc with a = 0), "
+        "eps 0.01 (nearly pressureless), drag 0.002: at t = 11.76 the second difference of h alternates over 6 "
+        "cells at 16 cells; 5 / 6 / 6 / 5 / 5 / 5 / 5 / 5 / 5 / 5 / 4 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells; the "
+        "paper form 4 / 4 / 3 (at each of 16-24) / 4 / 3; NT and KT pass at 16"),
     ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
         "session 11 (lead, open in the paper form's default; found by `python -m tests.stress.campaign lagrangian "
         "--seed 1116` after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with "
