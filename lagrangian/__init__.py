@@ -106,12 +106,11 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         stagnation point of a spreading pile the friction of the two halves moving apart cancels instead of
         holding the whole dual cell at rest. Its power stays <= 0. Where the other boundary of a half-cell
         is no faster than friction stops in one update (a deposit's stopping noise), Coulomb's rule is
-        kept. ``"partly_held"``: ``"dual"``, and at a release edge (a boundary with one neighbour
+        kept. ``"partly_held"`` (an option): ``"dual"``, and at a release edge (a boundary with one neighbour
         at rest and the other moving away) the held half of its dual cell in static balance, the boundary driven
         by the moving half alone (its gravity, its kinetic friction, the pressure from the held cell's face),
-        where that drives it away (stress_findings.md F36, session-11 addendum). None (the default):
-        ``"partly_held"`` with ``"dissipative"`` (since session 12; ``"dual"`` before), ``"node"`` otherwise
-        (``moving_mesh.FRICTION_FORM_DEFAULTS``; the paper's scheme
+        where that drives it away (stress_findings.md F36, session-11 addendum). None (the default): ``"dual"`` with
+        ``"dissipative"``, ``"node"`` otherwise (``moving_mesh.FRICTION_FORM_DEFAULTS``; the paper's scheme
         is unchanged). See :mod:`lagrangian.moving_mesh`, Friction of the dual cell (stress_findings.md F34,
         session-9 addendum).
 

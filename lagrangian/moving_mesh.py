@@ -171,8 +171,7 @@ Choices the paper leaves open, and why:
   6.7e-4 / 2.9e-4 / 1.8e-5 from 100 to 1600 cells. The rear moves by less than 1.5e-5 and the stop times
   are the same.
 * **Friction of the dual cell** (``friction_form``; the default, None, is :data:`FRICTION_FORM_DEFAULTS`:
-  ``"partly_held"`` with ``"dissipative"`` since session 12 (``"dual"`` in sessions 9-11; below), ``"node"``
-  with the paper's scheme and ``"dissipative_h2"``). Coulomb's
+  ``"dual"`` with ``"dissipative"``, ``"node"`` with the paper's scheme and ``"dissipative_h2"``). Coulomb's
   friction is a boundary's, ``-R sgn(u_j)`` with the stopping rule (``"node"``): the boundary's dual cell
   moves, and comes to rest, as one block. Where u changes sign inside the dual cell that is not so: at a
   stagnation point of a spreading pile (u_j = 0 between half-cells moving apart) the block reading holds
@@ -207,9 +206,8 @@ Choices the paper leaves open, and why:
   same bit for bit with either: explicit, 100 / 200 cells, front 11.2633 / 11.2508, rear 7.5706 / 7.5792,
   stop 8.979 / 8.992, steps 2778 / 12716; implicit, 400 cells, 11.2338 / 7.5809 / 9.647 / 8507 steps. The
   time step plays no part in the mechanism (the node form's figures are the same with cfl 0.25 and 0.125).
-* **The partly held dual cell** (``friction_form="partly_held"``: ``"dual"`` and the release edge; session 11,
-  stress_findings.md F36 session-11 addendum; an option in session 11, the dissipative form's default since
-  session 12, with its c_q = 1.0, below). Where a held region shrinks, its edge (the release edge)
+* **The partly held dual cell** (``friction_form="partly_held"``, an option, not a default: ``"dual"`` and the
+  release edge; session 11, stress_findings.md F36 session-11 addendum). Where a held region shrinks, its edge (the release edge)
   moves through the material continuously; on the mesh a boundary is released when its drive exceeds R,
   and that drive's pressure is the central difference of the two cells' means. At the edge the continuum h
   has a kink: the held cell is a frozen wedge rising (or falling) to the edge, the cell beyond drains. The
@@ -254,8 +252,7 @@ Choices the paper leaves open, and why:
   stopping edge: in held-between-movers boundary 3 (16 cells) reverses at t = 6.3 and moves on at 0.02-0.03
   until 8.5 where the 144-cell solution holds the same material point from 6.5 (there the material just
   behind it turns first and compresses against it, K_pass; the coarse cell behind still extends as a whole).
-  **Why it was not the default in session 11** (with c_q = 0.5): a fuzz campaign with it (seed 1203, after 435
-  runs) found a cap on the 5 deg
+  **Why it is not the default**: a fuzz campaign with it (seed 1203, after 435 runs) found a cap on the 5 deg
   plane that friction holds (delta 7.5, eps 0.3) whose front creeps to rest: the face extrapolated through the
   cap's top drives the edge boundary on (a stopping edge read as a release edge: the boundary moving at 0.005
   behind one at 0.018, its ``"dual"`` drive 0.097 against R = 0.131, the moving half's 0.077 against 0.069),
@@ -263,14 +260,7 @@ Choices the paper leaves open, and why:
   2 / 0 at 8 / 12 / 16-24 / 32 / 48; ``"dual"`` 3 / 3 / 3 / 3 / 3 / 3 / 2 / 2 / 2 / 2 / 2 / 2 / 0). A gate on the
   material beyond accelerating away cures that cap and breaks ``plane-cap-rear-rest-chain`` (7 at 16 cells,
   failing at 16 and 19-24): the release edge keeps moving back while the material ahead decelerates. The
-  paper's scheme keeps ``"node"``; ``test_partly_held_dual_cell_is_the_dissipative_default`` holds these figures.
-  *Session 12: the default.* With the dissipative form's shock viscosity at c_q = 1.0 (**Shock viscosity**) that
-  creeping cap passes with ``"partly_held"`` at every one of 16-24 cells (alternation 4 / 4 / 4 / 5 / 5 / 4 / 4 /
-  3 / 2; with 0.5 it failed at 16). Over every regression scene at 16-24 cells (c_q 1.0), ``"dual"`` ->
-  ``"partly_held"``: ``plane-cap-spread-wiggle`` and the campaign's ``plane-cap-spread-eps05`` pass (8 / 12 /
-  16-24 / 32 / 48: 2 / 3 / 4 4 3 4 4 4 3 4 4 / 2 / 2 and 4 / 4 / 4 4 3 4 4 4 3 3 3 / 3 / 2), F36's two scenes pass
-  at their 16 cells but still fail at 18, 22, 23 (``held-between-movers``) and 17, 21-23 (``rear-rest-chain``),
-  ``plane-box-slump-held-wiggle`` fails at 21 instead of 16 and 18, and every other scene keeps its verdict.
+  paper's scheme keeps ``"node"``; ``test_partly_held_dual_cell_option`` holds these figures.
 * **Shock viscosity** (``shock_viscosity``, c_q). A bore narrower than the cells (the viscous width
   ``2 mu / [u]`` of mu = 0.02 is 0.03 where the frictionless rear of F34's ``chute-cap-rear-bore`` slides at
   [u] ~ 1.3 into the slow pile, against cells of 0.13-0.5 at 16 cells) rings: h behind it alternates. The
@@ -516,7 +506,7 @@ SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 1.0, "dissipative_h2": 
 #: the friction forms and their kernel codes (Friction of the dual cell)
 FRICTION_FORMS = {"node": K.FRICTION_NODE, "dual": K.FRICTION_DUAL, "partly_held": K.FRICTION_PARTLY_HELD}
 #: the friction form of each viscosity form when ``friction_form`` is None (Friction of the dual cell)
-FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "partly_held", "dissipative_h2": "node"}
+FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "dual", "dissipative_h2": "node"}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 
@@ -558,7 +548,7 @@ class Options:
         ``"node"`` (Coulomb's friction at the boundary, the dual cell moving as one), ``"dual"`` (the mean
         kinetic friction of the dual cell where u changes sign inside it; **Friction of the dual cell**) or
         ``"partly_held"`` (``"dual"``, and at a release edge the held half of the dual cell in static balance;
-        **The partly held dual cell**; the dissipative default since session 12).
+        **The partly held dual cell**, an option).
         None: the viscosity form's default, :data:`FRICTION_FORM_DEFAULTS` (the attribute then holds it).
     """
 

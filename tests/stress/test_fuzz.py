@@ -587,11 +587,6 @@ REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionle
 # session 12 (lag13): the run-out drag wiggle at 20 cells, where the dissipative form with c_q = 1.0 still fails (it
 # passes at its own 17 cells and at 16, 18, 22-24)
 REGRESSIONS["chute-cap-runout-drag-wiggle-20"] = (REGRESSIONS["chute-cap-runout-drag-wiggle"][0], 20)
-# session 12 (lag13): where the dissipative default friction_form="partly_held" (with c_q 1.0) still fails three
-# scenes that it passes at their own 16 cells
-REGRESSIONS["plane-cap-held-between-movers-18"] = (REGRESSIONS["plane-cap-held-between-movers"][0], 18)
-REGRESSIONS["plane-cap-rear-rest-chain-17"] = (REGRESSIONS["plane-cap-rear-rest-chain"][0], 17)
-REGRESSIONS["plane-box-slump-held-wiggle-21"] = (REGRESSIONS["plane-box-slump-held-wiggle"][0], 21)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -660,6 +655,18 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "16 / 20 / 24 / 32 / 48 cells. Found by a lagrangian-dissipative campaign (session 8, seed 82, 430 "
         "examples); NT 2, KT 3-4. shock_viscosity=0.5 passes it (4 / 3 / 3 / 3 / 4 / 4 / 2; lag8), not the paper "
         "form's default (test_shock_viscosity_closes_f34_rear_bores)"),
+    ("lagrangian-dissipative", "plane-cap-spread-wiggle"): (
+        "stress_findings.md F34 addenda (session 8, lag8; session 9, lag9, diagnosed, open at 16 cells): the "
+        "dissipative Lagrangian form, a cap against the wall on the 5 deg plane, eps 1, active-passive, variable "
+        "friction 0 deg at the front and 7.5 at the rear: the rear spreads upslope and comes to rest from the "
+        "stagnation point backwards, one dual cell at a time, and the pattern of h this leaves stays in the "
+        "spreading flow: at t = 6.6 a chain of signs (the rear margin cell, the held wedge, the kink at the "
+        "held/moving junction, its imprint ahead) alternates over 6 cells at 16 cells. Not the static balance "
+        "(the energy pressure at rest too: the same figures). friction_form='dual' (session 9: the stagnation "
+        "point no longer held as a block) leaves 2 / 5 / 6 / 5 / 4 / 3 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
+        "cells (failing at 16 alone of 8-24; 'node' 4 / 5 / 6 / 5 / 5 / 3 / 2, failing at 9, 16, 17); the "
+        "junction that grows by whole dual cells stays. Found by a lagrangian-dissipative campaign on lag8 "
+        "(seed 84, 405 examples)"),
     ("lagrangian", "plane-cap-spread-375"): (
         "stress_findings.md F34 session-9 addendum (lag9, open for the paper form): the spreading cap with a "
         "constant friction of 3.75 deg: Coulomb's rule holds the boundary at the stagnation point as if its "
@@ -687,9 +694,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian-dissipative", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
         "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
-    ("lagrangian-dissipative", "plane-cap-held-between-movers-18"): (
-        "at 18 cells since session 12, where the dissipative default (partly_held, c_q 1.0) still fails: 4 / 6 / 4 / 4 "
-        "/ 6 / 5 / 4 / 4 / 6 / 6 / 4 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 18, 22, 23). "
+    ("lagrangian-dissipative", "plane-cap-held-between-movers"): (
         "stress_findings.md F36 (session 10, lag11, open): the dissipative Lagrangian form, a cap of length 2 on the "
         "6 deg plane, eps 1, active-passive, variable friction 0 deg at the rear and 11.25 at the front: the rear "
         "slides upslope, the front down, and the stagnation region between them is held by friction and its "
@@ -701,9 +706,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "plane-cap-held-between-movers"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 5 / 6 / 6 "
         "/ 6 / 6 / 7 / 6 / 8 / 8 / 8 / 6 / 7 / 4 at 8 / 12 / 16-24 / 32 / 48 cells"),
-    ("lagrangian-dissipative", "plane-cap-rear-rest-chain-17"): (
-        "at 17 cells since session 12, where the dissipative default (partly_held, c_q 1.0) still fails: 4 / 5 / 5 / 6 "
-        "/ 4 / 4 / 4 / 6 / 6 / 6 / 4 / 4 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 17, 21-23). "
+    ("lagrangian-dissipative", "plane-cap-rear-rest-chain"): (
         "stress_findings.md F36 (session 10, lag11, open): the dissipative Lagrangian form, a cap of length 1 on the "
         "11 deg plane, delta 11.25 (just above the slope), eps 1, active-passive: the pile spreads, its rear comes "
         "to rest from t ~ 4 one boundary at a time while the front flows on, and the sign chain runs from the "
@@ -734,6 +737,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "back, its margin cell 0.0469 -> 0.0685 long at 16 cells, while the front is held; the scheme's own "
         "energy does not rise (1.0e-5 of the released at 16 cells, 0 at 20-48). Open: a question of the measure "
         "for the lead, /work/notes/lag13.md"),
+    ("lagrangian-dissipative", "plane-cap-spread-eps05"): (
+        "session 12 (lag13, open, F36's family; found by a lagrangian-dissipative campaign, seed 1340, with "
+        "shock_viscosity=1.0, which main's 0.5 fails the same way): a cap of length 2 spreading on the 5 deg plane, "
+        "constant friction 3.75 deg, eps 0.5, active-passive (plane-cap-spread-375's family): the second difference "
+        "of h alternates over 6 cells at t = 6.84 at 16 cells; 4 / 4 / 6 / 6 / 6 / 6 / 6 / 4 / 6 / 6 / 4 / 3 / 2 at 8 "
+        "/ 12 / 16-24 / 32 / 48 cells (the same with c_q 1.0); friction_form='partly_held' 4 / 4 / 4 / 4 / 3 / 4 / "
+        "4 / 4 / 3 / 3 / 3 / 3 / 2; NT and KT pass at 16-24"),
     ("lagrangian", "plane-cap-spread-eps05"): (
         "session 12 (lag13, open): the paper form on the same scene: 5 / 6 / 7 / 7 / 6 / 7 / 6 / 6 / 6 / 6 / 6 / 4 / "
         "2 at 8 / 12 / 16-24 / 32 / 48 cells (the same with shock_viscosity=0.5)"),
@@ -753,9 +763,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "16 cells (> 0.2/16), 1.23e-2 at 17; 4.1e-2 / 2.2e-2 at 8 / 12, 1.1e-2 .. 6.6e-3 at 18-24 (pass), 3.5e-3 / "
         "1.1e-3 at 32 / 48: first order, just over the bound at 16-17; the same with c_q 0.5 and 1.0; the paper "
         "form 1.18e-2 at 16 (passes); NT and KT pass at 16-24"),
-    ("lagrangian-dissipative", "plane-box-slump-held-wiggle-21"): (
-        "at 21 cells since session 12, where the dissipative default (partly_held, c_q 1.0) fails: 4 / 4 / 5 / 3 / 4 / "
-        "4 / 4 / 6 / 4 / 4 / 3 / 3 / 4 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 21 alone). "
+    ("lagrangian-dissipative", "plane-box-slump-held-wiggle"): (
         "session 12 (lag13, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1343` after 393 runs on lag13, c_q 1.0; main's 0.5 fails it the same way at 16): a box slumping on "
         "a 17 deg plane that friction holds (18.75 deg at the rear to 25 at the front), eps 0.3, active-passive: "
@@ -850,10 +858,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "from the held region (the dissipative form passes with its c_q = 1.0); the paper form with "
         "shock_viscosity=1.0 4 / 4 / 4 / 4 / 4 / 4 / 4 / 3 / 3 at 16-24 (0.5: 5 / 4 / 5 / 6 / 5 / 4 / 5 / 4 / 4), "
         "not its default (the published scheme, session 9)"),
-    ("lagrangian", "plane-cap-held-between-movers-18"): (
-        "the paper form on plane-cap-held-between-movers at 18 cells (its strict xfail's figures: 6 at 18)"),
-    ("lagrangian", "plane-cap-rear-rest-chain-17"): (
-        "the paper form on plane-cap-rear-rest-chain at 17 cells (its strict xfail's figures: 7 at 17)"),
     ("lagrangian", "plane-cap-rear-rest-chain"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 6 / 7 / 7 "
         "/ 7 / 7 / 7 / 7 / 7 / 7 / 5 / 5 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-22)"),
@@ -960,10 +964,10 @@ def test_dual_update_k_closes_f35(case):
     for cells in list(range(MIN_CELLS, 25)) + [32]:
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
     scene = sh.scene_from_dict(data, source="<fuzz>")
-    # the control in session 10's configuration (c_q 0.5, friction_form "dual"): with the session-12 defaults
-    # (c_q 1.0, "partly_held") "dual" passes the valley wiggle at its 17 cells too (5), and the rest wiggle (3)
+    # the control at session 10's c_q = 0.5: with the session-12 default c_q = 1.0 "dual" passes the valley
+    # wiggle at its 17 cells too (5)
     res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", k_form="dual",
-                               shock_viscosity=0.5, friction_form="dual")
+                               shock_viscosity=0.5)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
@@ -1013,10 +1017,8 @@ def test_shock_viscosity_closes_f34_rear_bores(case):
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
         fuzz_one("lagrangian", data, cells, {"shock_viscosity": 0.5}, energy=False)
     scene = sh.scene_from_dict(data, source="<fuzz>")
-    # the control with friction_form "dual" (the default of sessions 9-11): with "partly_held" the profile
-    # scene's control is 4 at 17 cells even without the shock viscosity
     res = _solve("lagrangian")(scene, 20 if case == "chute-cap-rear-bore" else 17, t_end=T_FUZZ,
-                               viscosity_form="dissipative", shock_viscosity=0.0, friction_form="dual")
+                               viscosity_form="dissipative", shock_viscosity=0.0)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     assert res.info["shock_viscosity"] == 0.0
 
@@ -1045,21 +1047,21 @@ def test_dual_friction_releases_the_stagnation_point():
     3.75 deg: the cap spreads on the 5 deg plane, its rear upslope. Under Coulomb's rule at the boundary
     (``friction_form="node"``) the boundary at the stagnation point (u_j = 0 between half-cells moving
     apart) is held as if its whole dual cell were at rest, the strains beside it jump, and h keeps the
-    pattern: the second difference alternates over 8 cells at 12 cells. ``"dual"`` (the dissipative default in
-    sessions 9-11, inside ``"partly_held"`` since: the mean kinetic friction of the dual cell where u changes sign
-    inside it) passes every invariant at
+    pattern: the second difference alternates over 8 cells at 12 cells. ``"dual"`` (the dissipative default:
+    the mean kinetic friction of the dual cell where u changes sign inside it) passes every invariant at
     8-48 cells. Measured (session 9), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: node 5 / 8 / 7 /
     6 / 4 / 3 / 2, dual 4 / 4 / 4 / 4 / 4 / 3 / 2. (The regression scene itself, with its variable friction,
-    fails at 16 cells with "dual"; "partly_held", the default since session 12, passes it at 16-24.)"""
+    still fails at 16 cells: its strict xfail.)"""
     data, _ = REGRESSIONS["plane-cap-spread-wiggle"]
     variant = {**data, "material": {**data["material"], "bed_friction_deg": 3.75},
                "effects": {k: v for k, v in data["effects"].items() if k != "variable_friction"}}
     for cells in (8, 12, 16, 20, 24, 32, 48):
-        fuzz_one("lagrangian", variant, cells, {"viscosity_form": "dissipative", "friction_form": "dual"}, energy=True)
+        fuzz_one("lagrangian", variant, cells, {"viscosity_form": "dissipative"}, energy=True)
     solve = _solve("lagrangian")
     scene = sh.scene_from_dict(variant, source="<fuzz>")
     res = solve(scene, 12, t_end=T_FUZZ, viscosity_form="dissipative", friction_form="node")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
+    assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "dual"
 
 
 def test_dual_friction_closes_paper_form_stretch_wiggle():
@@ -1081,50 +1083,33 @@ def test_dual_friction_closes_paper_form_stretch_wiggle():
 
 
 #: a cap on the 5 deg plane that friction holds (delta 7.5), eps 0.3: a campaign find of session 11 (seed 1203,
-#: after 435 runs) with friction_form="partly_held" and c_q 0.5, which "dual" passes at 16-24 (F36 session-11
-#: addendum); with c_q 1.0 (session 12) "partly_held" passes it too
+#: after 435 runs) with friction_form="partly_held", which "dual" passes at 16-24 (F36 session-11 addendum)
 PARTLY_HELD_CREEP_CAP = _case(_plane_bed(5.0), 7.5, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=0.3)
 
 
-def test_partly_held_dual_cell_is_the_dissipative_default():
-    """F36 session-11 addendum and the Lagrangian session-12 addendum (stress_findings.md): the held region of a
-    spreading cap shrinks by whole dual cells, and its release edge comes late: the held cell is a frozen wedge,
-    and the central difference of the cells' means holds the edge boundary until the draining cell's mean has
-    fallen to the held cell's. ``friction_form="partly_held"`` (at a release edge the held half of the dual
-    cell in static balance, the boundary driven by the moving half, with the pressure from the held wedge's
-    face) is the dissipative default since session 12, with its c_q = 1.0. Session 11 kept it an option: with
-    c_q = 0.5 a cap whose front creeps to rest on a bed that holds it stick-slipped at its edge (a stopping edge
-    read as a release edge) and h alternated over 6 cells at 16 cells; with c_q = 1.0 it passes at 16-24.
-    Asserted: the default is ``"partly_held"``; ``plane-cap-spread-wiggle`` and ``plane-cap-spread-eps05`` pass
-    every invariant at 16-24 cells and F36's two scenes at their 16 cells; the creeping cap passes at 16-24;
-    the controls: ``"dual"`` fails ``plane-cap-spread-wiggle`` at 16 cells, and ``"partly_held"`` with c_q 0.5
-    the creeping cap. Measured (session 12, c_q 1.0), alternation at 8 / 12 / 16-24 / 32 / 48 cells with the
-    default: spread-wiggle 2 / 3 / 4 4 3 4 4 4 3 4 4 / 2 / 2, spread-eps05 4 / 4 / 4 4 3 4 4 4 3 3 3 / 3 / 2,
-    held-between-movers 4 / 6 / 4 4 6 5 4 4 6 6 4 / 4 / 3, rear-rest-chain 4 / 5 / 5 6 4 4 4 6 6 6 4 / 4 / 2, the
-    creeping cap 4 4 4 5 5 4 4 3 2 at 16-24; session 11 (c_q 0.5), dual -> partly_held: held-between-movers
-    4 4 6 6 6 6 6 8 8 8 8 6 4 -> 4 6 4 4 6 5 4 4 6 6 4 4 3; rear-rest-chain 4 5 7 7 7 8 6 6 5 5 5 4 2 -> 4 5 5 6 4 4 4 6
-    6 6 4 4 2; spread-wiggle 2 5 6 5 5 5 5 5 5 5 4 3 2 -> 2 3 4 4 3 4 4 4 3 4 4 2 2; the creeping cap 3 3 3 3 3 3 2 2
-    2 2 2 2 0 -> 2 4 6 4 4 5 5 4 4 3 2 2 0."""
-    import lagrangian.moving_mesh as mm
-    assert mm.FRICTION_FORM_DEFAULTS["dissipative"] == "partly_held"
-    options = {"viscosity_form": "dissipative"}
-    for case in ("plane-cap-spread-wiggle", "plane-cap-spread-eps05"):
-        data, _ = REGRESSIONS[case]
-        for cells in range(MIN_CELLS, 25):
-            fuzz_one("lagrangian", data, cells, options, energy=True)
-    for case in ("plane-cap-held-between-movers", "plane-cap-rear-rest-chain"):
+def test_partly_held_dual_cell_option():
+    """F36 session-11 addendum (stress_findings.md): the held region of a spreading cap shrinks by whole dual
+    cells, and its release edge comes late: the held cell is a frozen wedge, and the central difference of the
+    cells' means holds the edge boundary until the draining cell's mean has fallen to the held cell's.
+    ``friction_form="partly_held"`` (an option: at a release edge the held half of the dual cell in static
+    balance, the boundary driven by the moving half, with the pressure from the held wedge's face) passes F36's
+    two scenes and ``plane-cap-spread-wiggle`` at their 16 cells (every invariant), where ``"dual"`` fails (their
+    strict xfails). It is not the default: on a cap whose front creeps to rest on a bed that holds it, the face
+    extrapolated through the cap's top drives the edge boundary on (a stopping edge read as a release edge), the
+    edge stick-slips and h alternates over 6 cells at 16 cells, where ``"dual"`` passes. Measured (session 11),
+    alternation at 8 / 12 / 16 / 17 / 18 / 19 / 20 / 21 / 22 / 23 / 24 / 32 / 48 cells, dual -> partly_held:
+    held-between-movers 4 4 6 6 6 6 6 8 8 8 8 6 4 -> 4 6 4 4 6 5 4 4 6 6 4 4 3; rear-rest-chain 4 5 7 7 7 8 6 6 5 5 5
+    4 2 -> 4 5 5 6 4 4 4 6 6 6 4 4 2; spread-wiggle 2 5 6 5 5 5 5 5 5 5 4 3 2 -> 2 3 4 4 3 4 4 4 3 4 4 2 2; the
+    creeping cap 3 3 3 3 3 3 2 2 2 2 2 2 0 -> 2 4 6 4 4 5 5 4 4 3 2 2 0."""
+    options = {"viscosity_form": "dissipative", "friction_form": "partly_held"}
+    for case in ("plane-cap-held-between-movers", "plane-cap-rear-rest-chain", "plane-cap-spread-wiggle"):
         data, cells = REGRESSIONS[case]
         fuzz_one("lagrangian", data, cells, options, energy=True)
-    for cells in range(MIN_CELLS, 25):
-        fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, cells, options, energy=True)
-    solve = _solve("lagrangian")
-    data, own = REGRESSIONS["plane-cap-spread-wiggle"]
-    res = solve(sh.scene_from_dict(data, source="<fuzz>"), own, t_end=T_FUZZ, viscosity_form="dissipative",
-                friction_form="dual")
-    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
-    res = solve(sh.scene_from_dict(PARTLY_HELD_CREEP_CAP, source="<fuzz>"), 16, t_end=T_FUZZ,
-                viscosity_form="dissipative", shock_viscosity=0.5)
-    assert res.info["friction_form"] == "partly_held"
+    fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, 16, {"viscosity_form": "dissipative"}, energy=True)
+    scene = sh.scene_from_dict(PARTLY_HELD_CREEP_CAP, source="<fuzz>")
+    # the control at session 11's c_q = 0.5: with the session-12 default c_q = 1.0 partly_held passes the creeping
+    # cap at 16 cells too (4; /work/notes/lag13.md, not yet measured at 17-24)
+    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options, shock_viscosity=0.5)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 

@@ -1101,11 +1101,10 @@ def test_dual_friction_through_node_forces():
 
 
 def test_friction_form_defaults_by_viscosity_form_and_info():
-    """``friction_form=None`` takes the viscosity form's: ``"partly_held"`` for ``"dissipative"`` (session 12;
-    ``"dual"`` before), ``"node"`` for the
+    """``friction_form=None`` takes the viscosity form's: ``"dual"`` for ``"dissipative"``, ``"node"`` for the
     paper's scheme and ``"dissipative_h2"``; the terms carry it and ``info["friction_form"]`` records it."""
     import lagrangian
-    assert mm.FRICTION_FORM_DEFAULTS == {"paper": "node", "dissipative": "partly_held", "dissipative_h2": "node"}
+    assert mm.FRICTION_FORM_DEFAULTS == {"paper": "node", "dissipative": "dual", "dissipative_h2": "node"}
     scene = sh.load_scene("cap_plane")
     fig8 = sh.load_scene("fig8")
     for form, ff in mm.FRICTION_FORM_DEFAULTS.items():
