@@ -261,6 +261,12 @@ Choices the paper leaves open, and why:
   material beyond accelerating away cures that cap and breaks ``plane-cap-rear-rest-chain`` (7 at 16 cells,
   failing at 16 and 19-24): the release edge keeps moving back while the material ahead decelerates. The
   paper's scheme keeps ``"node"``; ``test_partly_held_dual_cell_option`` holds these figures.
+  *Session 12* (c_q = 1.0, **Shock viscosity**): that cap passes with ``"partly_held"`` at 16-24 cells (4 / 4 / 4 /
+  5 / 5 / 4 / 4 / 3 / 2), and ``plane-cap-spread-wiggle`` and ``plane-cap-spread-eps05`` pass with it at 16-24,
+  but a campaign with it as the default (seed 1346, after 410 runs) found a box on the 5 deg plane, friction 0
+  deg at the front to 15 at the rear, eps 0.3, that ``"dual"`` passes (2 at 8-24, 0 at 32 / 48) and
+  ``"partly_held"`` fails at 12-32 cells (4 / 6 / 6 5 7 5 6 6 6 8 7 / 6 / 3 at 8 / 12 / 16-24 / 32 / 48), so it
+  stays an option.
 * **Shock viscosity** (``shock_viscosity``, c_q). A bore narrower than the cells (the viscous width
   ``2 mu / [u]`` of mu = 0.02 is 0.03 where the frictionless rear of F34's ``chute-cap-rear-bore`` slides at
   [u] ~ 1.3 into the slow pile, against cells of 0.13-0.5 at 16 cells) rings: h behind it alternates. The

@@ -1085,6 +1085,10 @@ def test_dual_friction_closes_paper_form_stretch_wiggle():
 #: a cap on the 5 deg plane that friction holds (delta 7.5), eps 0.3: a campaign find of session 11 (seed 1203,
 #: after 435 runs) with friction_form="partly_held", which "dual" passes at 16-24 (F36 session-11 addendum)
 PARTLY_HELD_CREEP_CAP = _case(_plane_bed(5.0), 7.5, 15.0, ("cap", 0.0, 1.0, 1.0), "active-passive", eps=0.3)
+#: a box on the 5 deg plane, friction 0 deg at the front and 15 at the rear, eps 0.3: a campaign find of session 12
+#: (seed 1346, after 410 runs) with friction_form="partly_held" as the default, which "dual" passes at 8-48
+PARTLY_HELD_BOX = _case(_plane_bed(5.0), 0.0, 15.0, ("box", 0.0, 2.0, 1.0), "active-passive", eps=0.3,
+                        variable_friction={"front_deg": 0.0, "rear_deg": 15.0})
 
 
 def test_partly_held_dual_cell_option():
@@ -1110,6 +1114,10 @@ def test_partly_held_dual_cell_option():
     # the control at session 11's c_q = 0.5: with the session-12 default c_q = 1.0 partly_held passes the creeping
     # cap at 16 cells too (4; /work/notes/lag13.md, not yet measured at 17-24)
     res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options, shock_viscosity=0.5)
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
+    # session 12: why it stays an option with c_q 1.0 (lagrangian.moving_mesh, The partly held dual cell)
+    fuzz_one("lagrangian", PARTLY_HELD_BOX, 16, {"viscosity_form": "dissipative"}, energy=True)
+    res = _solve("lagrangian")(sh.scene_from_dict(PARTLY_HELD_BOX, source="<fuzz>"), 16, t_end=T_FUZZ, **options)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
