@@ -587,6 +587,8 @@ REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionle
 # session 12 (lag13): the run-out drag wiggle at 20 cells, where the dissipative form with c_q = 1.0 still fails (it
 # passes at its own 17 cells and at 16, 18, 22-24)
 REGRESSIONS["chute-cap-runout-drag-wiggle-20"] = (REGRESSIONS["chute-cap-runout-drag-wiggle"][0], 20)
+# session 12 (lag13): the lead's reversal wiggle at 18 cells, where the dissipative form with c_q = 1.0 still fails
+REGRESSIONS["profile-box-reversal-dual-wiggle-18"] = (REGRESSIONS["profile-box-reversal-dual-wiggle"][0], 18)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -759,10 +761,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian-dissipative", "arc-box-frictionless-energy"): (
         "session 12 (lag13, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1342` after 347 runs on main): a frictionless box (eps 1, delta = phi = 15 deg, so K constant) on "
-        "an arc bed (20 deg, a = 0.14): the corrected energy rises by 1.40e-2 of the 1.80 released or in motion at "
-        "16 cells (> 0.2/16), 1.23e-2 at 17; 4.1e-2 / 2.2e-2 at 8 / 12, 1.1e-2 .. 6.6e-3 at 18-24 (pass), 3.5e-3 / "
-        "1.1e-3 at 32 / 48: first order, just over the bound at 16-17; the same with c_q 0.5 and 1.0; the paper "
-        "form 1.18e-2 at 16 (passes); NT and KT pass at 16-24"),
+        "an arc bed (20 deg, a = 0.14) whose front runs past the bed's end (xi 12) to 22 by t = 12: the corrected "
+        "energy rose by 1.40e-2 of the 1.80 released or in motion at 16 cells (> 0.2/16) before, and since the "
+        "lead's Bed.xy fix beyond the end (session 12) by 5.2e-2 / 3.1e-2 / 2.05e-2 / 1.86e-2 / 1.71e-2 / 1.57e-2 / "
+        "1.44e-2 / 1.33e-2 / 1.23e-2 / 1.14e-2 / 1.06e-2 / 6.2e-3 / 2.5e-3 at 8 / 12 / 16-24 / 32 / 48 cells (failing "
+        "at 8-24); the same with c_q 0.5 and 1.0; NT and KT pass at 16-24"),
+    ("lagrangian", "arc-box-frictionless-energy"): (
+        "session 12 (lag13, open, not diagnosed): the paper form on the same scene (its energy asserted on "
+        "regressions): 5.7e-2 / 3.2e-2 / 1.95e-2 / 1.75e-2 / 1.57e-2 / 1.41e-2 / 1.27e-2 / 1.15e-2 / 1.04e-2 / 9.5e-3 "
+        "/ 8.6e-3 / 4.0e-3 / 1.3e-3 at 8 / 12 / 16-24 / 32 / 48 cells since the Bed.xy fix (1.18e-2 at 16 before)"),
     ("lagrangian-dissipative", "plane-box-slump-held-wiggle"): (
         "session 12 (lag13, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1343` after 393 runs on lag13, c_q 1.0; main's 0.5 fails it the same way at 16): a box slumping on "
@@ -819,7 +826,9 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "6 / 6 / 6 / 6 / 6 / 6 / 5 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 12-32); with shock_viscosity=0.5 "
         "5 / 4 / 6 / 6 / 5 / 6 / 6 / 6 / 7 / 8 / 9 / 9 / 4: at 24 cells the held middle keeps an odd-even pattern of "
         "h (0.301, 0.282, 0.304, 0.288, 0.297, 0.283 at t = 10.68), so not the bores' family alone"),
-    ("lagrangian-dissipative", "profile-box-reversal-dual-wiggle"): (
+    ("lagrangian-dissipative", "profile-box-reversal-dual-wiggle-18"): (
+        "at 18 cells since the dissipative form's c_q = 1.0 (lag13, session 12), which passes it at 16 and 17 but "
+        "not at 18 and 20: 2 / 2 / 3 / 3 / 7 / 2 / 9 / 5 / 2 / 5 / 4 / 5 / 2 at 8 / 12 / 16-24 / 32 / 48 cells. "
         "session 12 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1370` after 1161 runs): the dissipative Lagrangian form, a box (eps 0.3, active-passive, delta 8, "
         "variable friction 4 deg at the front and 0 at the rear) down a 33 deg slope onto a -14 deg counter-slope "
