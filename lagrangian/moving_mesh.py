@@ -320,9 +320,10 @@ Choices the paper leaves open, and why:
   48 cells, c_q = 0.5 -> 1: 5 / 5 / 7 4 4 5 3 3 4 5 2 / 4 / 2 -> 5 / 3 / 4 3 2 3 3 3 4 4 4 / 4 / 4 (2:
   3 3 4 2 2 2 3 2 2 / 4 at 16-24 / 32); ``chute-box-front-wiggle`` (the drag head above) 6 / 5 / 6 4 4 4 4 4 4 4 4 /
   4 / 3 -> 6 / 5 / 4 4 4 4 4 4 4 4 4 / 4 / 3: at 16 cells the last output's 6 falls to 4, the head itself is
-  not touched (8 and 12 cells unchanged); the other regression scenes pass at 16-24 with either, and
-  ``chute-cap-runout-drag-wiggle`` (Eq. (13)'s K switch, not a bore) fails with either (17, 19, 20 ->
-  19, 20, 21). pluss87 at rest (session 12, the present defaults; explicit at 100 / 200, implicit at 400):
+  not touched (8 and 12 cells unchanged). The cost, over every regression scene at 16-24 cells (the
+  resolutions that fail, 0.5 -> 1.0): ``chute-cap-runout-drag-wiggle`` (Eq. (13)'s K switch, not a bore) 17, 19,
+  20 -> 19, 20, 21; ``profile-box-reversal-dual-wiggle`` 16, 18 -> 18, 20; ``plane-box-slump-held-wiggle`` 16 ->
+  16, 18; ``chute-profile-held-rear-bore`` 17 -> 17, 18, 22; the others keep their verdicts. pluss87 at rest (session 12, the present defaults; explicit at 100 / 200, implicit at 400):
   front 11.2644 / 11.2515 / 11.2344 -> 11.2558 / 11.2562 / 11.2367, rear 7.5706 / 7.5792 / 7.5809 -> 7.5687 /
   7.5795 / 7.5806, stop 8.979 / 8.994 / 9.647 -> 8.981 / 8.994 / 9.647; implicit at 800 / 1600 cells front
   11.2290 / 11.2257 -> 11.2298 / 11.2261, rear 7.5863 / 7.5884 -> 7.5862 / 7.5883 (the shift 8.6e-3 / 4.7e-3 /
