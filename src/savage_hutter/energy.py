@@ -49,8 +49,15 @@ scheme's own (mean of squares); when the Result carries the boundary velocities 
 one row per output) the kinetic energy is taken from them with the lumped boundary masses instead,
 the scheme's own ``sum M_j u_j^2 / 2``: ``info["nodal_masses"]`` when the result gives them (the
 Lagrangian scheme's: a quarter of the margin cell at a margin, lagrangian.moving_mesh, **Lumped masses**),
-else ``M_j = (m_{j-1} + m_j) / 2``. Everything is dimensionless: E is in units of rho g H L^2 per unit
-width.
+else ``M_j = (m_{j-1} + m_j) / 2``. Where the result gives the scheme's lumped masses and its boundary
+positions (``info["edges"]``) the potential energy is read the same way, ``sum M_j Z(xi_j)`` (session 12,
+stress_findings.md lag13 addendum): the scheme's gravity acts on those masses at the boundaries, and this is
+the only potential of them under which a rigid slide accelerates as one. With the cell centres instead
+(``sum m_i Z(x_i)``) the two readings differ in the margin cells alone, by ``sin zeta (m_0 dl_0 - m_{n-1}
+dl_{n-1}) / 4`` on a plane, which is of the order of the energy a pile near its threshold releases: a margin
+cell that stretches while the other end is held showed a rise the scheme does not make (10.5 times the energy
+released, ``wall-frictionless-rear-small-cap`` at 16 cells). Everything is dimensionless: E is in units of
+rho g H L^2 per unit width.
 """
 
 from __future__ import annotations
@@ -196,6 +203,7 @@ def energy_series(result, scene, k_ref: float | None = None) -> EnergySeries:
     ke, pe, we = np.empty(n), np.empty(n), np.empty(n)
     info = result.info if isinstance(result.info, dict) else {}
     u_edges = info.get("u_edges")
+    edges = info.get("edges")
     nodal = info.get("nodal_masses")
     nodal = None if nodal is None else np.asarray(nodal, float)
     for k in range(n):
@@ -211,6 +219,9 @@ def energy_series(result, scene, k_ref: float | None = None) -> EnergySeries:
                 M = np.concatenate([[0.5 * m[0]], 0.5 * (m[1:] + m[:-1]), [0.5 * m[-1]]])
             ue = np.asarray(u_edges[k], float)
             ke[k] = float(np.sum(0.5 * M * ue * ue))
+            if nodal is not None and edges is not None and np.ndim(edges) == 2:
+                # the scheme's own potential: its lumped masses at its boundaries (module docstring)
+                pe[k] = float(np.sum(M * scene.bed.xy(np.asarray(edges[k], float))[1]))
     mo = np.zeros(n) if result.mass_out is None else np.asarray(result.mass_out, float)
     out = mo * scene.bed.xy(scene.bed.end)[1]
     return EnergySeries(np.asarray(result.t, float), ke, pe, we, out, ke + pe + we + out, kr, const)

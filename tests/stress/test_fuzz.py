@@ -730,15 +730,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "F14, and passes it at 8-48). Session 12 (lag13): of that, the margin cells' potential (the dissipative "
         "form's reason) is half at 16 cells; with the scheme's lumped potential it is still 0.95 / 0.74 / 0.60 at "
         "16 / 20 / 24 cells, the paper pressure's own work next to the margins (F32)"),
-    ("lagrangian-dissipative", "wall-frictionless-rear-small-cap"): (
-        "session 11 (lead, open, F29's family): the dissipative Lagrangian form on the same scene fails at every "
-        "resolution of 8-48: its energy rises by 10.5 times the 1.25e-7 released at 16 cells, 4.2e-2 of it at 48 "
-        "(> 0.2/48). Diagnosed (session 12, lag13; test_small_cap_energy_rise_is_the_margin_cells_potential): the "
-        "suite's potential (masses at the cell centres) against the scheme's (lumped masses at the boundaries), "
-        "which differ by sin zeta (m_0 dl_0 - m_{n-1} dl_{n-1}) / 4: the frictionless rear runs up the slope and "
-        "back, its margin cell 0.0469 -> 0.0685 long at 16 cells, while the front is held; the scheme's own "
-        "energy does not rise (1.0e-5 of the released at 16 cells, 0 at 20-48). Open: a question of the measure "
-        "for the lead, /work/notes/lag13.md"),
     ("lagrangian-dissipative", "plane-cap-spread-eps05"): (
         "session 12 (lag13, open, F36's family; found by a lagrangian-dissipative campaign, seed 1340, with "
         "shock_viscosity=1.0, which main's 0.5 fails the same way): a cap of length 2 spreading on the 5 deg plane, "
@@ -758,18 +749,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "profile-drag-counter-slope"): (
         "session 12 (lag13, open, not diagnosed): the paper form on the same scene: 3 / 5 / 6 / 4 / 3 / 4 / 4 / 4 / "
         "4 / 3 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone)"),
-    ("lagrangian-dissipative", "arc-box-frictionless-energy"): (
-        "session 12 (lag13, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
-        "--seed 1342` after 347 runs on main): a frictionless box (eps 1, delta = phi = 15 deg, so K constant) on "
-        "an arc bed (20 deg, a = 0.14) whose front runs past the bed's end (xi 12) to 22 by t = 12: the corrected "
-        "energy rose by 1.40e-2 of the 1.80 released or in motion at 16 cells (> 0.2/16) before, and since the "
-        "lead's Bed.xy fix beyond the end (session 12) by 5.2e-2 / 3.1e-2 / 2.05e-2 / 1.86e-2 / 1.71e-2 / 1.57e-2 / "
-        "1.44e-2 / 1.33e-2 / 1.23e-2 / 1.14e-2 / 1.06e-2 / 6.2e-3 / 2.5e-3 at 8 / 12 / 16-24 / 32 / 48 cells (failing "
-        "at 8-24); the same with c_q 0.5 and 1.0; NT and KT pass at 16-24"),
-    ("lagrangian", "arc-box-frictionless-energy"): (
-        "session 12 (lag13, open, not diagnosed): the paper form on the same scene (its energy asserted on "
-        "regressions): 5.7e-2 / 3.2e-2 / 1.95e-2 / 1.75e-2 / 1.57e-2 / 1.41e-2 / 1.27e-2 / 1.15e-2 / 1.04e-2 / 9.5e-3 "
-        "/ 8.6e-3 / 4.0e-3 / 1.3e-3 at 8 / 12 / 16-24 / 32 / 48 cells since the Bed.xy fix (1.18e-2 at 16 before)"),
     ("lagrangian-dissipative", "plane-box-slump-held-wiggle"): (
         "session 12 (lag13, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--seed 1343` after 393 runs on lag13, c_q 1.0; main's 0.5 fails it the same way at 16): a box slumping on "
@@ -1149,34 +1128,37 @@ def test_box_slump_energy_does_not_rise_at_any_resolution(cells):
 
 @pytest.mark.parametrize("cells", [16, 24])
 def test_small_cap_energy_rise_is_the_margin_cells_potential(cells):
-    """``wall-frictionless-rear-small-cap``, dissipative form (a strict xfail; session 12, lag13): what the
-    suite's energy sees rise is the difference of two potentials of the margin cells, not energy the scheme
-    makes. The suite puts each cell's mass at its centre, ``sum m_i Z(x_i)``; the scheme's gravity acts on the
-    lumped masses at the boundaries (M_0 = m_0 / 4, ...), whose potential is ``sum M_j Z(x_j)``. On a plane the
-    two differ by exactly ``sin zeta (m_0 dl_0 - m_{n-1} dl_{n-1}) / 4``. The frictionless rear margin runs up
-    the slope and back (its cell 0.0469 -> 0.0685 long at 16 cells) while the front is held, so the suite's E
-    rises by m_0 sin zeta dl_0 / 4 against the scheme's: 1.32e-6 at 16 cells, 10.5 times the 1.25e-7 released.
-    The scheme's own energy (that potential, ``sum M_j u_j^2 / 2`` and the pressure energy) does not rise
-    (measured 1.0e-5 of the released at 16 cells, 0 at 20-48). Asserted: the suite's rise fails its bound,
-    the two potentials differ by the formula, and with the lumped potential the rise is within the bound."""
+    """``wall-frictionless-rear-small-cap``, dissipative form (session 12, lag13): what the suite's energy saw
+    rise was the difference of two potentials of the margin cells, not energy the scheme makes. The suite put
+    each cell's mass at its centre, ``sum m_i Z(x_i)``; the scheme's gravity acts on the lumped masses at the
+    boundaries (M_0 = m_0 / 4, ...), whose potential is ``sum M_j Z(x_j)``. On a plane the two differ by
+    exactly ``sin zeta (m_0 dl_0 - m_{n-1} dl_{n-1}) / 4``. The frictionless rear margin runs up the slope and
+    back (its cell 0.0469 -> 0.0685 long at 16 cells) while the front is held, so the centre reading rises by
+    m_0 sin zeta dl_0 / 4 against the scheme's: 1.32e-6 at 16 cells, 10.5 times the 1.25e-7 released. Since
+    session 12 the suite reads a Lagrangian result's potential with the lumped masses, as it reads its kinetic
+    energy (savage_hutter.energy). Asserted: the suite's potential is the lumped one, the centre reading
+    differs from it by the formula and would fail the bound, and the suite's rise is within it (measured
+    1.0e-5 of the released at 16 cells, 0 at 20-48)."""
     data, _ = REGRESSIONS["wall-frictionless-rear-small-cap"]
     scene = sh.scene_from_dict(data, source="<fuzz>")
     res = _solve("lagrangian")(scene, cells, t_end=T_FUZZ, viscosity_form="dissipative")
     budget = energy_budget(res, scene, "eq3")
     rise, scale, summary = inv.energy_rise(res, scene, "eq3", budget=budget)
-    assert rise > ENERGY_C / cells * scale, summary
+    assert rise <= ENERGY_C / cells * scale, (rise / scale, summary)
     edges = np.asarray(res.info["edges"])
     lumped = np.asarray(res.info["nodal_masses"])
     _, z = scene.bed.xy(edges.ravel())
     v_lumped = (z.reshape(edges.shape) * lumped).sum(axis=1)
+    np.testing.assert_allclose(budget.series.potential, v_lumped, rtol=0.0, atol=1e-15)
     dl = np.diff(edges, axis=1)
     m = res.h * dl
+    v_centres = np.array([np.sum(mk * scene.bed.xy(np.asarray(xk))[1]) for mk, xk in zip(m, res.x)])
     sz = math.sin(math.radians(data["bed"]["slope_deg"]))
-    np.testing.assert_allclose(budget.series.potential - v_lumped,
-                               sz * (m[:, 0] * dl[:, 0] - m[:, -1] * dl[:, -1]) / 4.0, rtol=0.0, atol=1e-15)
-    own = budget.corrected - budget.series.potential + v_lumped
-    own_rise = float(np.max(own - np.minimum.accumulate(own)))
-    assert own_rise <= ENERGY_C / cells * scale, (own_rise / scale, summary)
+    np.testing.assert_allclose(v_centres - v_lumped, sz * (m[:, 0] * dl[:, 0] - m[:, -1] * dl[:, -1]) / 4.0,
+                               rtol=0.0, atol=1e-15)
+    centres = budget.corrected - v_lumped + v_centres
+    centres_rise = float(np.max(centres - np.minimum.accumulate(centres)))
+    assert centres_rise > ENERGY_C / cells * scale, (centres_rise / scale, summary)
 
 
 def test_energy_pressure_closes_f32():
