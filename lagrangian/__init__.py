@@ -16,7 +16,7 @@ __all__ = ["solve"]
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
           viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str | None = None,
-          shock_viscosity: float | None = None, friction_form: str | None = None) -> sh.Result:
+          shock_viscosity: float | None = None, friction_form: str | None = None, top: str = "open") -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 
     Parameters
@@ -28,8 +28,8 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         Cells across the released pile (>= 2), of equal initial length, each with its exact initial mass.
         The mesh is not bounded by the bed: past either end it carries on along the bed's straight
         continuation at the end angle (``scene.bed.zeta`` is constant beyond the ends), where the Eulerian
-        grid has a wall (the top, xi = 0) or an outlet (the lower end); :func:`savage_hutter.diagnostics.health`
-        names a rear above the top or a front past the lower end.
+        grid has a wall (the top, xi = 0) or an outlet (the lower end); ``top="wall"`` gives the mesh the wall
+        too. :func:`savage_hutter.diagnostics.health` names a rear above the top or a front past the lower end.
     t_end : float, optional
         Dimensionless end time. None: ``scene.run.t_end`` if set, else run until every boundary is at
         rest (confirmed by one more step), bounded by :func:`moving_mesh.time_limit`.
@@ -113,6 +113,13 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``"dissipative"``, ``"node"`` otherwise (``moving_mesh.FRICTION_FORM_DEFAULTS``; the paper's scheme
         is unchanged). See :mod:`lagrangian.moving_mesh`, Friction of the dual cell (stress_findings.md F34,
         session-9 addendum).
+    top : {"open", "wall"}
+        The bed's top, xi = 0. ``"open"`` (the default): the rear runs on above the top along the bed's
+        straight continuation. ``"wall"`` (an option since session 12): a wall, as the Eulerian grid's; where
+        the rear boundary is at it, a drive or a velocity into it is set to 0 and a drift past it is put back
+        onto it (inelastic). Not the default: a cap's thin rear cell squeezed against the wall makes the
+        explicit viscosity's step limit tiny (use ``viscosity="implicit"`` with it). See
+        :mod:`lagrangian.moving_mesh`, The wall at the top (stress_findings.md F38).
 
     Returns
     -------
@@ -120,7 +127,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``x`` cell centres, ``h`` cell thicknesses, ``u`` the mean of each cell's two boundary velocities;
         ``front``/``rear`` the end boundaries; ``mass`` the total volume; ``stop_time`` the rest time (or
         None); ``info`` with ``steps``, ``dt_min``/``dt_max``/``dt_mean``, ``mu``, ``cfl``, ``viscosity``,
-        ``viscosity_form``, ``pressure_form``, ``k_form``, ``shock_viscosity``, ``friction_form``,
+        ``viscosity_form``, ``pressure_form``, ``k_form``, ``shock_viscosity``, ``friction_form``, ``top``,
         ``reason``, ``effects``, the boundary positions and velocities at every output (``edges``,
         ``u_edges``, shape (n_t, cells + 1)) and at the last one (``xi_boundaries``, ``u_boundaries``),
         and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time); where the run
@@ -142,4 +149,4 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     return moving_mesh.solve(scene, cells, t_end=t_end, output_times=output_times, mu=mu, cfl=cfl,
                              viscosity=viscosity, progress=progress, viscosity_form=viscosity_form,
                              pressure_form=pressure_form, k_form=k_form, shock_viscosity=shock_viscosity,
-                             friction_form=friction_form)
+                             friction_form=friction_form, top=top)

@@ -34,6 +34,10 @@ Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`; ``on`` the 
 ``implicit``  ``(mu, form, on)``                     artificial viscosity, implicit (tridiagonal)
 ``shock``     ``(c_q, on)``                          quadratic (von Neumann-Richtmyer) viscosity in
                                                      compression, explicit in either viscosity mode
+``wall``      ``(top, on)``                          a wall at the bed's top, xi = top (the Eulerian
+                                                     grid's wall): :func:`wall_hold` and :func:`wall_clip`
+                                                     (:func:`advance`); off, the rear margin runs on
+                                                     along the bed's straight continuation
 
 ``form`` is :data:`PAPER` (0.0: the paper's acceleration mu d2u/dxi2 at the interior boundaries) or
 :data:`DISSIPATIVE` (1.0: the divergence of the cell stresses sigma_i = mu h_i (u_{i+1} - u_i) / dl_i
@@ -106,9 +110,9 @@ __all__ = [
     "viscous_accel_np", "shock_pressures_np", "shock_accel_np",
     "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "INVISCID", "MOVED", "FLOWED", "ENDGAME_UPDATES",
     "ENDGAME_DROP",
-    "node_forces", "viscous_solve", "kick", "bound_margins", "stable_dt", "drift", "advance",
+    "node_forces", "viscous_solve", "kick", "bound_margins", "stable_dt", "wall_hold", "wall_clip", "drift", "advance",
     "lam_kappa_np", "lam_kappa_cumulative", "lam_kappa_dual_np", "node_forces_np", "viscous_solve_np", "kick_np",
-    "bound_margins_np", "stable_dt_np", "drift_np",
+    "bound_margins_np", "stable_dt_np", "wall_hold_np", "wall_clip_np", "drift_np",
     "advance_np",
 ]
 
@@ -173,7 +177,8 @@ I_STEPS, I_PENDING, I_WHERE = range(3)
 ON = 1.0
 OFF = 0.0
 #: the number of constants of each term tuple (the flag not counted)
-TERM_CONSTANTS = {"pressure": 5, "coulomb": 2, "variable": 3, "drag": 2, "visc": 2, "implicit": 2, "shock": 1}
+TERM_CONSTANTS = {"pressure": 5, "coulomb": 2, "variable": 3, "drag": 2, "visc": 2, "implicit": 2, "shock": 1,
+                  "wall": 1}
 
 
 def term(name, constants=None):
@@ -1064,6 +1069,54 @@ def stable_dt_np(xi, u, h, mass, cz, pressure, visc, shock, cfl):
 
 
 # ---------------------------------------------------------------------------------------------------
+# the wall at the bed's top
+@njit(cache=True)
+def wall_hold(xi, u, v, wall):
+    """The wall at the bed's top holds the rear boundary where it is at the wall and not moving away
+    (``xi[0] <= top``, ``u[0] <= 0``): a drive or a velocity ``v[0]`` into the wall is set to 0 in place
+    (the wall's reaction; it does no work). ``v`` is the drive ``a`` before an update, or the new velocity
+    after it (``u`` then the same array)."""
+    if _on(wall) and xi[0] <= wall[0] and u[0] <= 0.0 and v[0] < 0.0:
+        v[0] = 0.0
+
+
+def wall_hold_np(xi, u, v, wall):
+    """Numpy twin of :func:`wall_hold`; returns a new array."""
+    v = np.array(v, dtype=float)
+    wall = plain_term(wall, "wall")
+    if wall is not None and xi[0] <= wall[0] and u[0] <= 0.0 and v[0] < 0.0:
+        v[0] = 0.0
+    return v
+
+
+@njit(cache=True)
+def wall_clip(xi, mass, h, h_cap, wall):
+    """A rear boundary that a drift carried past the wall at the bed's top is put back onto it, and the
+    rear cell's thickness follows (its mass is kept). Returns 0 (the rear cell's length <= 0 or its
+    thickness over ``h_cap``: a collapse) or -1."""
+    if _on(wall) and xi[0] < wall[0]:
+        xi[0] = wall[0]
+        dl = xi[1] - xi[0]
+        if not (dl > 0.0 and mass[0] <= h_cap * dl):
+            return 0
+        h[0] = mass[0] / dl
+    return -1
+
+
+def wall_clip_np(xi, mass, h, h_cap, wall):
+    """Numpy twin of :func:`wall_clip`; returns ``(xi, h, bad)``."""
+    xi, h = np.array(xi, dtype=float), np.array(h, dtype=float)
+    wall = plain_term(wall, "wall")
+    if wall is not None and xi[0] < wall[0]:
+        xi[0] = wall[0]
+        dl = xi[1] - xi[0]
+        if not (dl > 0.0 and mass[0] <= h_cap * dl):
+            return xi, h, 0
+        h[0] = mass[0] / dl
+    return xi, h, -1
+
+
+# ---------------------------------------------------------------------------------------------------
 # positions and thicknesses, Eqs. (9)-(10)
 @njit(cache=True)
 def drift(xi, u, dt, mass, h, h_cap):
@@ -1097,7 +1150,7 @@ def drift_np(xi, u, dt, mass, h_cap):
 # the time loop
 @njit(cache=True)
 def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_rest, cfl, h_cap, bed_s, bed_z,
-            pressure, coulomb, variable, curvature, drag, visc, implicit, shock, a, r, cz, unew, cp, dp):
+            pressure, coulomb, variable, curvature, drag, visc, implicit, shock, wall, a, r, cz, unew, cp, dp):
     """Step Eqs. (9)-(11) until ``t_target`` (hit exactly), rest, ``max_steps`` or a failure; returns a status.
 
     Variable steps: the velocity update of level n spans half the previous and half the next step,
@@ -1131,6 +1184,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             return REACHED
         node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock, a, r,
                     cz, dt_prev)
+        wall_hold(xi, u, a, wall)
         dt = stable_dt(xi, u, h, mass, cz, pressure, visc, shock, cfl)
         if not (dt > 0.0 and dt < np.inf):
             fstate[F_T] = t
@@ -1146,6 +1200,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
         dtau = 0.5 * (dt_prev + dt)
         kick(xi, u, mass, a, r, dtau, implicit, unew, cp, dp)
         bound_margins(unew, h, cz, pressure)
+        wall_hold(xi, unew, unew, wall)
         moving = False
         frozen = True  # the update reproduces every velocity and the drift will move no boundary
         creep = True  # every moving boundary has flowed and is slower than friction stops in one update
@@ -1188,6 +1243,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             # (dt_prev 0.0: every half-cell read)
             node_forces(xi, cp, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc,
                         shock, a, r, cz, 0.0)
+            wall_hold(xi, cp, a, wall)
             held = True
             for j in range(n + 1):
                 if not (abs(a[j]) <= r[j] and abs(u[j]) <= dtau * r[j]):
@@ -1228,6 +1284,8 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             istate[I_PENDING] = 1
             fstate[F_T_REST] = t
         bad = drift(xi, u, dt, mass, h, h_cap)
+        if bad < 0:
+            bad = wall_clip(xi, mass, h, h_cap, wall)
         if bad >= 0:
             fstate[F_T] = t + dt
             istate[I_WHERE] = bad
@@ -1251,7 +1309,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
 
 
 def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_rest, cfl, h_cap, bed_s, bed_z,
-               pressure, coulomb, variable, curvature, drag, visc, implicit, shock):
+               pressure, coulomb, variable, curvature, drag, visc, implicit, shock, wall):
     """Numpy twin of :func:`advance` (same arguments without the work arrays; updates in place)."""
     t = fstate[F_T]
     dt_prev = fstate[F_DT_PREV]
@@ -1262,6 +1320,7 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             return REACHED
         a, r, cz = node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc,
                                   shock, dt_prev)
+        a = wall_hold_np(xi, u, a, wall)
         dt = stable_dt_np(xi, u, h, mass, cz, pressure, visc, shock, cfl)
         if not (0.0 < dt < np.inf):
             fstate[F_T] = t
@@ -1276,6 +1335,7 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             dt = 0.5 * rem
         dtau = 0.5 * (dt_prev + dt)
         unew = bound_margins_np(kick_np(xi, u, mass, a, r, dtau, implicit), h, cz, pressure)
+        unew = wall_hold_np(xi, unew, unew, wall)
         ok = np.isfinite(unew) & np.isfinite(a) & np.isfinite(r)
         if not np.all(ok):
             fstate[F_T] = t
@@ -1298,6 +1358,7 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
         if np.any(nzu) and creep and stop_at_rest and istate[I_STEPS] >= fstate[F_ENDGAME_NEXT]:
             a0, r0, _ = node_forces_np(xi, np.zeros_like(u), h, mass, moved, bed_s, bed_z, pressure, coulomb, variable,
                                        curvature, drag, visc, shock)
+            a0 = wall_hold_np(xi, np.zeros_like(u), a0, wall)
             held = bool(np.all((np.abs(a0) <= r0) & (np.abs(u) <= dtau * r0)))
             if held:
                 fstate[F_ENDGAME] += 1.0
@@ -1332,6 +1393,8 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             istate[I_PENDING] = 1
             fstate[F_T_REST] = t
         xn, hn, bad = drift_np(xi, u, dt, mass, h_cap)
+        if bad < 0:
+            xn, hn, bad = wall_clip_np(xn, mass, hn, h_cap, wall)
         xi[:] = xn
         if bad >= 0:
             fstate[F_T] = t + dt

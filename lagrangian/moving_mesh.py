@@ -17,6 +17,19 @@ Choices the paper leaves open, and why:
   with or without viscosity). A ghost cell with h = 0 mirrored across the margin (``h / dxi``) was
   measured too: it halves the margin force, and with mu = 0.02 the cap then converges to a wrong
   solution (front off by 0.05 at t = 2 for every resolution) and the pluss87 rear converges barely.
+* **The wall at the top** (``top="wall"``, an option since session 12; the default ``"open"`` is the mesh
+  as before, which runs on above the bed's top along its straight continuation, where the Eulerian grid has
+  its wall; stress_findings.md F38). With the wall, where the rear boundary is at the top and not moving
+  away, a drive or a velocity into the wall is set to 0 (its reaction, which does no work:
+  :func:`lagrangian._kernels.wall_hold`), and a drift that carries the rear past it puts it back onto it,
+  the rear cell's thickness following from its mass (:func:`lagrangian._kernels.wall_clip`; the impact is
+  inelastic). Only a rear that comes back up to the top is touched: a pile released against the top and
+  pulled away from it by gravity, as on the chutes of HSN89, runs bit for bit as without the wall. It is
+  not the default: a cap's rear cell holds its thin edge (a mass that falls as cells^-2), and squeezed
+  against the wall its length falls with it, and the explicit viscosity's step limit dxi^2 / (2 mu) with
+  it: the hard scene ``slow_start`` reaches the step limit at 400 cells in both forms (t = 2.05, the rear
+  cell 3.4e-5 long). ``viscosity="implicit"`` lifts that limit. A front past the lower end runs on either
+  way (the Eulerian grid lets the mass out there).
 * **Lumped masses and the energy norm.** Boundary j carries the mass of its dual cell (centre of the
   cell behind to centre of the cell ahead): half of each interior cell; a margin cell is read as the
   wedge the one-sided gradient assumes (h = 0 at the margin), whose outer half holds a quarter of its
@@ -557,6 +570,10 @@ class Options:
         ``"partly_held"`` (``"dual"``, and at a release edge the held half of the dual cell in static balance;
         **The partly held dual cell**, an option).
         None: the viscosity form's default, :data:`FRICTION_FORM_DEFAULTS` (the attribute then holds it).
+    top : str
+        ``"open"`` (the default: the mesh runs on above the bed's top along its straight continuation) or
+        ``"wall"`` (the bed's top, xi = 0, is a wall, as the Eulerian grid's: the rear boundary cannot pass it;
+        **The wall at the top**, an option).
     """
 
     mu: float = 0.02
@@ -567,6 +584,7 @@ class Options:
     k_form: str | None = None
     shock_viscosity: float | None = None
     friction_form: str | None = None
+    top: str = "open"
 
     def __post_init__(self) -> None:
         if isinstance(self.mu, bool) or not (isinstance(self.mu, (int, float)) and math.isfinite(self.mu)
@@ -595,6 +613,8 @@ class Options:
             object.__setattr__(self, "friction_form", FRICTION_FORM_DEFAULTS[self.viscosity_form])
         if self.friction_form not in FRICTION_FORMS:
             raise _option_error("friction_form", f"must be 'node', 'dual' or 'partly_held', got {self.friction_form!r}")
+        if self.top not in ("wall", "open"):
+            raise _option_error("top", f"must be 'wall' or 'open', got {self.top!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -616,12 +636,13 @@ class Terms:
     visc: tuple
     implicit: tuple
     shock: tuple = K.term("shock")
+    wall: tuple = K.term("wall")
 
     def kernel_args(self) -> tuple:
         """The term arguments in the order :func:`lagrangian._kernels.advance` takes them (after ``bed_s,
         bed_z``)."""
         return (self.pressure, self.coulomb, self.variable, self.curvature, self.drag, self.visc,
-                self.implicit, self.shock)
+                self.implicit, self.shock, self.wall)
 
     def force_args(self) -> tuple:
         """The term arguments in the order :func:`lagrangian._kernels.node_forces` takes them (after
@@ -662,7 +683,8 @@ def build_terms(scene, options: Options, effects: tuple | None = None) -> Terms:
         else:
             implicit = K.term("implicit", (options.mu, form))
     shock = K.term("shock", (options.shock_viscosity,) if options.shock_viscosity > 0.0 else None)
-    return Terms(bed_arr, pressure, coulomb, variable, curvature, drag, visc, implicit, shock)
+    wall = K.term("wall", (bed.start,) if options.top == "wall" else None)
+    return Terms(bed_arr, pressure, coulomb, variable, curvature, drag, visc, implicit, shock, wall)
 
 
 def initial_mesh(scene, cells: int):
@@ -740,7 +762,7 @@ def default_pressure_form(viscosity_form) -> str:
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
           viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str | None = None,
-          shock_viscosity: float | None = None, friction_form: str | None = None) -> sh.Result:
+          shock_viscosity: float | None = None, friction_form: str | None = None, top: str = "open") -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.
@@ -752,7 +774,8 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     if pressure_form is None:
         pressure_form = default_pressure_form(viscosity_form)
     opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form, k_form,
-                   None if shock_viscosity is None else _number("shock_viscosity", shock_viscosity), friction_form)
+                   None if shock_viscosity is None else _number("shock_viscosity", shock_viscosity), friction_form,
+                   top)
     if t_end is None and scene.run.t_end is not None:
         t_end = scene.run.t_end
     t_end, output_times = _check_times(t_end, output_times)
@@ -796,8 +819,10 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
             return u.copy()
         a, r, cz, out, cp, dp = work
         K.node_forces(xi, u, h, mass, moved, bed_s, bed_z, *terms.force_args(), a, r, cz, fstate[K.F_DT_PREV])
+        K.wall_hold(xi, u, a, terms.wall)
         K.kick(xi, u, mass, a, r, dt_half, terms.implicit, out, cp, dp)
         K.bound_margins(out, h, cz, terms.pressure)
+        K.wall_hold(xi, out, out, terms.wall)
         return out.copy()
 
     bar = None
@@ -821,9 +846,15 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
                     if istate[K.I_STEPS] >= max_steps:
                         dl = np.diff(xi)
                         i = int(np.argmin(dl))
+                        hint = ""
+                        if opts.viscosity == "explicit" and opts.mu > 0.0:
+                            # the explicit viscous limit dxi^2 / (2 mu) on the smallest cell: e.g. a cap's thin
+                            # margin cell squeezed against the wall at the top (F38)
+                            hint = ("; where the explicit viscosity's step limit, of order dxi^2 / (2 mu), binds there, "
+                                    "viscosity='implicit' lifts it")
                         raise sh.SolverError(f"step limit of {max_steps} steps reached (dt_min = "
                                              f"{fstate[K.F_DT_MIN]:.3g}; the smallest cell is cell {i} of {cells}, "
-                                             f"length {dl[i]:.3g}, at the place given)", t=float(fstate[K.F_T]),
+                                             f"length {dl[i]:.3g}, at the place given{hint})", t=float(fstate[K.F_T]),
                                              xi=float(0.5 * (xi[i] + xi[i + 1])))
                     continue
                 if status == K.INVISCID:
@@ -906,6 +937,7 @@ def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate,
         "k_form": opts.k_form,
         "shock_viscosity": opts.shock_viscosity,
         "friction_form": opts.friction_form,
+        "top": opts.top,
         "reason": reason,
         "t_limit": t_goal,
         "effects": [e.describe() for e in effects],

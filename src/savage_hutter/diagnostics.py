@@ -25,9 +25,10 @@ issue 7) holds both solvers to:
   [K_act, K_pass]).
 * **the bed's ends**: a front past the bed's lower end (``beyond_end`` > 0) or a rear above its top
   (``beyond_top`` > 0) is a concern. The Eulerian grid ends at both: a wall at the top, an outlet at the
-  lower end that lets the mass out (``mass_out``, booked at the outlet). The Lagrangian mesh is not bounded by
-  the bed and carries on along the bed's straight continuations at the end angles, so there the two solvers
-  no longer solve the same problem, and the mass is not on the scene's bed.
+  lower end that lets the mass out (``mass_out``, booked at the outlet). The Lagrangian mesh is not bounded
+  by the bed (its option ``top="wall"`` gives it the wall at the top) and carries on along the bed's
+  straight continuations at the end angles, so there the two solvers no longer solve the same problem, and
+  the mass is not on the scene's bed.
 
 The stress suite asserts these (``tests/stress/invariants.py`` uses the measures of this module); the
 run-out harness (``python -m comparisons.runout``) reports them for its runs.

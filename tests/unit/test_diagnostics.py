@@ -163,8 +163,8 @@ def test_a_front_past_the_bed_end_is_a_concern():
 
 def test_a_rear_above_the_bed_top_is_a_concern():
     """A cap at the top of a gentle plane whose frictionless rear spreads upslope (the stress regression
-    ``wall-frictionless-rear-small-cap``): the Lagrangian rear goes above xi = 0 (no wall), the Eulerian rear
-    stays at its wall."""
+    ``wall-frictionless-rear-small-cap``): the Lagrangian rear (``top="open"``, the default) goes above xi = 0
+    and health names it; with ``top="wall"`` it stays at the top, as the Eulerian rear does."""
     lagrangian = pytest.importorskip("lagrangian")
     scene = sh.scene_from_dict({
         "name": "small-cap-at-the-top", "units": "dimensionless", "scales": {"eps": 0.05},
@@ -173,9 +173,11 @@ def test_a_rear_above_the_bed_top_is_a_concern():
         "release": {"shape": "cap", "rear": 0.0, "length": 0.75, "height": 0.5},
         "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0,
                     "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, source="<test>")
-    lag = d.health(lagrangian.solve(scene, 16, t_end=12.0), scene)
+    lag = d.health(lagrangian.solve(scene, 16, t_end=12.0, top="open"), scene)
     assert 0.01 < lag.beyond_top < 0.1 and lag.beyond_end == 0.0, (lag.beyond_top, lag.beyond_end)
     assert [c for c in lag.concerns if "above the bed's top" in c], lag.concerns
+    walled = d.health(lagrangian.solve(scene, 16, t_end=12.0, top="wall"), scene)
+    assert walled.beyond_top == 0.0 and not [c for c in walled.concerns if "top" in c], walled.concerns
     hl = d.health(eulerian.solve(scene, 32, t_end=12.0), scene)
     assert hl.beyond_top == 0.0 and not [c for c in hl.concerns if "top" in c], hl.concerns
 

@@ -443,7 +443,8 @@ def test_a_fixed_point_of_the_scheme_is_rest():
     args = [xi, np.full(n + 1, 1e-20), mass, mass / np.diff(xi), np.full(n + 1, K.FLOWED, np.int8), fs,
             np.zeros(3, np.int64), 1.0, 10, True, 0.5, 1e9, bed_s, bed_z,
             K.term("pressure"), K.term("coulomb", (0.0, K.FRICTION_NODE)), K.term("variable"), K.curvature_term(),
-            K.term("drag"), K.term("visc", (0.02, K.DISSIPATIVE)), K.term("implicit"), K.term("shock")]
+            K.term("drag"), K.term("visc", (0.02, K.DISSIPATIVE)), K.term("implicit"), K.term("shock"),
+            K.term("wall", (0.0,))]
     st, u, moved, fs = _advance_both(args)
     assert st == K.AT_REST and fs[K.F_U_RESIDUAL] == 1e-20 and fs[K.F_T_REST] == 0.0
     assert fs[K.F_ENDGAME] == 0.0 and fs[K.F_INVISCID] == 0.0
@@ -1277,3 +1278,68 @@ def test_partly_held_dual_cell_at_a_release_edge(pressure):
         terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", friction_form=ff))
         res.append(K.node_forces_np(xi, u0, h, mass, moved, *terms.bed, *terms.force_args(), 0.05)[:2])
     assert np.all(res[0][0] == res[1][0]) and np.all(res[0][1] == res[1][1])
+
+
+def test_wall_kernels_and_their_twins():
+    """F38: the wall at the bed's top. ``wall_hold`` sets a drive or a velocity into the wall to 0 where the rear
+    boundary is at it and not moving away; ``wall_clip`` puts a rear that a drift carried past it back onto it,
+    the rear cell's thickness from its mass; both do nothing with the wall off or the rear below the top."""
+    on, off = K.term("wall", (0.0,)), K.term("wall")
+    xi = np.array([0.0, 0.1, 0.3])
+    for u0, v0, want in ((0.0, -1.0, 0.0), (-0.2, -1.0, 0.0), (0.1, -1.0, -1.0), (0.0, 0.5, 0.5)):
+        u = np.array([u0, 0.2, 0.3])
+        v = np.array([v0, 0.4, 0.5])
+        w = v.copy()
+        K.wall_hold(xi, u, w, on)
+        assert w[0] == want and np.array_equal(w[1:], v[1:])
+        np.testing.assert_array_equal(K.wall_hold_np(xi, u, v, on), w)
+        w = v.copy()
+        K.wall_hold(xi, u, w, off)
+        assert np.array_equal(w, v) and np.array_equal(K.wall_hold_np(xi, u, v, off), v)
+    below = xi + 0.05  # the rear below the top: not at the wall
+    w = np.array([-1.0, 0.4, 0.5])
+    K.wall_hold(below, np.zeros(3), w, on)
+    assert w[0] == -1.0
+    mass = np.array([0.05, 0.1])
+    past = np.array([-0.02, 0.1, 0.3])
+    x, h = past.copy(), mass / np.diff(past)
+    assert K.wall_clip(x, mass, h, 1e9, on) == -1
+    assert x[0] == 0.0 and h[0] == pytest.approx(0.05 / 0.1) and h[1] == pytest.approx(0.1 / 0.2)
+    xn, hn, bad = K.wall_clip_np(past, mass, mass / np.diff(past), 1e9, on)
+    assert bad == -1 and np.array_equal(xn, x) and np.array_equal(hn, h)
+    x2, h2 = past.copy(), mass / np.diff(past)
+    assert K.wall_clip(x2, mass, h2, 1e9, off) == -1 and np.array_equal(x2, past)
+    # a rear cell that the clip would squeeze past h_cap: a collapse
+    assert K.wall_clip(past.copy(), mass, mass / np.diff(past), 0.1, on) == 0
+    assert K.wall_clip_np(past, mass, mass / np.diff(past), 0.1, on)[2] == 0
+
+
+def test_advance_twin_with_the_wall():
+    """advance and its twin agree with the wall on (F38): a cap next to the top of a bed that rises from it,
+    its rear driven into the wall."""
+    scene = sh.scene_from_dict({
+        "name": "into-the-wall", "units": "dimensionless", "scales": {"eps": 0.3},
+        "bed": {"type": "profile", "s": [0.0, 6.0], "zeta_deg": [-15.0, -15.0]},
+        "material": {"bed_friction_deg": 10.0, "internal_friction_deg": 20.0},
+        "release": {"shape": "cap", "rear": 0.02, "length": 1.0, "height": 1.0},
+        "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, source="<test>")
+    terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", pressure_form="energy", top="wall"))
+    assert terms.wall == K.term("wall", (0.0,))
+    xi, mass, h, u = mm.initial_mesh(scene, 16)
+    u = u - 0.3  # all moving towards the top
+    states = []
+    for impl in ("numba", "numpy"):
+        x, uu, hh = xi.copy(), u.copy(), h.copy()
+        fs = np.zeros(K.N_FSTATE)
+        fs[K.F_DT_MIN] = np.inf
+        ist = np.zeros(3, dtype=np.int64)
+        common = (x, uu, mass, hh, np.zeros(xi.size, np.int8), fs, ist, 0.6, 400, True, 0.5, 100.0 * h.max(),
+                  *terms.bed, *terms.kernel_args())
+        st = K.advance(*common, *(np.empty(xi.size) for _ in range(6))) if impl == "numba" else K.advance_np(*common)
+        states.append((st, x, uu, hh))
+    (s1, x1, u1, h1), (s2, x2, u2, h2) = states
+    assert s1 == s2 and s1 in (K.REACHED, K.CHUNK)
+    assert x1[0] == 0.0 and u1[0] >= 0.0  # the rear reached the wall and stays at it
+    np.testing.assert_allclose(x1, x2, rtol=1e-11, atol=1e-14)
+    np.testing.assert_allclose(u1, u2, rtol=1e-9, atol=1e-11)
+    np.testing.assert_allclose(h1, h2, rtol=1e-9)

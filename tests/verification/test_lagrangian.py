@@ -251,8 +251,53 @@ def test_a_non_finite_value_is_a_solver_error_never_nan_output(monkeypatch, what
     assert "non-finite" in e.reason and e.t == 0.0 and e.xi is not None and np.isfinite(e.xi)
 
 
+def _back_to_the_top():
+    """A cap on a bed that rises from its top at 15 deg (delta 10, isotropic, eps 0.3): it slides back to the
+    top and, against the wall there, comes to rest."""
+    return sh.scene_from_dict({
+        "name": "back-to-the-top", "units": "dimensionless", "scales": {"eps": 0.3},
+        "bed": {"type": "profile", "s": [0.0, 6.0], "zeta_deg": [-15.0, -15.0]},
+        "material": {"bed_friction_deg": 10.0, "internal_friction_deg": 20.0},
+        "release": {"shape": "cap", "rear": 1.0, "length": 1.0, "height": 1.0},
+        "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.0}}, source="<test>")
+
+
+@pytest.mark.parametrize("viscosity_form", ["paper", "dissipative"])
+def test_the_wall_at_the_top_stops_a_pile_that_slides_back(viscosity_form):
+    """F38 (session 12): with ``top="wall"`` the bed's top is a wall, as the Eulerian grid's. A pile that slides
+    back to it stops there: its rear boundary reaches xi = 0 and stays at it (never above), the run comes to
+    rest with u exactly 0, the mass is kept; the dissipative form's energy never rises. With ``top="open"``
+    (the default) the rear runs on above the top and the pile never stops. Measured: at rest at t = 21.1 (paper) / 13.0
+    (dissipative) at 32 cells, front 1.218 / 1.416; NT at 64 cells 13.2, front 1.335."""
+    from savage_hutter import diagnostics
+    scene = _back_to_the_top()
+    res = lagrangian.solve(scene, 32, viscosity_form=viscosity_form, top="wall")
+    assert res.info["top"] == "wall"
+    assert res.stop_time is not None and np.all(res.u[-1] == 0.0)
+    assert np.min(res.rear) == 0.0 and res.rear[-1] == 0.0 and res.info["u_boundaries"][0] == 0.0
+    np.testing.assert_allclose(res.mass, scene.release.volume, rtol=1e-12)
+    hl = diagnostics.health(res, scene)
+    assert hl.beyond_top == 0.0 and hl.mass_error < 1e-12
+    if viscosity_form == "dissipative":
+        assert hl.ok, hl.concerns
+    open_top = lagrangian.solve(scene, 32, viscosity_form=viscosity_form, t_end=8.0)
+    assert open_top.info["top"] == "open" and np.min(open_top.rear) < -5.0 and open_top.stop_time is None
+
+
+def test_the_wall_leaves_a_pile_pulled_away_from_the_top_alone():
+    """A release against the top that gravity pulls away from it (pluss87: the rear starts at xi = 0) runs bit
+    for bit as with the top open: the wall acts only on a rear that is at it and driven into it."""
+    scene = sh.load_scene("pluss87")
+    a = lagrangian.solve(scene, 40, top="wall")
+    b = lagrangian.solve(scene, 40)
+    assert a.info["steps"] == b.info["steps"] and a.stop_time == b.stop_time
+    np.testing.assert_array_equal(np.asarray(a.h), np.asarray(b.h))
+    np.testing.assert_array_equal(a.front, b.front)
+    np.testing.assert_array_equal(a.rear, b.rear)
+
+
 @pytest.mark.parametrize("bad", [dict(cells=1), dict(cells=2.5), dict(t_end=-1.0), dict(mu=-0.01),
-                                 dict(cfl=2.0), dict(viscosity="none"), dict(pressure_form="eq11"),
+                                 dict(cfl=2.0), dict(viscosity="none"), dict(pressure_form="eq11"), dict(top="closed"),
                                  dict(output_times=[0.0, 2.0, 1.0]),
                                  dict(t_end=1.0, output_times=[0.0, 2.0])])
 def test_bad_arguments_are_refused(bad):
