@@ -278,25 +278,31 @@ def test_drift_twin_and_mass_per_cell():
     assert K.drift(xi4, v, 1.0, mass, h4, 100.0 * h.max()) == 7
 
 
-@pytest.mark.parametrize("case", CASES, ids=_ids)
-def test_advance_twin(case):
-    name, changes, visc, form, pressure, kf, cq, ff = case
-    scene, terms, xi, mass, h, u = _state(name, cells=16, changes=changes, viscosity=visc, moving=False, form=form,
-                                          pressure=pressure, k_form=kf, shock=cq, friction=ff)
-    u = u + 0.2  # all moving downslope
+def _advance_twins(terms, xi, mass, h, u, t_target, max_steps):
+    """advance and advance_np from the same state (copies): [(status, xi, u, h, fstate, istate)] for each."""
     states = []
     for impl in ("numba", "numpy"):
         x, uu, hh = xi.copy(), u.copy(), h.copy()
         fs = np.zeros(K.N_FSTATE)
         fs[K.F_DT_MIN] = np.inf
         ist = np.zeros(3, dtype=np.int64)
-        common = (x, uu, mass, hh, np.zeros(xi.size, np.int8), fs, ist, 0.4, 60, True, 0.5, 100.0 * h.max(), *terms.bed, *terms.kernel_args())
+        common = (x, uu, mass, hh, np.zeros(xi.size, np.int8), fs, ist, t_target, max_steps, True, 0.5,
+                  100.0 * h.max(), *terms.bed, *terms.kernel_args())
         if impl == "numba":
             st = K.advance(*common, *(np.empty(xi.size) for _ in range(6)))
         else:
             st = K.advance_np(*common)
         states.append((st, x, uu, hh, fs, ist))
-    (s1, x1, u1, h1, f1, i1), (s2, x2, u2, h2, f2, i2) = states
+    return states
+
+
+@pytest.mark.parametrize("case", CASES, ids=_ids)
+def test_advance_twin(case):
+    name, changes, visc, form, pressure, kf, cq, ff = case
+    scene, terms, xi, mass, h, u = _state(name, cells=16, changes=changes, viscosity=visc, moving=False, form=form,
+                                          pressure=pressure, k_form=kf, shock=cq, friction=ff)
+    u = u + 0.2  # all moving downslope
+    (s1, x1, u1, h1, f1, i1), (s2, x2, u2, h2, f2, i2) = _advance_twins(terms, xi, mass, h, u, 0.4, 60)
     assert s1 == s2
     assert s1 in (K.REACHED, K.CHUNK)
     np.testing.assert_array_equal(i1, i2)
@@ -1327,17 +1333,7 @@ def test_advance_twin_with_the_wall():
     assert terms.wall == K.term("wall", (0.0,))
     xi, mass, h, u = mm.initial_mesh(scene, 16)
     u = u - 0.3  # all moving towards the top
-    states = []
-    for impl in ("numba", "numpy"):
-        x, uu, hh = xi.copy(), u.copy(), h.copy()
-        fs = np.zeros(K.N_FSTATE)
-        fs[K.F_DT_MIN] = np.inf
-        ist = np.zeros(3, dtype=np.int64)
-        common = (x, uu, mass, hh, np.zeros(xi.size, np.int8), fs, ist, 0.6, 400, True, 0.5, 100.0 * h.max(),
-                  *terms.bed, *terms.kernel_args())
-        st = K.advance(*common, *(np.empty(xi.size) for _ in range(6))) if impl == "numba" else K.advance_np(*common)
-        states.append((st, x, uu, hh))
-    (s1, x1, u1, h1), (s2, x2, u2, h2) = states
+    (s1, x1, u1, h1, _, _), (s2, x2, u2, h2, _, _) = _advance_twins(terms, xi, mass, h, u, 0.6, 400)
     assert s1 == s2 and s1 in (K.REACHED, K.CHUNK)
     assert x1[0] == 0.0 and u1[0] >= 0.0  # the rear reached the wall and stays at it
     np.testing.assert_allclose(x1, x2, rtol=1e-11, atol=1e-14)
