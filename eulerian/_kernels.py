@@ -876,6 +876,34 @@ def frozen_cells(held, frozen, i0, i1, n):
 
 
 @_kernel
+def _excess_jump(hl, hr, bl, br, sl, sr, rsum, dx):
+    """The jump of h that KT's central mass flux diffuses at a face of material at rest or held
+    (:func:`_kt_recon`): the excess of the free-surface jump over what static friction holds.
+
+    At rest Eq. (3) balances ``beta h_xi = sin zeta + F`` with ``|F| <= R`` (R the resistance at rest per
+    unit mass). With the face's ``beta_f``, ``s_f`` and ``R_f`` the means of its two cells' (``rsum`` the
+    sum of the two R), ``D = h_R - h_L - dx s_f / beta_f`` is the jump of ``h + B_g`` (``B_g`` the apparent
+    bed of gravity, whose jump is ``-dx s_f / beta_f``) and ``T = dx R_f / beta_f`` the most friction holds
+    (the apparent bed of the hydrostatic reconstruction with static friction: Audusse et al. 2004, Bouchut
+    et al. 2003, wb10). Returns ``D - clip(D, -T, T)``, bounded by the cells' content to
+    ``[-h_L, h_R]`` (the hydrostatic reconstruction's ``h* >= 0``). First order (cell values)."""
+    bf = 0.5 * (bl + br)
+    d = hr - hl - dx * 0.5 * (sl + sr) / bf
+    t = dx * 0.5 * rsum / bf
+    if d > t:
+        x = d - t
+    elif d < -t:
+        x = d + t
+    else:
+        return 0.0
+    if x < -hl:
+        return -hl
+    if x > hr:
+        return hr
+    return x
+
+
+@_kernel
 def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim, wall=True):
     """The reconstruction and the fluxes of :func:`kt_stage`: faces of h, u, beta and the wave speeds
     sqrt(beta h) of cells [a0, a1] into the rows of ``w``, the fluxes of the faces between them into
@@ -906,7 +934,28 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     ~800 cells on the deposit creeps with |u| ~ 1e-3 .. 3e-2 (800 cells rest at t = 52, 1600 and 3200
     cells never; the strain_min dead band, ``dumin = strain_min dx``, is far below that noise).
     With it they rest at t = 9.2 (stress_findings.md F12). The runouts move by at most 1.4e-3 L
-    (pluss87 / pluss28, 100-400 cells)."""
+    (pluss87 / pluss28, 100-400 cells).
+
+    The diffusion at a held face (session 11, kt12). The central mass flux diffuses ``a (h_R - h_L)/2`` at
+    the speed ``a = |u| + sqrt(beta h)``, which does not vanish at rest. Moving a volume dm from cell j to
+    cell i changes the gravity + pressure energy by about ``dm beta_f D``, ``D = h_i - h_j - dx s_f /
+    beta_f`` the jump of the free surface over the apparent bed of gravity (:func:`_excess_jump`). On
+    the flank of a pile that static friction holds, h_R - h_L and D differ in sign (the pile is thicker
+    downslope, its surface less steep than gravity alone would need), so the diffusion lifts volume
+    upslope and the energy rises (F29, F31). At a face between a held side and a moving one that is not
+    rigid (below: the stopping shock's layer, the side moving away, an isolated held cell) the flux
+    diffuses ``D - clip(D, -T, T)`` instead, the part of the jump that static friction cannot hold
+    (``T = dx R_f / beta_f``), bounded by the cells' content: ``dm beta_f D <= 0`` for that flux, and
+    nothing across a face friction holds. The momentum flux and the sources are unchanged. It is first
+    order (cell values). It does not act between moving cells (second order there; between two
+    moving cells that have not flowed, a creep, it fixed arc-threshold-cap-rear but lowered the cap's
+    order, 1.869 < 1.9: it acts at the start of every release), nor between two cells at rest (not
+    held; it leaves the steps friction holds, so grid-scale patterns of deposits are not smoothed:
+    box-slump, F33's cases and a campaign's scene failed their alternation bound). Measured (KT,
+    minmod, 16-24 cells, the fuzz's regressions): wall-frictionless-rear-cap (F29) passes at every
+    resolution (before: 16, 17 failed), wall-frictionless-rear-profile fails at 19 (before: 21, 23),
+    arc-threshold-cap-rear (F31) passes at 20 and 22-24 (before: none); no other scene changes its
+    verdict."""
     hd = par[P_HDRY]
     hf = par[P_HFRONT]
     hrs = par[P_HREST]
@@ -958,6 +1007,11 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     dumin = par[P_DUMIN]
     twodx = 2.0 * par[P_DX]
     limited = par[P_KSLOPE] == 0.0
+    # the resistance at rest per unit mass of the excess jump: geo[5] with constant friction and no curvature,
+    # else w[14] (written by kt_stage)
+    plainr = (code // 1000) % 10 == 0 and (code // 100) % 10 == 0
+    dxp = par[P_DX]
+    ilast = h.size - G - 1
     amax = 0.0
     # the east side of the cell before (the west side of its east face), in registers
     hl = ul = bl = cl = 0.0
@@ -1012,9 +1066,13 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
             a = al if al > ar else ar
             if m0 <= j <= m1 and a > amax:
                 amax = a
+            # the jump the central mass flux diffuses: h_R - h_L, or at a face between a held side and a moving
+            # one that is not rigid only its excess over what static friction holds (see the docstring: the
+            # diffusion at a held face)
+            dh = hr - hl
             if not (held[j] or held[i] or frozen[j] or frozen[i]):
                 # (the common case: neither side held nor frozen, the central flux of the last branch below)
-                fh[j] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
+                fh[j] = 0.5 * (ql + qr) - 0.5 * a * dh
                 fq[j] = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)
             else:
                 # A wet side held by static friction at the step's start (for both stages) is rigid: no
@@ -1084,7 +1142,14 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
                     hp = h[i] if (qr >= 0.0 and h[i] < hr) else hr
                     fq[j] = fh[j] * ur + 0.5 * br * hp * hp
                 else:
-                    fh[j] = 0.5 * (ql + qr) - 0.5 * a * (hr - hl)
+                    # (a held side and a moving one: the excess jump)
+                    if (((held[j] and q[i] < 0.0 and fc > 0.0) or (held[i] and q[j] > 0.0 and fc < 0.0))
+                            and h[j] > hrs and h[i] > hrs
+                            and bl + b > 0.0 and G <= j and i <= ilast
+                            and dh * (h[i] - h[j] - dxp * (geo[2, j] + geo[2, i]) / (bl + b)) < 0.0):
+                        dh = _excess_jump(h[j], h[i], bl, b, geo[2, j], geo[2, i],
+                                          (geo[5, j] + geo[5, i]) if plainr else (w[14, j] + w[14, i]), dxp)
+                    fh[j] = 0.5 * (ql + qr) - 0.5 * a * dh
                     fq[j] = (0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr)
                              - 0.5 * a * (qr - ql))
         hl = he
@@ -1153,6 +1218,11 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     # matters for speed). The cells up to G+2 (the wall rules act on them) in a call of their own, with
     # the rules; the hot call, from G+2 on, has none: a short extra call instead of the rules' tests in
     # the hot loop, which slowed each cell (see _kt_recon)
+    if not ((code // 1000) % 10 == 0 and (code // 100) % 10 == 0):
+        # the resistance at rest per unit mass for _kt_recon's excess jump (row 14 is free until the positivity
+        # factors below)
+        for i in range(a0 - 1, a1 + 2):
+            w[14, i] = _resist(code, 0.0, h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
     amax = 0.0
     b0 = a0
     if a0 <= G + 1:
@@ -2445,7 +2515,18 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
             | (rigr & (dryl | ((q[j] == 0.0) & (h[j] > hrs)))))
     onlyr = ~zero & rigr
     onlyl = ~zero & ~rigr & rigl
-    fh = np.where(zero, 0.0, 0.5 * (ql + qr) - 0.5 * a * (hr - hl))
+    # the diffused jump: at a face between a held side and a moving one only its excess over static friction
+    # (_excess_jump)
+    r0 = resist_np(code, np.zeros(N), h, geo[1], geo[4], geo[0], par, rear, front)
+    gate = (((held[j] & (q[j + 1] < 0.0) & (fc > 0.0)) | (held[j + 1] & (q[j] > 0.0) & (fc < 0.0)))
+            & (h[j] > hrs) & (h[j + 1] > hrs) & (bl + br > 0.0) & (j >= G) & (j + 1 <= G + n - 1))
+    bf = np.where(gate, 0.5 * (bl + br), 1.0)
+    dd = h[j + 1] - h[j] - dx * 0.5 * (geo[2, j] + geo[2, j + 1]) / bf
+    tt = dx * 0.5 * (r0[j] + r0[j + 1]) / bf
+    xs = np.clip(np.where(dd > tt, dd - tt, np.where(dd < -tt, dd + tt, 0.0)), -h[j], h[j + 1])
+    gate &= (hr - hl) * dd < 0.0
+    dh = np.where(gate, xs, hr - hl)
+    fh = np.where(zero, 0.0, 0.5 * (ql + qr) - 0.5 * a * dh)
     fh = np.where(onlyr, np.maximum(ql, 0.0), fh)
     fh = np.where(onlyl, np.minimum(qr, 0.0), fh)
     fq = 0.5 * (ql * ul + 0.5 * bl * hl * hl + qr * ur + 0.5 * br * hr * hr) - 0.5 * a * (qr - ql)

@@ -615,21 +615,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "cells in the paper form too (alternation 5 / 5 / 6 / 6 / 6 / 5 / 4 / 4 / 3 at 8 / 12 / 16 / 18 / 19 / 20 / "
         "24 / 32 / 48 cells without it, 4 / 3 / 3 / 4 / 3 / 3 / 2 / 2 / 2 with it); the paper form keeps the "
         "published scheme (test_shock_viscosity_closes_paper_form_runout_wiggles)"),
-    ("eulerian-kt", "wall-frictionless-rear-cap"): (
-        "stress_findings.md F29 (session 6, open; the F23 family; wall8 addendum): KT on the same scene, with the "
-        "wall rules: 1.8e-2 of the released at 16 cells (> 0.2/16), 3.3e-2 / 3.8e-2 at 8 / 12; 20-32 cells pass "
-        "(4.6e-3, 1.2e-4, 0); before them 3.4e-2 at 16 (9.2e-2 / 8.3e-2 / 1.0e-2 / 3.9e-3 at 8 / 12 / 20 / 24). "
-        "Most of what is left rises from t = 5.2 on in a spurious stationary state: the frictionless rear cells 0-1 "
-        "move at u ~0.02-0.026 into the held (and flowed) cell 2, whose face to them takes F33's central flux; its "
-        "diffusion out of the held cell balances the advection into it, so no mass moves while u stays (4.0e-6 of "
-        "the 6.0e-6 rise). Clipping that face's mass flux at 0 passes here (9.8e-3) but fails the slow "
-        "drag_thin_margins KT 400 rest test (with the wall rules) and can itself leave u != 0 with no mass flux"),
     ("eulerian-kt", "wall-pressureless-rear-cap"): (
         "stress_findings.md F29 wall8 addendum (session 8, open): KT on the same scene: 0.108 of the 2.0e-4 "
         "released at 16 cells (main 0.103); 20 and 24 cells pass (main: 24 fails, 3.1e-2)"),
     ("eulerian-kt", "arc-threshold-cap"): (
-        "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 0.21 of the released "
-        "at 16 cells, 0.40 at 24, 8.1e-2 at 32; the same before F26"),
+        "stress_findings.md F31 (session 6, open; the F23 family; kt12 addendum): KT on the same scene: 0.24 of "
+        "the released at 16 cells, 7.7e-2 at 24 (0.40 before session 11's excess diffusion), 8.1e-2 at 32; 17 "
+        "and 23 pass. The rear margin cell, unheld, slides slowly into the pile, which stays held and has not "
+        "flowed: a rigid face; where the cell behind it is released, their face is central between two moving "
+        "cells that have not flowed, and its diffusion at the speed |u| + c lifts volume into the margin cell"),
     ("eulerian-kt", "arc-threshold-cap-rear"): (
         "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 6.9e-2 of the released "
         "at 16 cells; 0.11 / 0.22 / 1.3e-2 at 8 / 12 / 24; 32 cells pass; the same before this session"),

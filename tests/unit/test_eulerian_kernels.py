@@ -557,6 +557,11 @@ def test_unsigned_index_rewrite_is_bit_identical(limiter):
     # literal one inside kt_stage: the rows it writes (faces of h and u, beta, fluxes, cell velocities,
     # wave speeds; the fluxes before kt_stage's positivity pass, which scales none on this state)
     w = np.zeros((18, N))
+    # (row 14: the resistance at rest per unit mass that kt_stage writes for _kt_recon's excess jump where the
+    # friction is not a constant Coulomb one without curvature, as here)
+    g = setup.geo
+    for i in range(lo - 2, hi + 3):
+        w[14, i] = K._resist(setup.code, 0.0, h[i], g[1, i], g[4, i], g[0, i], g[5, i], setup.par, 1.0, 2.5)
     K._kt_recon(setup.code, h, q, held, flowed, frozen, lo - 1, hi + 1, lo + 1, hi - 3, setup.geo, setup.par, w,
                 K.LIMITERS[limiter])
     # (sig[13]: the limiter; the wall rules on, by default, over the whole span: kt_stage's two calls
@@ -925,3 +930,34 @@ def test_output_just_after_the_march_time(scheme):
     assert m.ready == 1
     assert np.max(np.abs(h - h0)) < 1e-6
     assert abs(h.sum() * setup.dx + m.mass_out - m.mass0) < 1e-12 * m.mass0
+
+
+def test_excess_jump_diffuses_only_what_static_friction_cannot_hold():
+    """KT's diffused jump at a face of material at rest or held (session 11): the excess of the free-surface
+    jump D = h_R - h_L - dx s/beta over the static cone T = dx R/beta, bounded by the cells' content. It is 0
+    on a face friction holds (an unheld flank where the plain diffusion lifts volume upslope), it has D's sign
+    (so the diffusive flux -a/2 X moves volume down the free surface: beta D X >= 0, the gravity + pressure
+    energy does not rise), and it is never more than a side holds."""
+    dx, b, s, R = 0.0625, 0.0115, 0.37, 0.356       # arc-threshold-cap's rear: eps 0.01, zeta 21.8 deg, delta 21
+    dbg, t = dx * s / b, dx * R / b
+    # a flank thicker downslope whose surface lies within the cone: nothing, where h_R - h_L = 0.08 > 0
+    assert K._excess_jump(0.03, 0.11, b, b, s, s, 2 * R, dx) == 0.0
+    # beyond the cone: D - T or D + T
+    hl, hr = 0.5, 0.5 + dbg + t + 0.2
+    assert K._excess_jump(hl, hr, b, b, s, s, 2 * R, dx) == pytest.approx(0.2, rel=1e-12)
+    hl, hr = 3.0, 3.0 + dbg - t - 0.3
+    assert K._excess_jump(hl, hr, b, b, s, s, 2 * R, dx) == pytest.approx(-0.3, rel=1e-12)
+    # frictionless, eps small: the apparent bed's jump dwarfs the layer, the excess is bounded by the content
+    assert K._excess_jump(0.01, 0.2, b, b, s, s, 0.0, dx) == pytest.approx(-0.01, rel=1e-12)
+    rng = np.random.default_rng(1111)
+    for _ in range(2000):
+        hl, hr = rng.random(2) * 2.0
+        bl, br = 10.0 ** rng.uniform(-3, 0, 2)
+        sl, sr = rng.uniform(-0.8, 0.8, 2)
+        rs = rng.uniform(0.0, 1.5) * (rng.random() > 0.2)
+        x = K._excess_jump(hl, hr, bl, br, sl, sr, rs, dx)
+        bf = 0.5 * (bl + br)
+        d = hr - hl - dx * 0.5 * (sl + sr) / bf
+        assert x * d >= 0.0 and -hl <= x <= hr
+        assert (x == 0.0) == (abs(d) <= dx * 0.5 * rs / bf or (d > 0 and hr == 0.0) or (d < 0 and hl == 0.0))
+        assert abs(x) <= max(abs(d) - dx * 0.5 * rs / bf, 0.0) + 1e-15
