@@ -580,7 +580,16 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "bed": {"type": "arc", "slope_deg": 28.0, "a": 0.0, "length": 8.0},
                    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
                    "release": {"shape": "box", "rear": 0.0, "length": 1.0, "height": 0.375},
-                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.002}}, 16)}
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.002}}, 16),
+               # session 12 (kt13): `python -m tests.stress.campaign eulerian-kt --examples 1600 --seed 1321` (after
+               # 1775 runs) on kt13; KT fails it on main too, with the same figures
+               "plane-profile-frictionless-front": ({
+                   "name": "fuzz-plane-profile", "units": "dimensionless", "scales": {"eps": 0.01},
+                   "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+                   "material": {"bed_friction_deg": 33.0, "internal_friction_deg": 33.0},
+                   "release": {"shape": "profile", "s": [0.0, 0.5, 1.5, 2.0], "h": [0.0, 0.5, 0.5, 0.0]},
+                   "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0,
+                               "variable_friction": {"front_deg": 0.0, "rear_deg": 33.0}}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -717,6 +726,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "(2.4e-7 released at 16 cells, of a total energy of 5.7e-3) and KT's energy rises by 1.22 times that at 16 "
         "cells; it fails at 16, 17, 18 and 23 of 8-48. NT passes at 16-24 but fails at 12 (193 times the 2.4e-9 "
         "released), 32 and 48 (2.4e-2 and 2.0e-2 of the released, against 0.2/cells)"),
+    ("eulerian-kt", "plane-profile-frictionless-front"): (
+        "session 12 (kt13, open, not diagnosed; found by `python -m tests.stress.campaign eulerian-kt --seed 1321` "
+        "after 1775 runs on kt13, the same figures on main): a trapezoid release on a 5 deg plane, eps 0.01, "
+        "active-passive, variable friction 33 deg at the rear to 0 at the front: the pile is held but at its "
+        "frictionless front, which slides out as a film; KT's energy rises by 2.7e-2 of the 4.4e-4 released at 16 cells "
+        "(> 0.2/16; 3.5e-2 at 12), mostly at t = 2-3 while the two front cells (h 0.07 and 0.016) slide out of the "
+        "held pile; 8 and 17-24, 32 cells pass. NT and both Lagrangian forms pass at 8-32"),
     ("lagrangian", "wall-frictionless-rear-small-cap"): (
         "session 11 (lead, open, F29's family): the Lagrangian paper form on the same scene, with the energy "
         "asserted as on every regression: it rises by 9.8 / 4.5 / 2.0 / 1.2 / 0.85 / 0.58 / 0.54 times the energy "
