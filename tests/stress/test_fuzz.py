@@ -628,14 +628,17 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "stress_findings.md F29 wall8 addendum (session 8, open): KT on the same scene: 0.108 of the 2.0e-4 "
         "released at 16 cells (main 0.103); 20 and 24 cells pass (main: 24 fails, 3.1e-2)"),
     ("eulerian-kt", "arc-threshold-cap"): (
-        "stress_findings.md F31 (session 6, open; the F23 family; kt12 addendum): KT on the same scene: 0.24 of "
-        "the released at 16 cells, 7.7e-2 at 24 (0.40 before session 11's excess diffusion), 8.1e-2 at 32; 17 "
-        "and 23 pass. The rear margin cell, unheld, slides slowly into the pile, which stays held and has not "
+        "stress_findings.md F31 (session 6, open; the F23 family; kt12 and kt13 addenda): KT on the same scene: 0.24 of "
+        "the released at 16 cells; 0.17 / 0.47 / 0.25 / 0.13 / 2.8e-2 / 0.12 at 18 / 19 / 20 / 21 / 22 / 24 (22 and 24 "
+        "were 0.34 and 0.40 before session 12's excess diffusion at the shock layer's faces), 8.1e-2 at 32; 17 and 23 "
+        "pass. The rear margin cell, unheld, slides slowly into the pile, which stays held and has not "
         "flowed: a rigid face; where the cell behind it is released, their face is central between two moving "
         "cells that have not flowed, and its diffusion at the speed |u| + c lifts volume into the margin cell"),
     ("eulerian-kt", "arc-threshold-cap-rear"): (
-        "stress_findings.md F31 (session 6, open; the F23 family): KT on the same scene: 6.9e-2 of the released "
-        "at 16 cells; 0.11 / 0.22 / 1.3e-2 at 8 / 12 / 24; 32 cells pass; the same before this session"),
+        "stress_findings.md F31 (session 6, open; the F23 family; kt12 and kt13 addenda): KT on the same scene: 8.3e-2 "
+        "of the released at 16 cells (> 0.2/16; 6.9e-2 before session 12's excess diffusion at the shock layer's "
+        "faces), 4.2e-2 / 3.4e-2 / 1.7e-2 / 1.2e-2 / 1.4e-2 / 1.2e-2 at 17 / 18 / 19 / 20 / 21 / 23; 22 and 24 pass "
+        "(7.7e-3, 6.3e-3; before, every resolution of 16-24 failed: 1.5e-2 at 22, 1.3e-2 at 24)"),
     ("lagrangian", "profile-box-isotropic-wiggle"): (
         "stress_findings.md F34 addendum (session 7, open): the Lagrangian paper form, a box on a 34.4 deg slope "
         "with a short bend to the flat, isotropic pressure (K = 1: not the K switching), curvature: at t = 5.52 "
