@@ -175,8 +175,7 @@ def test_shock_moves_up_the_slope_at_the_jump_speed(scheme):
     eulerian._kernels.kt_stage): the shock is sharper and its mid-height contour lags S t by 0.04-0.23 dx
     (max |error| 0.032, 0.018, 0.0091, 0.0045 at 25, 50, 100, 200 cells, first order; about the same
     lag at t = 4, 6, 8, so the speed is the jump-condition speed), and the first cells held at the wall
-    take too much volume at every resolution: the wall cell 2.8 % (2.5 % before session 11's excess
-    diffusion at the shock layer's faces), the next ones 0.06-0.4 % (nt: 0.14 % ... 0.02 %).
+    take 2.5 % too much volume at every resolution (nt: 0.14 % ... 0.02 %).
     """
     scene = sh.load_scene("shock_plane")
     assert scene.material.k_act == pytest.approx(scene.material.k_pass)   # beta the same on both sides
@@ -209,20 +208,17 @@ def test_shock_moves_up_the_slope_at_the_jump_speed(scheme):
         assert abs(r.mass[-1] + r.mass_out[-1] - r.mass[0]) < 1e-13
 
 
-@pytest.mark.xfail(strict=True, reason="known defect of kt with rigid held faces: the wall cell takes 2.8 % too "
-                   "much volume at every resolution (25-200 cells: max |h - h2| = 0.0276 h2; 0.0247 h2 before session "
-                   "11's excess diffusion at the faces of the shock layer, kt12: the start-up overshoot, 1.034 h2 at t = 0.79 "
-                   "at 50 cells, relaxed to 1.0247 through the plain diffusion of the wall cell's face to its moving "
-                   "neighbour, to 1.0276 with the excess diffusion, which leaves a step static friction holds); nt meets "
-                   "the same "
+@pytest.mark.xfail(strict=True, reason="known defect of kt with rigid held faces: the wall cell takes 2.5 % too "
+                   "much volume at every resolution (25-200 cells: max |h - h2| = 0.0247 h2); nt meets the same "
                    "1.5 % bound. Cause (notes/front.md): the captured shock leaves a start-up overshoot in the cells "
-                   "it stops, the shallow-water analogue of 'wall "
+                   "it stops (wall cell 1.038 h2 at t = 0.79, 50 cells), the shallow-water analogue of 'wall "
                    "heating' (Noh 1987), and a held cell next to a held one is rigid, it cannot lose volume: the wall "
-                   "cell and its neighbour are held in the same step, and the wall cell's excess is locked in "
+                   "cell and its neighbour are held in the same step, and the wall cell's 1.0247 h2 is locked in "
                    "(with rigid faces switched off it relaxes to 1.0 %); not the wall's mirror flux (the exact wall "
                    "pressure there gives 2.6 %). Since F33's shock-layer faces (session 7: a held cell's face to a "
                    "neighbour that has flowed and moves into it takes the central flux) only the wall cell is off: the "
-                   "first cells hold 1.0276, 1.0038, 1.0006, 1.0006 h2 at each of 25, 50, 100 cells (before: "
+                   "first cells hold 1.0247, 1.0026, 1.0015, 1.0010 h2 at each of 25, 50, 100 cells (1.0023, 1.0016, "
+                   "1.0011 before session 12's excess diffusion at the shock layer's faces; before F33: "
                    "1.0248, 1.0218, 1.0198, 1.0166, ...); its L1 error is first order (the shock test above)")
 def test_kt_wall_cells_overshoot():
     """The thickness behind the shock at the wall within 1.5 % of the jump-condition value, as for nt."""
