@@ -255,12 +255,15 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   there kept the held cell's volume while its neighbour drained (F33's rear hump, and a deposit held
   from its rear forwards quantized to the steps of the march). Where either cell has not flowed (a
   creeping pile at its static threshold, a dry cell wetted by the first stage) the face stays rigid.
-  At the faces between a held side and a moving one that are not rigid the central mass flux diffuses
-  only the excess of the free-surface jump over static friction, ``D - clip(D, -T, T)`` with ``D = h_R - h_L - dx sin zeta /
-  beta`` and ``T = dx R / beta`` (``eulerian._kernels._excess_jump``): the central diffusion of
-  ``h_R - h_L`` at the speed ``|u| + c``, which does not vanish at rest, lifted volume upslope on the
-  flank of a pile friction holds (F29: a frictionless rear at the wall moving into a held pile, a
-  stationary state with u != 0 and no mass flux; F31). Without the rigid faces the central
+  At the shock layer's face into a held cell, where the central mass flux runs out of the held cell
+  against the arriving stream and the diffusion of ``h_R - h_L`` would move volume up the free surface
+  (``D = h_R - h_L - dx sin zeta / beta``, the jump over gravity's apparent bed, of the other sign), the
+  flux diffuses only the excess of D over static friction, ``D - clip(D, -T, T)`` with ``T = dx R /
+  beta`` (``eulerian._kernels._excess_jump``, session 12): there the central diffusion at the speed
+  ``|u| + c``, which does not vanish at rest, lifted volume upslope out of a held pile into the
+  frictionless rear creeping into it (F29: a stationary state with u != 0 and no mass flux). A stopping
+  shock's layer, whose diffusion moves volume down the free surface, keeps the plain diffusion.
+  Without the rigid faces the central
   diffusion ``a (h_R - h_L)/2`` lifts volume out of a held deposit onto a margin on a slope steeper
   than delta, from where it slides back: a stationary state of the scheme with zero mass flux but
   u != 0 (slow_start, counter_slope with and without K = 1 and drag_thin_margins never came to rest).
@@ -284,8 +287,7 @@ Numerics (details in the docstrings of :mod:`eulerian._kernels`)
   it and KT let it slide for ever. (Since F29's wall rules, above, that cap is held cell by cell; a
   pile's thickness steps still make such blocks.) Cost (measured on shock_plane): the
   mid-height contour of a shock running into held material lags by 0.04-0.23 dx, and the wall cell
-  holds 2.8 % too much volume at every resolution (2.5 % before the excess diffusion at the shock
-  layer's faces, session 11): the captured shock leaves a start-up overshoot in
+  holds 2.5 % too much volume at every resolution: the captured shock leaves a start-up overshoot in
   the cells it stops (3.8 % in the wall cell at t = 0.79 at 50 cells); the wall cell and its neighbour
   are held in the same step, and a held cell next to a held one cannot lose volume, so it is locked in
   (without rigid faces it relaxes to 1.0 % before the cells are held; the wall's mirror flux is not the

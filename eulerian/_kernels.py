@@ -877,8 +877,9 @@ def frozen_cells(held, frozen, i0, i1, n):
 
 @_kernel
 def _excess_jump(hl, hr, bl, br, sl, sr, rsum, dx):
-    """The jump of h that KT's central mass flux diffuses at a face of material at rest or held
-    (:func:`_kt_recon`): the excess of the free-surface jump over what static friction holds.
+    """The jump of h that KT's central mass flux diffuses at the shock layer's face into a held cell where the
+    plain diffusion would move volume up the free surface (:func:`_kt_recon`): the excess of the free-surface
+    jump over what static friction holds.
 
     At rest Eq. (3) balances ``beta h_xi = sin zeta + F`` with ``|F| <= R`` (R the resistance at rest per
     unit mass). With the face's ``beta_f``, ``s_f`` and ``R_f`` the means of its two cells' (``rsum`` the
@@ -936,26 +937,31 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     With it they rest at t = 9.2 (stress_findings.md F12). The runouts move by at most 1.4e-3 L
     (pluss87 / pluss28, 100-400 cells).
 
-    The diffusion at a held face (session 11, kt12). The central mass flux diffuses ``a (h_R - h_L)/2`` at
-    the speed ``a = |u| + sqrt(beta h)``, which does not vanish at rest. Moving a volume dm from cell j to
-    cell i changes the gravity + pressure energy by about ``dm beta_f D``, ``D = h_i - h_j - dx s_f /
-    beta_f`` the jump of the free surface over the apparent bed of gravity (:func:`_excess_jump`). On
-    the flank of a pile that static friction holds, h_R - h_L and D differ in sign (the pile is thicker
-    downslope, its surface less steep than gravity alone would need), so the diffusion lifts volume
-    upslope and the energy rises (F29, F31). At a face between a held side and a moving one that is not
-    rigid (below: the stopping shock's layer, the side moving away, an isolated held cell) the flux
-    diffuses ``D - clip(D, -T, T)`` instead, the part of the jump that static friction cannot hold
-    (``T = dx R_f / beta_f``), bounded by the cells' content: ``dm beta_f D <= 0`` for that flux, and
-    nothing across a face friction holds. The momentum flux and the sources are unchanged. It is first
-    order (cell values). It does not act between moving cells (second order there; between two
-    moving cells that have not flowed, a creep, it fixed arc-threshold-cap-rear but lowered the cap's
-    order, 1.869 < 1.9: it acts at the start of every release), nor between two cells at rest (not
-    held; it leaves the steps friction holds, so grid-scale patterns of deposits are not smoothed:
-    box-slump, F33's cases and a campaign's scene failed their alternation bound). Measured (KT,
-    minmod, 16-24 cells, the fuzz's regressions): wall-frictionless-rear-cap (F29) passes at every
-    resolution (before: 16, 17 failed), wall-frictionless-rear-profile fails at 19 (before: 21, 23),
-    arc-threshold-cap-rear (F31) passes at 20 and 22-24 (before: none); no other scene changes its
-    verdict."""
+    The diffusion at the shock layer's face into a held cell (sessions 11-12, kt12, kt13). The central mass
+    flux diffuses ``a (h_R - h_L)/2`` at the speed ``a = |u| + sqrt(beta h)``, which does not vanish at rest.
+    Moving a volume dm from cell j to cell i changes the gravity + pressure energy by about ``dm beta_f D``,
+    ``D = h_i - h_j - dx s_f / beta_f`` the jump of the free surface over the apparent bed of gravity
+    (:func:`_excess_jump`, cell values). Where h_R - h_L and D differ in sign the diffusion moves volume up
+    the free surface and the energy rises. At a face between a held cell and a wet neighbour that has flowed
+    and moves into it (F33's shock-layer face, below) this is F29: a frictionless rear creeping into a held
+    pile on a gentle slope at small eps (the apparent bed falls far faster than the pile rises), where the
+    diffusion out of the held cell beats the advection into it and lifts volume upslope, until the two
+    balance in a stationary state with u != 0 and no mass flux (wall-frictionless-rear-cap: the energy
+    rose by 1.8e-2 of the released at 16 cells). There, and only where the plain central flux runs
+    against the arriving stream (out of the held cell) and h_R - h_L and D differ in sign, the flux diffuses
+    ``D - clip(D, -T, T)`` instead (``T = dx R_f / beta_f``, the most static friction holds, bounded by the
+    cells' content): it has D's sign, so it moves volume down the free surface, and nothing across a face
+    friction holds. The momentum flux and the sources are unchanged. Everywhere else the plain diffusion
+    stays: a stopping shock's layer, whose diffusion moves volume down the free surface (D and h_R - h_L
+    agree), keeps its dissipation (with the excess there too, as on branch ``kt12-excess`` or with only the
+    direction condition, a box stopping on a run-out took an odd-even staircase, alternation 6-8 at 16-24
+    cells, main 2, KT campaign seed 1320; seed 1213's profile release 6 at 23 cells); the face moving away
+    from the held cell (the drain behind a release) and faces between two moving cells or two cells at rest
+    are unchanged. Measured (KT, minmod, the fuzz's regressions, 16-24 cells): wall-frictionless-rear-cap
+    passes at every resolution (before: 16, 17 failed; 6.3e-3 of the released at 16 cells),
+    wall-frictionless-rear-profile too (before: 21, 23), arc-threshold-cap-rear passes at 22 and 24
+    (before: none), no other scene changes its verdict; the wall cell behind a stopping shock keeps its
+    1.0247 h2 (test_kt_wall_cells_overshoot)."""
     hd = par[P_HDRY]
     hf = par[P_HFRONT]
     hrs = par[P_HREST]
@@ -1066,9 +1072,9 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
             a = al if al > ar else ar
             if m0 <= j <= m1 and a > amax:
                 amax = a
-            # the jump the central mass flux diffuses: h_R - h_L, or at a face between a held side and a moving
-            # one that is not rigid only its excess over what static friction holds (see the docstring: the
-            # diffusion at a held face)
+            # the jump the central mass flux diffuses: h_R - h_L, or at the shock layer's face into a held cell,
+            # where the flux runs against the arriving stream and the diffusion up the free surface, only its
+            # excess over what static friction holds (see the docstring)
             dh = hr - hl
             if not (held[j] or held[i] or frozen[j] or frozen[i]):
                 # (the common case: neither side held nor frozen, the central flux of the last branch below)
@@ -1142,7 +1148,8 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
                     hp = h[i] if (qr >= 0.0 and h[i] < hr) else hr
                     fq[j] = fh[j] * ur + 0.5 * br * hp * hp
                 else:
-                    # (a held side and a moving one: the excess jump)
+                    # (the shock layer's face into the held cell: the excess jump where the central flux fc runs
+                    # out of the held cell, against the neighbour's motion, and h_R - h_L and D differ in sign)
                     if (((held[j] and q[i] < 0.0 and fc > 0.0) or (held[i] and q[j] > 0.0 and fc < 0.0))
                             and h[j] > hrs and h[i] > hrs
                             and bl + b > 0.0 and G <= j and i <= ilast
@@ -2515,8 +2522,8 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
             | (rigr & (dryl | ((q[j] == 0.0) & (h[j] > hrs)))))
     onlyr = ~zero & rigr
     onlyl = ~zero & ~rigr & rigl
-    # the diffused jump: at a face between a held side and a moving one only its excess over static friction
-    # (_excess_jump)
+    # the diffused jump: at the shock layer's face into a held cell, where the central flux runs out of it against
+    # the neighbour's motion and h_R - h_L and D differ in sign, only its excess over static friction (_excess_jump)
     r0 = resist_np(code, np.zeros(N), h, geo[1], geo[4], geo[0], par, rear, front)
     gate = (((held[j] & (q[j + 1] < 0.0) & (fc > 0.0)) | (held[j + 1] & (q[j] > 0.0) & (fc < 0.0)))
             & (h[j] > hrs) & (h[j + 1] > hrs) & (bl + br > 0.0) & (j >= G) & (j + 1 <= G + n - 1))
