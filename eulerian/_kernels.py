@@ -1227,9 +1227,13 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     # the hot loop, which slowed each cell (see _kt_recon)
     if not ((code // 1000) % 10 == 0 and (code // 100) % 10 == 0):
         # the resistance at rest per unit mass for _kt_recon's excess jump (row 14 is free until the positivity
-        # factors below)
-        for i in range(a0 - 1, a1 + 2):
-            w[14, i] = _resist(code, 0.0, h[i], geo[1, i], geo[4, i], geo[0, i], geo[5, i], par, rear, front)
+        # factors below), only where the gate can read it: the two cells of a face between a held cell and a
+        # neighbour moving into it (in every cell the _resist calls made pluss87 KT 400 cells ~15 % slower, in a
+        # held cell and its neighbours still ~12 %)
+        for i in range(a0, a1 + 1):
+            if held[i] and (q[i - 1] > 0.0 or q[i + 1] < 0.0):
+                for k in range(i - 1, i + 2):
+                    w[14, k] = _resist(code, 0.0, h[k], geo[1, k], geo[4, k], geo[0, k], geo[5, k], par, rear, front)
     amax = 0.0
     b0 = a0
     if a0 <= G + 1:
