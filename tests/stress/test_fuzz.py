@@ -730,12 +730,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "cells; it fails at 16, 17, 18 and 23 of 8-48. NT passes at 16-24 but fails at 12 (193 times the 2.4e-9 "
         "released), 32 and 48 (2.4e-2 and 2.0e-2 of the released, against 0.2/cells)"),
     ("eulerian-kt", "plane-profile-frictionless-front"): (
-        "session 12 (kt13, open, not diagnosed; found by `python -m tests.stress.campaign eulerian-kt --seed 1321` "
+        "session 12 (kt13, open; found by `python -m tests.stress.campaign eulerian-kt --seed 1321` "
         "after 1775 runs on kt13, the same figures on main): a trapezoid release on a 5 deg plane, eps 0.01, "
         "active-passive, variable friction 33 deg at the rear to 0 at the front: the pile is held but at its "
         "frictionless front, which slides out as a film; KT's energy rises by 2.7e-2 of the 4.4e-4 released at 16 cells "
-        "(> 0.2/16; 3.5e-2 at 12), mostly at t = 2-3 while the two front cells (h 0.07 and 0.016) slide out of the "
-        "held pile; 8 and 17-24, 32 cells pass. NT and both Lagrangian forms pass at 8-32"),
+        "(> 0.2/16; 3.5e-2 at 12); 8 and 17-24, 32 cells pass. NT and both Lagrangian forms pass at 8-32. The rise "
+        "(+1.1e-5) is at t = 1.9-3.1: the front margin cell (h 0.014 -> 0.027) accelerates (u 0.09 -> 0.26) but sends "
+        "nothing into the film beyond it (h ~1e-7 < h_front: its sub-cell wedge puts h = 0 at its outer face), so "
+        "it gains kinetic energy while its volume does not move down; at t = 3.2 it spills (h 2.4e-3 in the next "
+        "cell) and the energy falls. A margin reconstruction question (stress_findings F31 session-9 patch 2)"),
     ("lagrangian", "wall-frictionless-rear-small-cap"): (
         "session 11 (lead, open, F29's family): the Lagrangian paper form on the same scene, with the energy "
         "asserted as on every regression: it rises by 9.8 / 4.5 / 2.0 / 1.2 / 0.85 / 0.58 / 0.54 times the energy "
