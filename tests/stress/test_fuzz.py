@@ -737,8 +737,8 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "(> 0.2/16; 3.5e-2 at 12); 8 and 17-24, 32 cells pass. NT and both Lagrangian forms pass at 8-32. The rise "
         "(+1.1e-5) is at t = 1.9-3.1: the front margin cell (h 0.014 -> 0.027) accelerates (u 0.09 -> 0.26) but sends "
         "nothing into the film beyond it (h ~1e-7 < h_front: its sub-cell wedge puts h = 0 at its outer face), so "
-        "it gains kinetic energy while its volume does not move down; at t = 3.2 it spills (h 2.4e-3 in the next "
-        "cell) and the energy falls. A margin reconstruction question (stress_findings F31 session-9 patch 2)"),
+        "the energy rises while the front is stuck; at t = 3.2 it spills (h 2.4e-3 in the next cell) and the energy "
+        "falls. Likely a margin reconstruction question (stress_findings F31 session-9 patch 2), not shown"),
     ("lagrangian", "wall-frictionless-rear-small-cap"): (
         "session 11 (lead, open, F29's family): the Lagrangian paper form on the same scene, with the energy "
         "asserted as on every regression: it rises by 9.8 / 4.5 / 2.0 / 1.2 / 0.85 / 0.58 / 0.54 times the energy "
