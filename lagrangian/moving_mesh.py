@@ -336,7 +336,8 @@ Choices the paper leaves open, and why:
   not touched (8 and 12 cells unchanged). The cost, over every regression scene at 16-24 cells (the
   resolutions that fail, 0.5 -> 1.0): ``chute-cap-runout-drag-wiggle`` (Eq. (13)'s K switch, not a bore) 17, 19,
   20 -> 19, 20, 21; ``profile-box-reversal-dual-wiggle`` 16, 18 -> 18, 20; ``plane-box-slump-held-wiggle`` 16 ->
-  16, 18; ``chute-profile-held-rear-bore`` 17 -> 17, 18, 22; the others keep their verdicts. pluss87 at rest (session 12, the present defaults; explicit at 100 / 200, implicit at 400):
+  16, 18; ``chute-profile-held-rear-bore`` 17 -> 17, 18, 22; the others keep their verdicts. pluss87 at rest
+  (session 12, the present defaults; explicit at 100 / 200, implicit at 400):
   front 11.2644 / 11.2515 / 11.2344 -> 11.2558 / 11.2562 / 11.2367, rear 7.5706 / 7.5792 / 7.5809 -> 7.5687 /
   7.5795 / 7.5806, stop 8.979 / 8.994 / 9.647 -> 8.981 / 8.994 / 9.647; implicit at 800 / 1600 cells front
   11.2290 / 11.2257 -> 11.2298 / 11.2261, rear 7.5863 / 7.5884 -> 7.5862 / 7.5883 (the shift 8.6e-3 / 4.7e-3 /
@@ -850,8 +851,8 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
                         if opts.viscosity == "explicit" and opts.mu > 0.0:
                             # the explicit viscous limit dxi^2 / (2 mu) on the smallest cell: e.g. a cap's thin
                             # margin cell squeezed against the wall at the top (F38)
-                            hint = ("; where the explicit viscosity's step limit, of order dxi^2 / (2 mu), binds there, "
-                                    "viscosity='implicit' lifts it")
+                            hint = ("; where the explicit viscosity's step limit, of order dxi^2 / (2 mu), binds "
+                                    "there, viscosity='implicit' lifts it")
                         raise sh.SolverError(f"step limit of {max_steps} steps reached (dt_min = "
                                              f"{fstate[K.F_DT_MIN]:.3g}; the smallest cell is cell {i} of {cells}, "
                                              f"length {dl[i]:.3g}, at the place given{hint})", t=float(fstate[K.F_T]),
