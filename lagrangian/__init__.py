@@ -66,7 +66,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         A boundary at rest takes Eq. (11)'s difference in both (the static balance; it does no work).
         ``None`` (the default): ``"energy"`` with ``viscosity_form="dissipative"``, ``"paper"`` otherwise
         (:func:`lagrangian.moving_mesh.default_pressure_form`); ``info["pressure_form"]`` says which.
-    k_form : {None, "dual", "dual_update", "node"}
+    k_form : {None, "dual", "dual_update", "dual_smooth", "node"}
         K of Eq. (13) at the interior boundaries. ``"node"``: by the sign of du/dxi at the boundary, the
         central difference ``u_{j+1} - u_{j-1}``. ``"dual"`` (the paper form's default): each cell is extending or
         compressed by the sign of its own length rate ``u_{i+1} - u_i`` (exact on the moving mesh), and a
@@ -80,7 +80,11 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         same mean wherever the boundary is faster than the friction at rest removes in one update
         (``|u_j| > dt_prev mu cos zeta``), the node K only below (the stopping rule's scale): the dual-cell
         gate closes on a whole pile that still slides on a coarse mesh, and the node K there feeds an
-        odd-even mode of u (stress_findings.md F35). None (the default): ``"dual_update"`` with
+        odd-even mode of u (stress_findings.md F35). ``"dual_smooth"`` (an option, session 13): ``"dual_update"``
+        with each cell's K by the sign of its strain rate smoothed 1 / 2 / 1 over the cell and its two
+        neighbours, so that a weak compression wave on a coarse mesh does not become an odd-even pattern of
+        passive and active cells; it converges to Eq. (13) as the cells shrink (stress_findings.md F34
+        session-13 addendum; not the default: it fails ``chute-box-front-wiggle``). None (the default): ``"dual_update"`` with
         ``"dissipative"``, ``"dual"`` otherwise (``moving_mesh.K_FORM_DEFAULTS``; the paper's scheme is
         unchanged); ``info["k_form"]`` says which.
     shock_viscosity : float, optional

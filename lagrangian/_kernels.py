@@ -60,7 +60,10 @@ where the boundary flows through its dual cell, ``u_j^2 > (xi_{j+1} - xi_{j-1}) 
 node K elsewhere; ``k_form="dual"`` of :func:`lagrangian.solve`, stress_findings.md F34) or
 :data:`K_DUAL_UPDATE` (2.0: the same mean where the boundary is faster than the friction at rest removes in
 one update, ``|u_j| > dt_prev mu cos zeta_j``, and the node K elsewhere; ``k_form="dual_update"``,
-stress_findings.md F35). The margins take the margin cell's K in all three.
+stress_findings.md F35) or :data:`K_DUAL_SMOOTH` (3.0: ``K_DUAL_UPDATE`` with each cell's K by the sign of its
+strain rate smoothed 1 / 2 / 1 over the cell and its two neighbours, :func:`smoothed_strain_rates_np`;
+``k_form="dual_smooth"``, an option, stress_findings.md F34 session-13 addendum). The margins take the margin
+cell's K in all four.
 
 The friction form (last entry of ``coulomb`` / ``variable``) is :data:`FRICTION_NODE` (0.0: Coulomb's
 friction at the boundary, ``-R sgn(u_j)``, with the stopping rule: the boundary's dual cell moves as one)
@@ -104,6 +107,7 @@ from savage_hutter import physics
 __all__ = [
     "ON", "OFF", "TERM_CONSTANTS", "term", "plain_term", "curvature_term", "plain_curvature",
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL", "K_DUAL_UPDATE",
+    "K_DUAL_SMOOTH", "smoothed_strain_rates_np",
     "FRICTION_NODE", "FRICTION_DUAL", "FRICTION_PARTLY_HELD", "NO_SIGN_CHANGE", "dual_friction_sign_np",
     "release_edge_np", "face_thickness_np",
     "nodal_masses_np",
@@ -136,6 +140,7 @@ PRESSURE_ENERGY = 1.0
 K_NODE = 0.0
 K_DUAL = 1.0
 K_DUAL_UPDATE = 2.0
+K_DUAL_SMOOTH = 3.0
 
 # friction forms (last entry of the ``coulomb`` / ``variable`` tuples)
 FRICTION_NODE = 0.0
@@ -300,10 +305,28 @@ def _flows_through_dual_cell(xi, u, j, czj, mu, kf, dt_prev):
     (xi_{j+1} - xi_{j-1}) / 2)? ``K_DUAL_UPDATE`` (``k_form="dual_update"``): is it faster than that friction
     removes in one update, ``|u_j| > dt_prev mu cos zeta_j`` (the stopping rule's scale; stress_findings.md
     F35: on a coarse mesh the first closes on a whole pile still sliding at 0.3, and the node K then feeds
-    an odd-even mode of u)? ``mu`` the friction coefficient at the boundary."""
-    if kf == K_DUAL_UPDATE:
+    an odd-even mode of u)? ``K_DUAL_SMOOTH`` has the gate of ``K_DUAL_UPDATE``. ``mu`` the friction
+    coefficient at the boundary."""
+    if kf == K_DUAL_UPDATE or kf == K_DUAL_SMOOTH:
         return abs(u[j]) > dt_prev * mu * czj
     return u[j] * u[j] > (xi[j + 1] - xi[j - 1]) * mu * czj
+
+
+@njit(cache=True, inline="always")
+def _smoothed_strain_rate(xi, u, i, n):
+    """Cell i's strain rate ``e_i = (u_{i+1} - u_i) / dl_i`` smoothed with the weights 1 / 2 / 1 over cells i-1,
+    i, i+1 (a missing neighbour, beyond a margin cell, replaced by cell i), times 4: ``e_{i-1} + 2 e_i +
+    e_{i+1}``. Its sign is Eq. (13)'s for cell i with ``k_form="dual_smooth"`` (:data:`K_DUAL_SMOOTH`)."""
+    e = (u[i + 1] - u[i]) / (xi[i + 1] - xi[i])
+    em = (u[i] - u[i - 1]) / (xi[i] - xi[i - 1]) if i > 0 else e
+    ep = (u[i + 2] - u[i + 1]) / (xi[i + 2] - xi[i + 1]) if i < n - 1 else e
+    return em + 2.0 * e + ep
+
+
+def smoothed_strain_rates_np(xi, u):
+    """Numpy twin of :func:`_smoothed_strain_rate` for every cell."""
+    e = np.diff(np.asarray(u, dtype=float)) / np.diff(xi)
+    return np.concatenate(([e[0]], e[:-1])) + 2.0 * e + np.concatenate((e[1:], [e[-1]]))
 
 
 @njit(cache=True, inline="always")
@@ -697,8 +720,13 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 # of the boundary's dual cell: Eq. (13) where the two cells agree
                 wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
                 wr = 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j]
-                kj = ((wl * _select_k(u[j] - u[j - 1], pressure[1], pressure[2])
-                       + wr * _select_k(u[j + 1] - u[j], pressure[1], pressure[2])) / (wl + wr))
+                el = u[j] - u[j - 1]
+                er = u[j + 1] - u[j]
+                if pressure[4] == K_DUAL_SMOOTH:  # each cell's K by its strain rate smoothed 1 / 2 / 1
+                    el = _smoothed_strain_rate(xi, u, j - 1, n)
+                    er = _smoothed_strain_rate(xi, u, j, n)
+                kj = ((wl * _select_k(el, pressure[1], pressure[2])
+                       + wr * _select_k(er, pressure[1], pressure[2])) / (wl + wr))
             q = pressure[0] * czj * grad
             if moved[j] != 0 and q != 0.0 and u[j] == 0.0 and _neighbours_at_rest(u, j, n):
                 # a boundary that has come to rest among resting neighbours: K is set-valued like static
@@ -822,7 +850,8 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         dudxi[1:n] = u[2:] - u[:-2]
         k = np.where(dudxi >= 0.0, pressure[1], pressure[2])
         if pressure[4] != K_NODE and n > 1:
-            kc = np.where(np.diff(u) >= 0.0, pressure[1], pressure[2])  # K of each cell by its strain
+            du = smoothed_strain_rates_np(xi, u) if pressure[4] == K_DUAL_SMOOTH else np.diff(u)
+            kc = np.where(du >= 0.0, pressure[1], pressure[2])  # K of each cell by its (smoothed) strain
             wl = 0.5 * mass[:-1]
             wr = 0.5 * mass[1:]
             wl[0] = 0.75 * mass[0]
@@ -832,7 +861,7 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
             else:
                 mu_rest = np.full(n + 1, coulomb[0])
             # only where the boundary flows (the gate of _flows_through_dual_cell)
-            if pressure[4] == K_DUAL_UPDATE:  # faster than friction at rest removes in one update
+            if pressure[4] in (K_DUAL_UPDATE, K_DUAL_SMOOTH):  # faster than friction at rest removes in one update
                 flows = np.abs(u[1:n]) > dt_prev * mu_rest[1:n] * np.cos(zeta[1:n])
             else:  # faster than friction at rest stops it within its dual cell
                 flows = u[1:n] ** 2 > (xi[2:] - xi[:-2]) * mu_rest[1:n] * np.cos(zeta[1:n])

@@ -519,7 +519,7 @@ VISCOSITY_FORMS = {"paper": K.PAPER, "dissipative": K.DISSIPATIVE, "dissipative_
 #: the forms of the pressure force at the interior boundaries and their kernel codes (Pressure force)
 PRESSURE_FORMS = {"paper": K.PRESSURE_PAPER, "energy": K.PRESSURE_ENERGY}
 #: the choices of K at the interior boundaries and their kernel codes (K at a local extremum of u)
-K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL, "dual_update": K.K_DUAL_UPDATE}
+K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL, "dual_update": K.K_DUAL_UPDATE, "dual_smooth": K.K_DUAL_SMOOTH}
 #: the K form of each viscosity form when ``k_form`` is None (K of the dual cell)
 K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_update", "dissipative_h2": "dual"}
 #: the shock viscosity c_q of each viscosity form when ``shock_viscosity`` is None (Shock viscosity)
@@ -558,7 +558,8 @@ class Options:
     k_form : str or None
         ``"dual"`` (each cell's K by the sign of its own strain, averaged over the boundary's dual cell by
         mass, where the boundary flows through its dual cell), ``"dual_update"`` (the same mean where the
-        boundary is faster than the friction at rest removes in one update) or ``"node"`` (Eq. (13) at each
+        boundary is faster than the friction at rest removes in one update), ``"dual_smooth"`` (that, each
+        cell's K by its strain rate smoothed 1 / 2 / 1 over its neighbours) or ``"node"`` (Eq. (13) at each
         interior boundary by the sign of u_{j+1} - u_{j-1}). None: the viscosity form's default,
         :data:`K_FORM_DEFAULTS` (the attribute then holds it).
     shock_viscosity : float or None
@@ -603,7 +604,7 @@ class Options:
         if self.k_form is None:
             object.__setattr__(self, "k_form", K_FORM_DEFAULTS[self.viscosity_form])
         if self.k_form not in K_FORMS:
-            raise _option_error("k_form", f"must be 'node', 'dual' or 'dual_update', got {self.k_form!r}")
+            raise _option_error("k_form", f"must be 'node', 'dual', 'dual_update' or 'dual_smooth', got {self.k_form!r}")
         cq = self.shock_viscosity
         if cq is None:
             cq = SHOCK_VISCOSITY_DEFAULTS[self.viscosity_form]
