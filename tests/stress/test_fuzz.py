@@ -975,6 +975,27 @@ def test_dual_update_k_closes_f35(case):
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
+@pytest.mark.parametrize("case", ["chute-cap-runout-drag-wiggle-20", "profile-box-runout-k-wiggle",
+                                  "plane-box-slump-held-wiggle"])
+def test_dual_smooth_k_option_passes_the_k_switch_wiggles(case):
+    """Session 13 (lagk14; stress_findings.md F34 session-13 addendum): ``k_form="dual_smooth"``, an option of the
+    dissipative form, not its default. Eq. (13)'s K of each cell by the sign of its strain rate smoothed
+    1 / 2 / 1 over the cell and its two neighbours: a weak compression wave on a coarse mesh (K_pass / K_act =
+    14.6 on the drag wiggle's chute, 10.3 on the k wiggle's run-out) no longer becomes an odd-even pattern of
+    passive and active cells. Asserted: every invariant at 16-24 cells with the option, and the default failing
+    at the scene's own resolution (these three stay strict xfails of the default). Measured, alternation at
+    8 / 12 / 16-24 / 32 / 48 cells with the option: drag wiggle 3 / 3 / 4 4 4 4 4 4 4 4 4 / 4 / 4 (default
+    3 / 4 / 3 3 3 6 6 6 2 4 3 / 3 / 3); k wiggle 3 / 3 / 3 ... 3 / 2 / 2 (default 4 / 4 / 6 4 4 4 4 3 3 3 3 / 3 /
+    2); slump held 4 / 3 / 4 3 4 3 3 5 3 3 2 / 2 / 2 (default 4 / 5 / 7 3 6 3 5 3 4 4 4 / 3 / 2). Not the
+    default: it fails ``chute-box-front-wiggle`` at 16 and 17 cells, and ``chute-profile-held-rear-bore`` at 19-24."""
+    data, own = REGRESSIONS[case]
+    opts = {"viscosity_form": "dissipative", "k_form": "dual_smooth"}
+    for cells in range(MIN_CELLS, 25):
+        fuzz_one("lagrangian", data, cells, opts, energy=True)
+    with pytest.raises(AssertionError, match="alternates"):
+        fuzz_one("lagrangian", data, own, {"viscosity_form": "dissipative"}, energy=True)
+
+
 @pytest.mark.parametrize("case", ["chute-box-held-middle-wiggle", "chute-box-front-wiggle"])
 def test_shock_viscosity_one_closes_the_dissipative_held_middle_and_front(case):
     """Session 12 (lag13; lagrangian.moving_mesh, Shock viscosity): the dissipative form's c_q is 1.0 (0.5 in

@@ -63,6 +63,8 @@ CASES = [
     ("pluss87", None, "explicit", "dissipative", "energy", "dual_update", 0.5, "partly_held"),  # F36, session 11
     ("fig8", None, "implicit", "dissipative", "paper", "dual", 0.5, "partly_held"),
     ("cap_plane", None, "explicit", "paper", "paper", "node", 0.0, "partly_held"),
+    ("pluss87", None, "explicit", "dissipative", "energy", "dual_smooth", 1.0, "dual"),  # smoothed cell K (session 13)
+    ("fig7", {"effects": {"drag": 0.02}}, "implicit", "dissipative", "energy", "dual_smooth", 1.0, "dual"),
 ]
 # (name, changes, viscosity, form, pressure, k_form, shock_viscosity, friction_form)
 CASES = [c + ("paper", "paper", "node", 0.0, "node")[len(c) - 3:] for c in CASES]
@@ -71,7 +73,7 @@ CASES = [c + ("paper", "paper", "node", 0.0, "node")[len(c) - 3:] for c in CASES
 def _ids(c):
     return (f"{c[0]}-{c[2]}-{c[3]}" + ("-" + "-".join(f"{k}" for k in c[1]["effects"]) if c[1] else "")
             + ("-energy-pressure" if c[4] == "energy" else "") + ("-dual-k" if c[5] == "dual" else "")
-            + ("-dual-update-k" if c[5] == "dual_update" else "")
+            + ("-dual-update-k" if c[5] == "dual_update" else "") + ("-dual-smooth-k" if c[5] == "dual_smooth" else "")
             + (f"-shock{c[6]:g}" if c[6] else "") + ("-dual-friction" if c[7] == "dual" else "")
             + ("-partly-held" if c[7] == "partly_held" else ""))
 
@@ -1183,6 +1185,61 @@ def test_dual_update_k_gate_and_defaults():
     k_gate[1:-1] = np.where(flows[1:-1], mean, k_node[1:-1])
     np.testing.assert_allclose(acc["dual_update", dtp], np.sin(zeta) - k_gate * q, rtol=1e-12, atol=1e-14)
     assert k_gate[3] != k_node[3] and k_gate[5] == k_node[5]
+
+
+def test_dual_smooth_k_is_the_update_gate_with_smoothed_cell_strain_rates():
+    """``k_form="dual_smooth"`` (an option, session 13, stress_findings.md F34 session-13 addendum): the gate of
+    ``"dual_update"``, and each cell's K by the sign of its strain rate smoothed 1 / 2 / 1,
+    ``e_{i-1} + 2 e_i + e_{i+1}`` (a missing neighbour replaced by the cell). An isolated compressed cell in an
+    extending flow (the odd-even pattern of passive and active cells of a weak compression wave) is read
+    active; where the strain rates change sign smoothly it is ``"dual_update"``'s K. Kernel equals twin."""
+    scene = sh.load_scene("cap_plane").with_changes({"material": {"bed_friction_deg": 20.0}})
+    assert mm.Options(k_form="dual_smooth").k_form == "dual_smooth"
+    assert mm.build_terms(scene, mm.Options(k_form="dual_smooth")).pressure[4] == K.K_DUAL_SMOOTH
+    xi, mass, h, _ = mm.initial_mesh(scene, 10)
+    xi = xi * (1.0 + 0.05 * np.sin(np.arange(11.0)))  # a non-uniform mesh
+    h = mass / np.diff(xi)
+    moved = np.zeros(11, np.int8)
+    zeta = scene.bed.zeta_nodes[0]
+    e = np.diff(xi) * 0.0 + 0.3
+    e[4] = -0.1  # one compressed cell among extending ones: passive for "dual_update", active smoothed
+    e[7] = e[8] = -0.4  # a compressed zone two cells wide: passive in both (cell 6 extends: its smoothed
+    e[6] = 0.02         # rate 0.3 + 0.04 - 0.4 < 0 reads it passive)
+    u = 0.5 + np.concatenate(([0.0], np.cumsum(e * np.diff(xi))))
+    sm = K.smoothed_strain_rates_np(xi, u)
+    ed = np.diff(u) / np.diff(xi)
+    np.testing.assert_allclose(sm, np.concatenate(([ed[0]], ed[:-1])) + 2 * ed + np.concatenate((ed[1:], [ed[-1]])))
+    for i in range(10):
+        assert sm[i] == pytest.approx(K._smoothed_strain_rate(xi, u, i, 10), rel=1e-13)
+    assert ed[4] < 0.0 < sm[4] and ed[6] > 0.0 > sm[6] and sm[7] < 0.0 and sm[8] < 0.0
+    out = np.empty(11), np.empty(11), np.empty(11)
+    acc = {}
+    for kf in ("dual_update", "dual_smooth"):
+        t = mm.build_terms(scene, mm.Options(mu=0.0, k_form=kf))
+        for d in (0.0, 1e3):
+            a_np, r_np, _ = K.node_forces_np(xi, u, h, mass, moved, *t.bed, *t.force_args(), d)
+            K.node_forces(xi, u, h, mass, moved, *t.bed, *t.force_args(), *out, d)
+            np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
+            np.testing.assert_allclose(out[1], r_np, rtol=RTOL, atol=1e-15)
+            acc[kf, d] = a_np
+    t = mm.build_terms(scene, mm.Options(mu=0.0, k_form="dual_smooth"))
+    ka, kp = t.pressure[1:3]
+    kc = np.where(sm >= 0.0, ka, kp)
+    w = 0.5 * mass
+    wl, wr = w[:-1].copy(), w[1:].copy()
+    wl[0], wr[-1] = 0.75 * mass[0], 0.75 * mass[-1]
+    k_node = np.where(np.concatenate(([u[1] - u[0]], u[2:] - u[:-2], [u[-1] - u[-2]])) >= 0.0, ka, kp)
+    k_all = k_node.copy()
+    k_all[1:-1] = (wl * kc[:-1] + wr * kc[1:]) / (wl + wr)
+    q = t.pressure[0] * np.cos(zeta) * np.concatenate((
+        [h[0] / (0.5 * (xi[1] - xi[0]))], (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2])),
+        [-h[-1] / (0.5 * (xi[-1] - xi[-2]))]))  # Eq. (11)'s difference: the paper pressure form of Options()
+    np.testing.assert_allclose(acc["dual_smooth", 0.0], np.sin(zeta) - k_all * q, rtol=1e-12, atol=1e-14)
+    # the smoothed K differs from the cells' own at boundaries 4, 5 (cell 4) and 6, 7 (cell 6) only
+    diff = np.flatnonzero(acc["dual_smooth", 0.0] != acc["dual_update", 0.0])
+    assert set(diff) == {4, 5, 6, 7}, diff
+    # the update gate: a step so long that no boundary flows gives the node K in both
+    np.testing.assert_array_equal(acc["dual_smooth", 1e3], acc["dual_update", 1e3])
 
 
 # the partly held dual cell at a release edge (friction_form="partly_held", stress_findings.md F36 session-11 addendum)
