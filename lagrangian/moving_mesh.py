@@ -183,6 +183,21 @@ Choices the paper leaves open, and why:
   800 / 1600 cells: 11.2338 / 11.2287 / 11.2257 -> 11.2344 / 11.2290 / 11.2257, a shift of 1.1e-3 / 7.0e-4 /
   6.7e-4 / 2.9e-4 / 1.8e-5 from 100 to 1600 cells. The rear moves by less than 1.5e-5 and the stop times
   are the same.
+  *The smoothed strain rate* (``"dual_smooth"``, session 13, an option of the dissipative form, not its
+  default): the update gate, and each cell's K by the sign of its strain rate smoothed 1 / 2 / 1 over the cell
+  and its two neighbours, ``e_{i-1} + 2 e_i + e_{i+1}`` (``e = du / dl``; beyond a margin cell the cell
+  itself; :func:`lagrangian._kernels.smoothed_strain_rates_np`). Why: with K_pass / K_act of 10-15 (phi
+  32-37 deg, delta 4-7 deg) a weak compression wave through a pile that the drag or the friction holds near
+  a terminal speed (strains of 0.005-0.02 per cell) becomes on a coarse mesh an odd-even pattern of passive
+  and active cells (stress_findings.md, the session-12 lag13 addendum), and h follows it. The smoothing
+  removes the odd-even part of the strain before Eq. (13) reads its sign; where the strain rate is smooth
+  it is Eq. (13) (the sign changes at most one cell away), so it converges to Eq. (13) as the cells shrink.
+  It passes ``chute-cap-runout-drag-wiggle-20``, ``profile-box-runout-k-wiggle`` and
+  ``plane-box-slump-held-wiggle`` at every one of 8-48 cells. Not the default: it fails
+  ``chute-box-front-wiggle`` at 16 and 17 cells (a chain that takes in a kink of 1.6 % where the default's is
+  0.6 %, under the fuzz's 1 % threshold, beside F34's drag head) and ``chute-profile-held-rear-bore`` at
+  19-24 (next to the bore, the neighbour's compression reads an extending cell passive, and the held middle
+  keeps an odd-even imprint); stress_findings.md F34 session-13 addendum.
 * **Friction of the dual cell** (``friction_form``; the default, None, is :data:`FRICTION_FORM_DEFAULTS`:
   ``"dual"`` with ``"dissipative"``, ``"node"`` with the paper's scheme and ``"dissipative_h2"``). Coulomb's
   friction is a boundary's, ``-R sgn(u_j)`` with the stopping rule (``"node"``): the boundary's dual cell

@@ -772,14 +772,20 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "at t = 8.04 the second difference of h alternates over 7 cells at 16 cells; c_q 1.0: 4 / 5 / 7 / 3 / 6 / 3 "
         "/ 5 / 3 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 and 18); c_q 0.5: 4 / 5 / 7 / "
         "3 / 4 / 3 / 4 / 4 / 4 / 4 / 4 / 4 / 3 (failing at 16 alone); the paper form fails at 18 (passes at 16); NT "
-        "and KT pass at 16-24"),
+        "and KT pass at 16-24. Session 13 (lagk14): the option "
+        "k_form='dual_smooth' (K of each cell by its strain rate smoothed 1 / 2 / 1) passes it at 8 / 12 / 16-24 / 32 "
+        "/ 48 cells (test_dual_smooth_k_option_passes_the_k_switch_wiggles); not the default (F34 session-13 "
+        "addendum)"),
     ("lagrangian-dissipative", "profile-box-runout-k-wiggle"): (
         "session 12 (lag13, open, not diagnosed; found by a lagrangian-dissipative campaign, seed 1344, with "
         "friction_form='partly_held'; the default fails it the same way, on main too): a box down 21 deg onto the "
         "run-out, delta 4, phi 32 (K_pass / K_act = 3.25 / 0.32 = 10.3), eps 0.1: at t = 6.96 the second difference of h "
         "alternates over 6 cells at 16 cells; 4 / 4 / 6 / 4 / 4 / 4 / 4 / 3 / 3 / 3 / 3 / 3 / 2 at 8 / 12 / 16-24 / "
         "32 / 48 cells (failing at 16 alone; c_q 0.5 and partly_held the same at 16); the paper form, NT and KT "
-        "pass at 16"),
+        "pass at 16. Session 13 (lagk14): the option "
+        "k_form='dual_smooth' (K of each cell by its strain rate smoothed 1 / 2 / 1) passes it at 8 / 12 / 16-24 / 32 "
+        "/ 48 cells (test_dual_smooth_k_option_passes_the_k_switch_wiggles); not the default (F34 session-13 "
+        "addendum)"),
     ("lagrangian-dissipative", "arc-box-drag-head"): (
         "session 12 (lag13, open, F34's drag-head family, not diagnosed further; found by `python -m "
         "tests.stress.campaign lagrangian-dissipative --seed 1345` after 172 runs on lag13; main's defaults, c_q 0.5 "
@@ -851,7 +857,11 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "cell): a weak compression wave from the arc runs back through the pile (t ~ 3.1-5) and on the coarse mesh "
         "is an odd-even pattern of passive and active cells (17 cells, t = 4.58, cells 3-8: du -23 / +17 / -8 / -9 / "
         "+10 e-3), which h follows; the 136-cell solution has a passive zone 3 fine cells wide there. With K held "
-        "at K_act in the solver: alternation 2 at every one of 16-24 and 32; drag 0: at most 3; isotropic: 3"),
+        "at K_act in the solver: alternation 2 at every one of 16-24 and 32; drag 0: at most 3; isotropic: 3. "
+        "Session 13 (lagk14): the option k_form='dual_smooth' (K of each cell by its strain rate smoothed 1 / 2 / 1) "
+        "passes it at 8 / 12 / 16-24 / 32 "
+        "/ 48 cells (test_dual_smooth_k_option_passes_the_k_switch_wiggles); not the default (F34 session-13 "
+        "addendum)"),
     ("lagrangian", "chute-cap-runout-drag-wiggle"): (
         "session 11 (lead, open, not diagnosed): the Lagrangian paper form on the same scene: fails at 17, 22-24 and "
         "32 cells (alternation 6); shock_viscosity=0.5 does not cure it. The dissipative form's mechanism (session "
