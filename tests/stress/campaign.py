@@ -6,7 +6,7 @@
 The scenes are :func:`tests.stress.test_fuzz.scenes` (random valid beds, materials, releases and effects)
 and each is checked by :func:`tests.stress.test_fuzz.fuzz_one`, with every invariant of the fuzz, at a
 resolution drawn from ``--cells`` (default the fuzz's ``MIN_CELLS``-24, where its energy bound is
-calibrated), after one untimed run that compiles the kernels. The campaign stops at the first failure;
+calibrated), after one untimed run that compiles the kernels (:func:`tests.stress.test_fuzz.warm_up`). The campaign stops at the first failure;
 hypothesis then shrinks it and prints the smallest failing scene (its dict and cells), which is what goes
 into ``REGRESSIONS`` (with a ``KNOWN_BUGS`` entry if it is not fixed at once). A seed makes a campaign repeatable on the same code. The exit status is 0
 when every example passed, 1 on a failure, 2 on a bad argument.
@@ -26,18 +26,8 @@ import traceback
 from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
-import savage_hutter as sh
 from tests.stress import test_fuzz as F
 from tests.stress.sweep import known_config
-
-
-def _warm_up(solver: str, options: dict) -> None:
-    """Compile the solver's kernels before the first timed run: fuzz_one bounds each run's wall time
-    (MAX_SECONDS), and numba's first compile in a fresh environment, on a loaded machine, can exceed it
-    (seen: 147 s for a 16-cell NT run, session 13). The scene is the first regression scene, at 8 cells."""
-    data, _ = next(iter(F.REGRESSIONS.values()))
-    with contextlib.suppress(sh.SolverError), contextlib.redirect_stdout(io.StringIO()):
-        F._solve(solver)(sh.scene_from_dict(data, source="<warm-up>"), 8, t_end=1.0, **options)
 
 
 def campaign(cid: str, examples: int, rng_seed: int, cells=(F.MIN_CELLS, 24), out=None) -> bool:
@@ -55,7 +45,7 @@ def campaign(cid: str, examples: int, rng_seed: int, cells=(F.MIN_CELLS, 24), ou
                     suppress_health_check=list(HealthCheck), print_blob=True)(
         given(data=F.scenes(), cells=st.integers(*cells))(run))
     test = seed(rng_seed)(test)
-    _warm_up(solver, options)
+    F.warm_up(solver, options)  # the kernels compiled before the first timed run
     t0 = time.perf_counter()
     try:
         test()

@@ -16,7 +16,9 @@ at each resolution of the fuzz's range: ``python -m tests.stress.sweep <config>`
 
 from __future__ import annotations
 
+import contextlib
 import importlib
+import io
 import math
 import time
 
@@ -123,12 +125,33 @@ def _solve(name):
     return importlib.import_module(name).solve
 
 
+#: the (solver, options) whose kernels this process has compiled (warm_up)
+_WARM: set = set()
+
+
+def warm_up(solver: str, options: dict | None = None) -> None:
+    """Compile a configuration's kernels once per process, untimed: fuzz_one bounds each run's wall time
+    (MAX_SECONDS), and numba's first compile in a fresh environment, on a loaded machine, can exceed it
+    (session 13: 147 s and 168 s for 16-cell NT runs, with four jobs on the two cores). The run is the first
+    regression scene at 8 cells to t = 1."""
+    options = dict(options or {})
+    key = (solver, repr(sorted(options.items())))
+    if key in _WARM:
+        return
+    data, _ = next(iter(REGRESSIONS.values()))
+    with contextlib.suppress(sh.SolverError), contextlib.redirect_stdout(io.StringIO()):
+        _solve(solver)(sh.scene_from_dict(data, source="<warm-up>"), 8, t_end=1.0, **options)
+    _WARM.add(key)
+
+
 def fuzz_one(solver: str, data: dict, cells: int, options: dict | None = None, energy: bool = True) -> str:
     """Run one fuzz scene; returns "ok", "rest" or "error: ..." (a SolverError), raises when an
-    invariant fails. ``energy=False`` reports the energy rise instead of asserting it."""
+    invariant fails. ``energy=False`` reports the energy rise instead of asserting it. The configuration's
+    kernels are compiled first (:func:`warm_up`), so the wall-time bound times the run alone."""
     scene = sh.scene_from_dict(data, source="<fuzz>")
     solve = _solve(solver)
     options = dict(options or {})
+    warm_up(solver, options)
     t0 = time.perf_counter()
     try:
         res = solve(scene, cells, t_end=T_FUZZ, **options)

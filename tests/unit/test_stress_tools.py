@@ -32,7 +32,7 @@ def test_campaign_runs_the_examples_and_reports_a_failure(monkeypatch, capsys):
         seen.append((solver, cells, dict(options or {})))
         return ""
 
-    monkeypatch.setattr(campaign, "_warm_up", lambda solver, options: None)  # its own test below
+    monkeypatch.setattr(F, "warm_up", lambda solver, options=None: None)  # its own test below
     monkeypatch.setattr(F, "fuzz_one", passing)
     assert campaign.main(["eulerian-kt", "--examples", "5", "--seed", "3", "--cells", "17-19"]) == 0
     assert len(seen) == 5 and all(s == "eulerian" and 17 <= c <= 19 and o == {"scheme": "kt"} for s, c, o in seen)
@@ -47,15 +47,23 @@ def test_campaign_runs_the_examples_and_reports_a_failure(monkeypatch, capsys):
     assert "FAILED after" in out and "an invariant failed" in out
 
 
-def test_campaign_compiles_the_kernels_before_the_first_timed_run(monkeypatch):
+def test_the_kernels_are_compiled_once_before_the_first_timed_run(monkeypatch):
     # fuzz_one bounds each run's wall time; a first numba compile on a loaded machine exceeded it (session 13:
-    # 147 s for a 16-cell NT run), so the campaign warms the configuration's solver first, untimed
-    order = []
+    # 147 s for a 16-cell NT run), so the configuration's solver is warmed first, untimed, once per process
+    calls = []
 
     def fake_solve(scene, cells, t_end=None, **options):
-        order.append(("warm", cells, t_end, options))
+        calls.append((cells, t_end, options))
 
     monkeypatch.setattr(F, "_solve", lambda name: fake_solve)
+    monkeypatch.setattr(F, "_WARM", set())
+    F.warm_up("eulerian", {"scheme": "kt"})
+    F.warm_up("eulerian", {"scheme": "kt"})
+    assert calls == [(8, 1.0, {"scheme": "kt"})]
+    F.warm_up("eulerian")
+    assert calls[1:] == [(8, 1.0, {})]
+    order = []
+    monkeypatch.setattr(F, "warm_up", lambda solver, options=None: order.append(("warm", solver, options)))
     monkeypatch.setattr(F, "fuzz_one", lambda solver, data, cells, options=None, energy=True: order.append("run"))
     assert campaign.main(["eulerian-kt", "--examples", "2", "--seed", "3"]) == 0
-    assert order[0] == ("warm", 8, 1.0, {"scheme": "kt"}) and order[1:] == ["run", "run"]
+    assert order == [("warm", "eulerian", {"scheme": "kt"}), "run", "run"]
