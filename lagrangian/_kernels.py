@@ -108,8 +108,9 @@ __all__ = [
     "ON", "OFF", "TERM_CONSTANTS", "term", "plain_term", "curvature_term", "plain_curvature",
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL", "K_DUAL_UPDATE",
     "K_DUAL_SMOOTH", "smoothed_strain_rates_np",
-    "FRICTION_NODE", "FRICTION_DUAL", "FRICTION_PARTLY_HELD", "NO_SIGN_CHANGE", "dual_friction_sign_np",
-    "release_edge_np", "face_thickness_np",
+    "FRICTION_NODE", "FRICTION_DUAL", "FRICTION_PARTLY_HELD", "FRICTION_RELEASED", "NO_SIGN_CHANGE",
+    "dual_friction_sign_np", "release_edge_np", "face_thickness_np", "MOVE_BITS", "RELEASED_BEHIND", "RELEASED_AHEAD",
+    "update_release_flags", "update_release_flags_np", "released_from_held_np",
     "nodal_masses_np",
     "viscous_accel_np", "shock_pressures_np", "shock_accel_np",
     "REACHED", "AT_REST", "CHUNK", "TANGLED", "NONFINITE", "INVISCID", "MOVED", "FLOWED", "ENDGAME_UPDATES",
@@ -146,6 +147,7 @@ K_DUAL_SMOOTH = 3.0
 FRICTION_NODE = 0.0
 FRICTION_DUAL = 1.0
 FRICTION_PARTLY_HELD = 2.0
+FRICTION_RELEASED = 3.0
 #: :func:`dual_friction_sign_np`'s value where u does not change sign inside the dual cell (Coulomb's rule)
 NO_SIGN_CHANGE = 2.0
 
@@ -165,6 +167,12 @@ N_FSTATE = 13
 #: ``moved`` codes: 0 never moved, MOVED moved, FLOWED once faster than friction stops in one update
 MOVED = 1
 FLOWED = 2
+#: the bits of ``moved`` above MOVED | FLOWED (``friction_form="released"`` only): the boundary left rest while
+#: its neighbour behind (RELEASED_BEHIND) / ahead (RELEASED_AHEAD) was at rest, and that neighbour has not
+#: moved since (:func:`update_release_flags`)
+MOVE_BITS = 3
+RELEASED_BEHIND = 4
+RELEASED_AHEAD = 8
 #: the end game stops a creep at the ENDGAME_UPDATES-th update that finds it (see :func:`advance`)
 ENDGAME_UPDATES = 100
 #: after a static test that fails, the end game tests again ENDGAME_RETRY steps later at the earliest
@@ -620,6 +628,81 @@ def face_thickness_np(xi, h, j, side):
     return h[ih] + (h[ih] - h[io]) / (ci - co) * (xi[j] - ci)
 
 
+@njit(cache=True, inline="always")
+def _released_from_held(u, moved, j, side):
+    """``FRICTION_RELEASED``: is the release edge at j (``side`` of :func:`_release_edge`) one where the held
+    region shrinks? The first mover (j if it moves, else its neighbour away from the held cell) left rest while
+    its neighbour on the held side was at rest, and that neighbour has not moved since (its RELEASED bit). At a
+    stopping edge (the held region growing towards the mover) the mover has been moving since before the held
+    side stopped, and the bit is clear."""
+    k = j
+    if u[j] == 0.0:
+        k = j - side
+    bit = RELEASED_BEHIND if side < 0 else RELEASED_AHEAD
+    return (moved[k] & bit) != 0
+
+
+@njit(cache=True)
+def update_release_flags(u, unew, moved):
+    """The RELEASED bits of ``moved`` over one update (old velocities ``u``, new ``unew``; in place). A boundary
+    at rest after the update has none. A moving boundary k gets RELEASED_BEHIND where its neighbour behind is at
+    rest after the update and either k leaves rest in it, or that neighbour came to rest in it from a velocity
+    away from k (``u_{k-1} < 0``: a stagnation point, the held region not growing towards k), or k speeds up
+    away from it (``unew_k > u_k > 0``); RELEASED_AHEAD is the mirror image. A bit is cleared when that neighbour
+    moves. So a bit stays clear at a stopping edge (the held region growing towards k: the neighbour came to rest
+    moving with k, and k slows down behind it)."""
+    n = u.size - 1
+    for k in range(n + 1):
+        m = moved[k]
+        if unew[k] == 0.0:
+            m = m & MOVE_BITS
+        else:
+            if k > 0 and unew[k - 1] == 0.0 and (u[k] == 0.0 or u[k - 1] < 0.0 or unew[k] > u[k] > 0.0):
+                m = m | RELEASED_BEHIND
+            if k < n and unew[k + 1] == 0.0 and (u[k] == 0.0 or u[k + 1] > 0.0 or unew[k] < u[k] < 0.0):
+                m = m | RELEASED_AHEAD
+            if k > 0 and unew[k - 1] != 0.0:
+                m = m & ~RELEASED_BEHIND
+            if k < n and unew[k + 1] != 0.0:
+                m = m & ~RELEASED_AHEAD
+        moved[k] = m
+
+
+def update_release_flags_np(u, unew, moved):
+    """Twin of :func:`update_release_flags`; returns a new ``moved``."""
+    u = np.asarray(u, dtype=float)
+    unew = np.asarray(unew, dtype=float)
+    m = np.array(moved, dtype=np.int8)
+    rest = unew == 0.0
+    behind = np.zeros(u.size, dtype=bool)
+    ahead = np.zeros(u.size, dtype=bool)
+    behind[1:] = rest[:-1]  # the neighbour behind at rest after the update
+    ahead[:-1] = rest[1:]
+    away_b = np.zeros(u.size, dtype=bool)
+    away_a = np.zeros(u.size, dtype=bool)
+    away_b[1:] = u[:-1] < 0.0  # it was moving away (before the update)
+    away_a[:-1] = u[1:] > 0.0
+    start = u == 0.0
+    set_b = ~rest & behind & (start | away_b | ((unew > u) & (u > 0.0)))  # or it speeds up away from it
+    set_a = ~rest & ahead & (start | away_a | ((unew < u) & (u < 0.0)))
+    clr_b = np.zeros(u.size, dtype=bool)
+    clr_a = np.zeros(u.size, dtype=bool)
+    clr_b[1:] = ~rest[:-1]
+    clr_a[:-1] = ~rest[1:]
+    m = np.where(set_b, m | RELEASED_BEHIND, m)
+    m = np.where(set_a, m | RELEASED_AHEAD, m)
+    m = np.where(~rest & clr_b, m & ~RELEASED_BEHIND, m)
+    m = np.where(~rest & clr_a, m & ~RELEASED_AHEAD, m)
+    m = np.where(rest, m & MOVE_BITS, m)
+    return m.astype(np.int8)
+
+
+def released_from_held_np(u, moved, j, side):
+    """Twin of ``_released_from_held`` for one release edge."""
+    k = j if u[j] != 0.0 else j - side
+    return bool(int(moved[k]) & (RELEASED_BEHIND if side < 0 else RELEASED_AHEAD))
+
+
 @njit(cache=True)
 def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
                 a, r, cz, dt_prev):
@@ -728,7 +811,7 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 kj = ((wl * _select_k(el, pressure[1], pressure[2])
                        + wr * _select_k(er, pressure[1], pressure[2])) / (wl + wr))
             q = pressure[0] * czj * grad
-            if moved[j] != 0 and q != 0.0 and u[j] == 0.0 and _neighbours_at_rest(u, j, n):
+            if (moved[j] & MOVE_BITS) != 0 and q != 0.0 and u[j] == 0.0 and _neighbours_at_rest(u, j, n):
                 # a boundary that has come to rest among resting neighbours: K is set-valued like static
                 # friction, anywhere in [K_act, K_pass]; the one that brings the drive nearest to zero
                 kj = min(max(aj / q, pressure[1]), pressure[2])
@@ -754,8 +837,10 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
             if sj != NO_SIGN_CHANGE:  # u changes sign inside the dual cell: its mean kinetic friction
                 aj -= rj * sj
                 rj = 0.0
-            elif ff == FRICTION_PARTLY_HELD and p_on:
+            elif (ff == FRICTION_PARTLY_HELD or ff == FRICTION_RELEASED) and p_on:
                 side = _release_edge(u, j, n)
+                if side != 0 and ff == FRICTION_RELEASED and not _released_from_held(u, moved, j, side):
+                    side = 0  # a stopping edge: the mover has been moving since before the held side stopped
                 if side != 0:  # a release edge: the dual cell's held half in static balance (see the docstring)
                     hf = _face_thickness(xi, h, j, side)
                     if hf > 0.0:
@@ -793,10 +878,11 @@ _v_drag = np.vectorize(physics.drag_resistance, otypes=[float])
 _v_variable_mu = np.vectorize(physics.variable_mu, otypes=[float])
 
 
-def _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual):
+def _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual, moved=None):
     """``FRICTION_PARTLY_HELD`` in the twin: at each release edge (:func:`release_edge_np`) outside ``dual``,
     the forces of the moving half of the dual cell over M_j, where the held half can be held (see
-    :func:`node_forces`); ``a``, ``r`` after the friction, ``k``, ``q`` the node's K and its pressure factor."""
+    :func:`node_forces`); ``a``, ``r`` after the friction, ``k``, ``q`` the node's K and its pressure factor.
+    ``moved`` given (``FRICTION_RELEASED``): only where the held region shrinks (:func:`released_from_held_np`)."""
     a, r = a.copy(), r.copy()
     u = np.asarray(u, dtype=float)
     n = xi.size - 1
@@ -804,6 +890,8 @@ def _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual):
     mj_all = nodal_masses_np(mass)
     for j in np.flatnonzero((edge != 0) & ~dual):
         side = int(edge[j])
+        if moved is not None and not released_from_held_np(u, moved, j, side):
+            continue
         hf = face_thickness_np(xi, h, j, side)
         if not hf > 0.0:
             continue
@@ -871,7 +959,7 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         nb_rest[0] = u[1] == 0.0
         nb_rest[n] = u[n - 1] == 0.0
         nb_rest[1:n] = (u[:-2] == 0.0) & (u[2:] == 0.0)
-        static = (np.asarray(moved) != 0) & (q != 0.0) & (u == 0.0) & nb_rest
+        static = ((np.asarray(moved) & MOVE_BITS) != 0) & (q != 0.0) & (u == 0.0) & nb_rest
         kstar = np.clip(a / np.where(q != 0.0, q, 1.0), pressure[1], pressure[2])
         k = np.where(static, kstar, k)
         a = a - k * q
@@ -895,6 +983,8 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         r = np.where(dual, 0.0, r)
         if ff == FRICTION_PARTLY_HELD and pressure is not None:
             a, r = _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual)
+        elif ff == FRICTION_RELEASED and pressure is not None:
+            a, r = _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual, moved)
     if drag is not None:
         hn = np.empty(n + 1)
         hn[0] = h[0]
@@ -1206,6 +1296,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
     t = fstate[F_T]
     dt_prev = fstate[F_DT_PREV]
     n = xi.size - 1
+    ff_released = (variable[2] if _on(variable) else coulomb[1]) == FRICTION_RELEASED
     for _ in range(max_steps):
         if t >= t_target:
             fstate[F_T] = t
@@ -1230,6 +1321,8 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
         kick(xi, u, mass, a, r, dtau, implicit, unew, cp, dp)
         bound_margins(unew, h, cz, pressure)
         wall_hold(xi, unew, unew, wall)
+        if ff_released:
+            update_release_flags(u, unew, moved)
         moving = False
         frozen = True  # the update reproduces every velocity and the drift will move no boundary
         creep = True  # every moving boundary has flowed and is slower than friction stops in one update
@@ -1245,12 +1338,12 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
             if v != 0.0:
                 moving = True
                 slow = abs(v) <= dtau * r[j]
-                if not (slow and moved[j] == FLOWED):
+                if not (slow and (moved[j] & MOVE_BITS) == FLOWED):
                     creep = False
                 if not slow:
-                    moved[j] = FLOWED
-                elif moved[j] == 0:
-                    moved[j] = MOVED
+                    moved[j] = (moved[j] & ~MOVE_BITS) | FLOWED
+                elif (moved[j] & MOVE_BITS) == 0:
+                    moved[j] = moved[j] | MOVED
                 if frozen and (v != u[j] or xi[j] + dt * v != xi[j]):
                     frozen = False
                 umax = max(umax, abs(v))
@@ -1370,14 +1463,16 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             fstate[F_T] = t
             istate[I_WHERE] = int(np.argmin(ok))
             return NONFINITE
+        if (plain_term(variable, "variable") or plain_term(coulomb, "coulomb"))[-1] == FRICTION_RELEASED:
+            moved[:] = update_release_flags_np(u, unew, moved)
         nzu = unew != 0.0
         drop = False
         frozen = bool(np.all((unew[nzu] == u[nzu]) & (xi[nzu] + dt * unew[nzu] == xi[nzu])))
         slow = np.abs(unew) <= dtau * r
-        creep = bool(np.all(slow[nzu] & (moved[nzu] == FLOWED)))
+        creep = bool(np.all(slow[nzu] & ((moved[nzu] & MOVE_BITS) == FLOWED)))
         u[:] = unew
-        moved[nzu & (moved == 0)] = MOVED
-        moved[~slow] = FLOWED
+        moved[nzu & ((moved & MOVE_BITS) == 0)] |= MOVED
+        moved[~slow] = (moved[~slow] & ~MOVE_BITS) | FLOWED
         if np.any(nzu) and frozen and stop_at_rest:
             fstate[F_T] = t
             fstate[F_DT_PREV] = dt_prev

@@ -540,9 +540,10 @@ K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_update", "dissipative_h
 #: the shock viscosity c_q of each viscosity form when ``shock_viscosity`` is None (Shock viscosity)
 SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 1.0, "dissipative_h2": 0.0}
 #: the friction forms and their kernel codes (Friction of the dual cell)
-FRICTION_FORMS = {"node": K.FRICTION_NODE, "dual": K.FRICTION_DUAL, "partly_held": K.FRICTION_PARTLY_HELD}
+FRICTION_FORMS = {"node": K.FRICTION_NODE, "dual": K.FRICTION_DUAL, "partly_held": K.FRICTION_PARTLY_HELD,
+                  "released": K.FRICTION_RELEASED}
 #: the friction form of each viscosity form when ``friction_form`` is None (Friction of the dual cell)
-FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "dual", "dissipative_h2": "node"}
+FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "released", "dissipative_h2": "node"}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 

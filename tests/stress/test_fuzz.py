@@ -621,6 +621,11 @@ REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionle
 REGRESSIONS["chute-cap-runout-drag-wiggle-20"] = (REGRESSIONS["chute-cap-runout-drag-wiggle"][0], 20)
 # session 12 (lag13): the lead's reversal wiggle at 18 cells, where the dissipative form with c_q = 1.0 still fails
 REGRESSIONS["profile-box-reversal-dual-wiggle-18"] = (REGRESSIONS["profile-box-reversal-dual-wiggle"][0], 18)
+# session 13 (lag14): F36's held-between-movers at 18 cells, the rear rest chain at 17 and the held-rear bore at 18,
+# where the dissipative form with friction_form="released" still fails (it passes them at their own 16 / 16 / 17 cells)
+REGRESSIONS["plane-cap-held-between-movers-18"] = (REGRESSIONS["plane-cap-held-between-movers"][0], 18)
+REGRESSIONS["plane-cap-rear-rest-chain-17"] = (REGRESSIONS["plane-cap-rear-rest-chain"][0], 17)
+REGRESSIONS["chute-profile-held-rear-bore-18"] = (REGRESSIONS["chute-profile-held-rear-bore"][0], 18)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -686,18 +691,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "16 / 20 / 24 / 32 / 48 cells. Found by a lagrangian-dissipative campaign (session 8, seed 82, 430 "
         "examples); NT 2, KT 3-4. shock_viscosity=0.5 passes it (4 / 3 / 3 / 3 / 4 / 4 / 2; lag8), not the paper "
         "form's default (test_shock_viscosity_closes_f34_rear_bores)"),
-    ("lagrangian-dissipative", "plane-cap-spread-wiggle"): (
-        "stress_findings.md F34 addenda (session 8, lag8; session 9, lag9, diagnosed, open at 16 cells): the "
-        "dissipative Lagrangian form, a cap against the wall on the 5 deg plane, eps 1, active-passive, variable "
-        "friction 0 deg at the front and 7.5 at the rear: the rear spreads upslope and comes to rest from the "
-        "stagnation point backwards, one dual cell at a time, and the pattern of h this leaves stays in the "
-        "spreading flow: at t = 6.6 a chain of signs (the rear margin cell, the held wedge, the kink at the "
-        "held/moving junction, its imprint ahead) alternates over 6 cells at 16 cells. Not the static balance "
-        "(the energy pressure at rest too: the same figures). friction_form='dual' (session 9: the stagnation "
-        "point no longer held as a block) leaves 2 / 5 / 6 / 5 / 4 / 3 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 "
-        "cells (failing at 16 alone of 8-24; 'node' 4 / 5 / 6 / 5 / 5 / 3 / 2, failing at 9, 16, 17); the "
-        "junction that grows by whole dual cells stays. Found by a lagrangian-dissipative campaign on lag8 "
-        "(seed 84, 405 examples)"),
     ("lagrangian", "plane-cap-spread-375"): (
         "stress_findings.md F34 session-9 addendum (lag9, open for the paper form): the spreading cap with a "
         "constant friction of 3.75 deg: Coulomb's rule holds the boundary at the stagnation point as if its "
@@ -725,26 +718,9 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian-dissipative", "plane-box-drag-head"): (
         "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
         "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
-    ("lagrangian-dissipative", "plane-cap-held-between-movers"): (
-        "stress_findings.md F36 (session 10, lag11, open): the dissipative Lagrangian form, a cap of length 2 on the "
-        "6 deg plane, eps 1, active-passive, variable friction 0 deg at the rear and 11.25 at the front: the rear "
-        "slides upslope, the front down, and the stagnation region between them is held by friction and its "
-        "pressure gradient boundary by boundary (boundary 5 at t = 4.2-7.08, 4 at 5.16-9.0, 3 at 8.52-11.28, 16 "
-        "cells); cell 4 held whole while the cells ahead stretch leaves a bump of h (0.1826 beside 0.1727 and "
-        "0.1703 at t = 7.92): the second difference of h alternates over 6 cells at 16 cells; 4 / 4 / 6 / 6 / 6 / "
-        "6 / 6 / 8 / 8 / 8 / 8 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells, the same with k_form='dual'; NT and KT "
-        "pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1001)"),
     ("lagrangian", "plane-cap-held-between-movers"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 5 / 6 / 6 "
         "/ 6 / 6 / 7 / 6 / 8 / 8 / 8 / 6 / 7 / 4 at 8 / 12 / 16-24 / 32 / 48 cells"),
-    ("lagrangian-dissipative", "plane-cap-rear-rest-chain"): (
-        "stress_findings.md F36 (session 10, lag11, open): the dissipative Lagrangian form, a cap of length 1 on the "
-        "11 deg plane, delta 11.25 (just above the slope), eps 1, active-passive: the pile spreads, its rear comes "
-        "to rest from t ~ 4 one boundary at a time while the front flows on, and the sign chain runs from the "
-        "held wedge through the kink at the held/moving junction into the stretched cells ahead (lag9's "
-        "plane-cap-spread-wiggle family): alternation 7 at 16 cells; 4 / 5 / 7 / 7 / 7 / 8 / 6 / 6 / 5 / 5 / 5 / 4 "
-        "/ 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-21); isotropic pressure 7 at 16-24 (not the K "
-        "switch); NT and KT pass. Found by a lagrangian-dissipative campaign (session 10, lag10, seed 1002)"),
     ("eulerian-kt", "wall-frictionless-rear-small-cap"): (
         "session 11 (lead, open, F29's family; found by `python -m tests.stress.campaign eulerian-kt --seed 1115` "
         "after 1402 runs): a small cap (length 0.75, height 0.5, eps 0.05) with its rear at the wall of a 5 deg "
@@ -769,13 +745,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "F14, and passes it at 8-48). Session 12 (lag13): of that, the margin cells' potential (the dissipative "
         "form's reason) is half at 16 cells; with the scheme's lumped potential it is still 0.95 / 0.74 / 0.60 at "
         "16 / 20 / 24 cells, the paper pressure's own work next to the margins (F32)"),
-    ("lagrangian-dissipative", "plane-cap-spread-eps05"): (
-        "session 12 (lag13, open, F36's family; found by a lagrangian-dissipative campaign, seed 1340, with "
-        "shock_viscosity=1.0, which main's 0.5 fails the same way): a cap of length 2 spreading on the 5 deg plane, "
-        "constant friction 3.75 deg, eps 0.5, active-passive (plane-cap-spread-375's family): the second difference "
-        "of h alternates over 6 cells at t = 6.84 at 16 cells; 4 / 4 / 6 / 6 / 6 / 6 / 6 / 4 / 6 / 6 / 4 / 3 / 2 at 8 "
-        "/ 12 / 16-24 / 32 / 48 cells (the same with c_q 1.0); friction_form='partly_held' 4 / 4 / 4 / 4 / 3 / 4 / "
-        "4 / 4 / 3 / 3 / 3 / 3 / 2; NT and KT pass at 16-24"),
     ("lagrangian", "plane-cap-spread-eps05"): (
         "session 12 (lag13, open): the paper form on the same scene: 5 / 6 / 7 / 7 / 6 / 7 / 6 / 6 / 6 / 6 / 6 / 4 / "
         "2 at 8 / 12 / 16-24 / 32 / 48 cells (the same with shock_viscosity=0.5)"),
@@ -788,17 +757,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "profile-drag-counter-slope"): (
         "session 12 (lag13, open, not diagnosed): the paper form on the same scene: 3 / 5 / 6 / 4 / 3 / 4 / 4 / 4 / "
         "4 / 3 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone)"),
-    ("lagrangian-dissipative", "plane-box-slump-held-wiggle"): (
-        "session 12 (lag13, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
-        "--seed 1343` after 393 runs on lag13, c_q 1.0; main's 0.5 fails it the same way at 16): a box slumping on "
-        "a 17 deg plane that friction holds (18.75 deg at the rear to 25 at the front), eps 0.3, active-passive: "
-        "at t = 8.04 the second difference of h alternates over 7 cells at 16 cells; c_q 1.0: 4 / 5 / 7 / 3 / 6 / 3 "
-        "/ 5 / 3 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 and 18); c_q 0.5: 4 / 5 / 7 / "
-        "3 / 4 / 3 / 4 / 4 / 4 / 4 / 4 / 4 / 3 (failing at 16 alone); the paper form fails at 18 (passes at 16); NT "
-        "and KT pass at 16-24. Session 13 (lagk14): the option "
-        "k_form='dual_smooth' (K of each cell by its strain rate smoothed 1 / 2 / 1) passes it at 8 / 12 / 16-24 / 32 "
-        "/ 48 cells (test_dual_smooth_k_option_passes_the_k_switch_wiggles); not the default (F34 session-13 "
-        "addendum)"),
     ("lagrangian-dissipative", "profile-box-runout-k-wiggle"): (
         "session 12 (lag13, open, not diagnosed; found by a lagrangian-dissipative campaign, seed 1344, with "
         "friction_form='partly_held'; the default fails it the same way, on main too): a box down 21 deg onto the "
@@ -837,19 +795,38 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "3 / 3 / 3 / 3 / 3 / 2 / 2 / 2 / 2 (its energy at 48 cells still rises by 6.1e-3 of the released, > 0.2/48, "
         "as without it: the paper form's energy is asserted on regressions alone, F14); the dissipative form "
         "(3 / 3 / 3 / 3 / 3 / 4 / 2 ... 2), NT and KT pass every invariant at 8-48"),
-    ("lagrangian-dissipative", "chute-profile-held-rear-bore"): (
-        "session 12 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
-        "--seed 1365` after 1319 runs): the dissipative Lagrangian form, a trapezoid release (eps 1, active-passive, "
-        "delta 9.5, phi 19) on the 20 deg chute with a bend of radius 1 (L units): the middle of the pile comes to "
-        "rest on the run-out from t ~ 10 while its rear still comes down at u ~ 0.8 into it and its front flows on "
-        "(past the bed's end, along the Lagrangian's straight continuation): at t = 10.56 the second difference of h "
-        "alternates over 6 cells at the rear at 17 cells; 3 / 4 / 4 / 6 / 4 / 3 / 4 / 3 / 4 / 5 / 4 / 3 / 2 at 8 / 12 / "
-        "16-24 / 32 / 48 cells (failing at 17 alone); NT and KT pass at 8-48"),
     ("lagrangian", "chute-profile-held-rear-bore"): (
         "session 12 (lead, open, not diagnosed): the Lagrangian paper form on the same scene: 5 / 7 / 7 / 10 / 7 / 6 / "
         "6 / 6 / 6 / 6 / 6 / 6 / 5 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 12-32); with shock_viscosity=0.5 "
         "5 / 4 / 6 / 6 / 5 / 6 / 6 / 6 / 7 / 8 / 9 / 9 / 4: at 24 cells the held middle keeps an odd-even pattern of "
         "h (0.301, 0.282, 0.304, 0.288, 0.297, 0.283 at t = 10.68), so not the bores' family alone"),
+    ("lagrangian-dissipative", "plane-cap-held-between-movers-18"): (
+        "at 18 cells since the dissipative form's friction_form='released' (session 13, lag14, stress_findings.md "
+        "F36 session-13 addendum), which passes it at its own 16 cells but not at 18, 22 and 23 of 16-24: 4 / 6 / 4 / "
+        "4 / 6 / 5 / 4 / 4 / 6 / 6 / 4 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells ('dual' 4 / 4 / 6 / 6 / 6 / 6 / 6 / 8 "
+        "/ 8 / 8 / 8 / 6 / 4). F36 (session 10, lag11): a cap of length 2 on the 6 deg plane, eps 1, active-passive, "
+        "variable friction 0 deg at the rear and 11.25 at the front; the stagnation region between the two "
+        "spreading piles is held boundary by boundary and grows and shrinks by whole dual cells; NT and KT pass"),
+    ("lagrangian", "plane-cap-held-between-movers-18"): (
+        "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene at 18 cells (6)"),
+    ("lagrangian-dissipative", "plane-cap-rear-rest-chain-17"): (
+        "at 17 cells since the dissipative form's friction_form='released' (session 13, lag14, stress_findings.md "
+        "F36 session-13 addendum), which passes it at its own 16 cells but not at 17 and 21-23: 4 / 5 / 5 / 6 / 4 / "
+        "4 / 4 / 6 / 6 / 6 / 4 / 4 / 2 at 8 / 12 / 16-24 / 32 / 48 cells ('dual' 4 / 5 / 7 / 7 / 7 / 8 / 6 / 6 / 5 / "
+        "5 / 5 / 4 / 2). F36 (session 10, lag11): a cap of length 1 on the 11 deg plane, delta 11.25, eps 1, "
+        "active-passive: the rear comes to rest one boundary at a time and the release edge steps back by whole "
+        "dual cells; NT and KT pass"),
+    ("lagrangian", "plane-cap-rear-rest-chain-17"): (
+        "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene at 17 cells (7)"),
+    ("lagrangian-dissipative", "chute-profile-held-rear-bore-18"): (
+        "at 18 cells since the dissipative form's friction_form='released' (session 13, lag14), which passes it at "
+        "16, 17 and 19-24 but not at 18: 3 / 3 / 4 / 4 / 6 / 4 / 4 / 4 / 4 / 4 / 3 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 "
+        "cells ('dual' 3 / 3 / 4 / 6 / 6 / 4 / 4 / 4 / 6 / 4 / 3 / 3 / 3). Session 12 (lead, open, not diagnosed; "
+        "found by `python -m tests.stress.campaign lagrangian-dissipative --seed 1365`): a trapezoid release (eps "
+        "1, active-passive, delta 9.5, phi 19) on the 20 deg chute with a bend of radius 1: the middle of the pile "
+        "comes to rest on the run-out while its rear still comes down into it; NT and KT pass at 8-48"),
+    ("lagrangian", "chute-profile-held-rear-bore-18"): (
+        "session 12 (lead, open, not diagnosed): the Lagrangian paper form on the same scene at 18 cells (7)"),
     ("lagrangian-dissipative", "profile-box-reversal-dual-wiggle-18"): (
         "at 18 cells since the dissipative form's c_q = 1.0 (lag13, session 12), which passes it at 16 and 17 but "
         "not at 18 and 20: 2 / 2 / 3 / 3 / 7 / 2 / 9 / 5 / 2 / 5 / 4 / 5 / 2 at 8 / 12 / 16-24 / 32 / 48 cells. "

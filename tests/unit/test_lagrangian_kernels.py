@@ -65,6 +65,9 @@ CASES = [
     ("cap_plane", None, "explicit", "paper", "paper", "node", 0.0, "partly_held"),
     ("pluss87", None, "explicit", "dissipative", "energy", "dual_smooth", 1.0, "dual"),  # smoothed cell K (session 13)
     ("fig7", {"effects": {"drag": 0.02}}, "implicit", "dissipative", "energy", "dual_smooth", 1.0, "dual"),
+    ("pluss87", None, "explicit", "dissipative", "energy", "dual_update", 1.0, "released"),  # F36, session 13
+    ("fig8", None, "implicit", "dissipative", "paper", "dual", 0.5, "released"),
+    ("cap_plane", None, "explicit", "paper", "paper", "node", 0.0, "released"),
 ]
 # (name, changes, viscosity, form, pressure, k_form, shock_viscosity, friction_form)
 CASES = [c + ("paper", "paper", "node", 0.0, "node")[len(c) - 3:] for c in CASES]
@@ -1110,10 +1113,10 @@ def test_dual_friction_through_node_forces():
 
 
 def test_friction_form_defaults_by_viscosity_form_and_info():
-    """``friction_form=None`` takes the viscosity form's: ``"dual"`` for ``"dissipative"``, ``"node"`` for the
+    """``friction_form=None`` takes the viscosity form's: ``"released"`` for ``"dissipative"`` (session 13), ``"node"`` for the
     paper's scheme and ``"dissipative_h2"``; the terms carry it and ``info["friction_form"]`` records it."""
     import lagrangian
-    assert mm.FRICTION_FORM_DEFAULTS == {"paper": "node", "dissipative": "dual", "dissipative_h2": "node"}
+    assert mm.FRICTION_FORM_DEFAULTS == {"paper": "node", "dissipative": "released", "dissipative_h2": "node"}
     scene = sh.load_scene("cap_plane")
     fig8 = sh.load_scene("fig8")
     for form, ff in mm.FRICTION_FORM_DEFAULTS.items():
@@ -1396,3 +1399,82 @@ def test_advance_twin_with_the_wall():
     np.testing.assert_allclose(x1, x2, rtol=1e-11, atol=1e-14)
     np.testing.assert_allclose(u1, u2, rtol=1e-9, atol=1e-11)
     np.testing.assert_allclose(h1, h2, rtol=1e-9)
+
+
+def test_release_flags_twin_and_rule():
+    """``friction_form="released"`` (stress_findings.md F36 session-13 addendum): the RELEASED bits of ``moved``
+    over one update, kernel against twin on random states, and the rule on the three events it reads: a boundary
+    leaving rest beside a resting one, a neighbour coming to rest from a velocity away from it (a stagnation
+    point), a boundary speeding up away from a resting neighbour; a stopping edge (the neighbour came to rest
+    moving with it, and it slows down) keeps its bit clear, and the bits never touch MOVED / FLOWED."""
+    rng = np.random.default_rng(7)
+    for trial in range(300):
+        n = int(rng.integers(2, 14))
+        u = rng.standard_normal(n + 1) * 0.2
+        u[rng.uniform(size=n + 1) < 0.4] = 0.0
+        unew = u + rng.standard_normal(n + 1) * 0.1
+        unew[rng.uniform(size=n + 1) < 0.4] = 0.0
+        moved = rng.integers(0, 16, n + 1).astype(np.int8)
+        m1 = moved.copy()
+        K.update_release_flags(u, unew, m1)
+        m2 = K.update_release_flags_np(u, unew, moved)
+        np.testing.assert_array_equal(m1, m2)
+        np.testing.assert_array_equal(m1 & K.MOVE_BITS, moved & K.MOVE_BITS)
+        assert np.all(m1[unew == 0.0] == (moved[unew == 0.0] & K.MOVE_BITS))
+    B, A = K.RELEASED_BEHIND, K.RELEASED_AHEAD
+
+    def flags(u, unew, moved=None):
+        moved = np.full(len(u), K.FLOWED, np.int8) if moved is None else np.asarray(moved, np.int8)
+        out = moved.copy()
+        K.update_release_flags(np.asarray(u, float), np.asarray(unew, float), out)
+        return out
+
+    # boundary 2 leaves rest beside resting 1 (and 3): both bits
+    assert flags([0, 0, 0, 0], [0, 0, 0.1, 0])[2] == K.FLOWED | B | A
+    # a stopping edge: 1 comes to rest moving with 2 (+), 2 slows down: no bit
+    assert flags([0, 0.05, 0.1, 0.2], [0, 0, 0.09, 0.2])[2] == K.FLOWED
+    # ... and if 2 speeds up away from the resting 1: RELEASED_BEHIND
+    assert flags([0, 0.05, 0.1, 0.2], [0, 0, 0.11, 0.2])[2] == K.FLOWED | B
+    # a stagnation point: 1 comes to rest from -0.05 (away from 2), 2 slows down: RELEASED_BEHIND
+    assert flags([-0.1, -0.05, 0.1, 0.2], [-0.1, 0, 0.09, 0.2])[2] == K.FLOWED | B
+    # the mirror images
+    assert flags([-0.2, -0.1, -0.05, 0], [-0.2, -0.11, 0, 0])[1] == K.FLOWED | A
+    assert flags([-0.2, -0.1, -0.05, 0], [-0.2, -0.09, 0, 0])[1] == K.FLOWED
+    assert flags([-0.2, -0.1, 0.05, 0.1], [-0.2, -0.09, 0, 0.1])[1] == K.FLOWED | A
+    # a bit stays while the neighbour rests, and goes when it moves or the boundary stops
+    assert flags([0, 0, 0.1, 0.2], [0, 0, 0.09, 0.2], [0, 0, K.FLOWED | B, 0])[2] == K.FLOWED | B
+    assert flags([0, 0, 0.1, 0.2], [0, 0.01, 0.09, 0.2], [0, 0, K.FLOWED | B, 0])[2] == K.FLOWED
+    assert flags([0, 0, 0.1, 0.2], [0, 0, 0.0, 0.2], [0, 0, K.FLOWED | B, 0])[2] == K.FLOWED
+
+
+def test_advance_twin_with_the_release_flags():
+    """advance and advance_np agree from a state of F36's plane-cap-rear-rest-chain with ``friction_form="released"``
+    (the dissipative default) in which the rear is held and the release edge steps back: the velocities, the
+    positions and ``moved`` with its RELEASED bits, to t = 6 (13 steps); the reading is taken at some of them."""
+    from tests.stress.test_fuzz import REGRESSIONS
+    scene = sh.scene_from_dict(REGRESSIONS["plane-cap-rear-rest-chain"][0], source="<test>")
+    terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative"))
+    assert terms.coulomb[1] == K.FRICTION_RELEASED
+    xi, mass, h, u = mm.initial_mesh(scene, 16)
+    moved = np.zeros(xi.size, np.int8)
+    fs = np.zeros(K.N_FSTATE)
+    fs[K.F_DT_MIN] = np.inf
+    ist = np.zeros(3, dtype=np.int64)
+    work = [np.empty(xi.size) for _ in range(6)]
+    args = (terms.bed, terms.kernel_args())
+    st = K.advance(xi, u, mass, h, moved, fs, ist, 3.3, 100000, True, 0.5, 100.0 * h.max(), *args[0], *args[1], *work)
+    assert st == K.REACHED and np.any(u == 0.0) and np.any(moved & (K.RELEASED_BEHIND | K.RELEASED_AHEAD))
+    out = []
+    dual = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", friction_form="dual")).kernel_args()
+    for impl, kargs in (("numba", args[1]), ("numpy", args[1]), ("numba", dual)):
+        x, uu, hh, mv, f, i = xi.copy(), u.copy(), h.copy(), moved.copy(), fs.copy(), ist.copy()
+        common = (x, uu, mass, hh, mv, f, i, 6.0, 80, True, 0.5, 100.0 * h.max(), *args[0], *kargs)
+        s = K.advance(*common, *work) if impl == "numba" else K.advance_np(*common)
+        out.append((s, x, uu, mv, i[K.I_STEPS] - ist[K.I_STEPS]))
+    (s1, x1, u1, m1, n1), (s2, x2, u2, m2, n2), (s3, x3, u3, m3, n3) = out
+    assert s1 == s2 == K.REACHED and n1 == n2 > 10
+    np.testing.assert_allclose(x1, x2, rtol=1e-11)
+    np.testing.assert_allclose(u1, u2, rtol=1e-9, atol=1e-11)
+    np.testing.assert_array_equal(m1, m2)
+    # the reading was taken: "dual" from the same state ends elsewhere (and sets no RELEASED bit)
+    assert np.max(np.abs(u3 - u1)) > 1e-3 and not np.any(m3 & ~K.MOVE_BITS & ~moved)
