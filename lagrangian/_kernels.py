@@ -80,7 +80,10 @@ rest, the other moving away from it, j at rest or moving with it) where the held
 static balance, the forces of the moving half alone over M_j: its gravity, its kinetic friction ``w_m R`` (as
 ``r``), the pressure between the held cell's face thickness (:func:`face_thickness_np`) and the moving cell's
 centre, the viscous and shock terms; taken only where that drives j away from the held cell beyond ``w_m R``
-(see :mod:`lagrangian.moving_mesh`, The partly held dual cell).
+(see :mod:`lagrangian.moving_mesh`, The partly held dual cell). :data:`FRICTION_RELEASED` (3.0,
+``friction_form="released"``, the dissipative default since session 13, F36 session-13 addendum) is
+``FRICTION_PARTLY_HELD`` at the release edges where the held region shrinks only (:func:`_released_from_held`,
+the RELEASED bits of ``moved`` that :func:`advance` keeps with :func:`update_release_flags`).
 
 The ``shock`` term (``shock_viscosity`` of :func:`lagrangian.solve`, stress_findings.md F34) is a pressure
 ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` in every cell (the margin cells too), 0 where a cell extends;

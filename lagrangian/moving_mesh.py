@@ -199,7 +199,8 @@ Choices the paper leaves open, and why:
   19-24 (next to the bore, the neighbour's compression reads an extending cell passive, and the held middle
   keeps an odd-even imprint); stress_findings.md F34 session-13 addendum.
 * **Friction of the dual cell** (``friction_form``; the default, None, is :data:`FRICTION_FORM_DEFAULTS`:
-  ``"dual"`` with ``"dissipative"``, ``"node"`` with the paper's scheme and ``"dissipative_h2"``). Coulomb's
+  ``"released"`` with ``"dissipative"`` since session 13, ``"dual"`` before; ``"node"`` with the paper's scheme
+  and ``"dissipative_h2"``). Coulomb's
   friction is a boundary's, ``-R sgn(u_j)`` with the stopping rule (``"node"``): the boundary's dual cell
   moves, and comes to rest, as one block. Where u changes sign inside the dual cell that is not so: at a
   stagnation point of a spreading pile (u_j = 0 between half-cells moving apart) the block reading holds
@@ -295,6 +296,35 @@ Choices the paper leaves open, and why:
   deg at the front to 15 at the rear, eps 0.3, that ``"dual"`` passes (2 at 8-24, 0 at 32 / 48) and
   ``"partly_held"`` fails at 12-32 cells (4 / 6 / 6 5 7 5 6 6 6 8 7 / 6 / 3 at 8 / 12 / 16-24 / 32 / 48), so it
   stays an option.
+* **The partly held dual cell where the held region shrinks** (``friction_form="released"``, the default with
+  ``"dissipative"`` since session 13; stress_findings.md F36 session-13 addendum). ``"partly_held"``'s reading,
+  taken only at a release edge where the held region is not growing towards the mover. Both campaign finds
+  against ``"partly_held"`` are stopping edges: the held region grows forwards, a deposit forming from behind
+  (the box of seed 1346: boundaries 4-12 come to rest one after the other, each from a velocity with the
+  flow, while the material ahead slows down behind them). Read as a release edge, the edge boundary that has
+  just stopped is driven on again; it stick-slips, boundaries stop and restart in the middle of the flow, and
+  h alternates over 6-8 cells. The instantaneous drive does not tell the two edges apart (session 11: a gate on
+  the material beyond accelerating away broke ``plane-cap-rear-rest-chain``), but the order of events does: at a
+  stopping edge the held boundary came to rest moving with the mover, which has been moving since before it;
+  at a release edge the mover left rest beside the held boundary, or the held boundary came to rest from the
+  other direction (a stagnation point, the material on both sides moving away), or the mover speeds up away
+  from it. That is one bit per side of each boundary, in ``moved`` above MOVED / FLOWED
+  (:func:`lagrangian._kernels.update_release_flags`, after every velocity update): a moving boundary k gets
+  RELEASED_BEHIND where its neighbour behind is at rest after the update and either k left rest in it, or the
+  neighbour came to rest in it from ``u_{k-1} < 0``, or ``u_k`` grew in it from > 0; the bit is cleared when
+  the neighbour moves or k comes to rest (RELEASED_AHEAD the mirror image). The reading at a release edge j
+  needs the bit of the first mover (j where it moves, else its neighbour away from the held cell) on the held
+  cell's side (:func:`lagrangian._kernels._released_from_held`); elsewhere the forces are ``"dual"``'s bit for
+  bit, and a state at rest (a deposit, the end game's static test) is unchanged. Measured (session 13), the
+  fuzz's alternation at 8 / 12 / 16 / 17 / 18 / 19 / 20 / 21 / 22 / 23 / 24 / 32 / 48 cells, ``"dual"`` ->
+  ``"released"``: ``plane-cap-held-between-movers`` 4 4 6 6 6 6 6 8 8 8 8 6 4 -> 4 6 4 4 6 5 4 4 6 6 4 4 3;
+  ``plane-cap-rear-rest-chain`` 4 5 7 7 7 8 6 6 5 5 5 4 2 -> 4 5 5 6 4 4 4 6 6 6 4 4 2 (both the same as
+  ``"partly_held"``); ``plane-cap-spread-wiggle`` 2 5 6 5 5 5 5 5 5 5 4 3 2 -> 2 3 4 4 3 4 4 4 3 4 4 2 2;
+  ``plane-cap-spread-eps05`` 4 4 6 6 6 6 6 4 6 6 4 3 2 -> 4 4 4 4 3 4 4 4 3 3 3 3 2; ``plane-box-slump-held-wiggle``
+  4 5 7 3 6 3 5 3 4 4 4 3 2 -> 3 3 3 3 3 4 3 4 3 3 3 3 3; ``chute-profile-held-rear-bore`` 3 3 4 6 6 4 4 4 6 4 3 3 3
+  -> 3 3 4 4 6 4 4 4 4 4 3 3 2; seed 1346's box 2 2 2 2 2 2 2 2 2 2 2 0 0 -> 2 2 2 3 2 2 2 3 2 2 4 0 0
+  (``"partly_held"`` 4 6 6 5 7 5 6 6 6 8 7 6 3); seed 1203's creeping cap 3 3 3 3 3 3 2 2 2 2 2 2 0 -> 2 3 3 3 2 2
+  2 2 2 2 2 2 0. Every other regression scene keeps its verdicts at 16-24 cells.
 * **Shock viscosity** (``shock_viscosity``, c_q). A bore narrower than the cells (the viscous width
   ``2 mu / [u]`` of mu = 0.02 is 0.03 where the frictionless rear of F34's ``chute-cap-rear-bore`` slides at
   [u] ~ 1.3 into the slow pile, against cells of 0.13-0.5 at 16 cells) rings: h behind it alternates. The
@@ -586,7 +616,9 @@ class Options:
         ``"node"`` (Coulomb's friction at the boundary, the dual cell moving as one), ``"dual"`` (the mean
         kinetic friction of the dual cell where u changes sign inside it; **Friction of the dual cell**) or
         ``"partly_held"`` (``"dual"``, and at a release edge the held half of the dual cell in static balance;
-        **The partly held dual cell**, an option).
+        **The partly held dual cell**, an option) or ``"released"`` (the same only where the held region
+        shrinks, by the order of the stops and starts beside it; **The partly held dual cell where the held
+        region shrinks**, the ``"dissipative"`` default since session 13).
         None: the viscosity form's default, :data:`FRICTION_FORM_DEFAULTS` (the attribute then holds it).
     top : str
         ``"open"`` (the default: the mesh runs on above the bed's top along its straight continuation) or
@@ -630,7 +662,8 @@ class Options:
         if self.friction_form is None:
             object.__setattr__(self, "friction_form", FRICTION_FORM_DEFAULTS[self.viscosity_form])
         if self.friction_form not in FRICTION_FORMS:
-            raise _option_error("friction_form", f"must be 'node', 'dual' or 'partly_held', got {self.friction_form!r}")
+            raise _option_error("friction_form",
+                                f"must be 'node', 'dual', 'partly_held' or 'released', got {self.friction_form!r}")
         if self.top not in ("wall", "open"):
             raise _option_error("top", f"must be 'wall' or 'open', got {self.top!r}")
 

@@ -979,9 +979,10 @@ def test_dual_update_k_closes_f35(case):
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
     scene = sh.scene_from_dict(data, source="<fuzz>")
     # the control at session 10's c_q = 0.5: with the session-12 default c_q = 1.0 "dual" passes the valley
-    # wiggle at its 17 cells too (5)
+    # wiggle at its 17 cells too (5); and at session 10's friction_form "dual": with the session-13 default
+    # "released" the k_form "dual" control passes the rest wiggle too (3 at its 17 cells)
     res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", k_form="dual",
-                               shock_viscosity=0.5)
+                               shock_viscosity=0.5, friction_form="dual")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
@@ -1052,8 +1053,10 @@ def test_shock_viscosity_closes_f34_rear_bores(case):
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
         fuzz_one("lagrangian", data, cells, {"shock_viscosity": 0.5}, energy=False)
     scene = sh.scene_from_dict(data, source="<fuzz>")
+    # the control with session 8-12's friction_form "dual": with the session-13 default "released" the profile
+    # scene passes without the shock viscosity at 17 cells too (alternation 4, "dual" 6)
     res = _solve("lagrangian")(scene, 20 if case == "chute-cap-rear-bore" else 17, t_end=T_FUZZ,
-                               viscosity_form="dissipative", shock_viscosity=0.0)
+                               viscosity_form="dissipative", shock_viscosity=0.0, friction_form="dual")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     assert res.info["shock_viscosity"] == 0.0
 
@@ -1082,7 +1085,7 @@ def test_dual_friction_releases_the_stagnation_point():
     3.75 deg: the cap spreads on the 5 deg plane, its rear upslope. Under Coulomb's rule at the boundary
     (``friction_form="node"``) the boundary at the stagnation point (u_j = 0 between half-cells moving
     apart) is held as if its whole dual cell were at rest, the strains beside it jump, and h keeps the
-    pattern: the second difference alternates over 8 cells at 12 cells. ``"dual"`` (the dissipative default:
+    pattern: the second difference alternates over 8 cells at 12 cells. ``"dual"`` (the dissipative default in sessions 9-12:
     the mean kinetic friction of the dual cell where u changes sign inside it) passes every invariant at
     8-48 cells. Measured (session 9), alternation at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells: node 5 / 8 / 7 /
     6 / 4 / 3 / 2, dual 4 / 4 / 4 / 4 / 4 / 3 / 2. (The regression scene itself, with its variable friction,
@@ -1091,12 +1094,14 @@ def test_dual_friction_releases_the_stagnation_point():
     variant = {**data, "material": {**data["material"], "bed_friction_deg": 3.75},
                "effects": {k: v for k, v in data["effects"].items() if k != "variable_friction"}}
     for cells in (8, 12, 16, 20, 24, 32, 48):
-        fuzz_one("lagrangian", variant, cells, {"viscosity_form": "dissipative"}, energy=True)
+        fuzz_one("lagrangian", variant, cells, {"viscosity_form": "dissipative", "friction_form": "dual"}, energy=True)
     solve = _solve("lagrangian")
     scene = sh.scene_from_dict(variant, source="<fuzz>")
     res = solve(scene, 12, t_end=T_FUZZ, viscosity_form="dissipative", friction_form="node")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
-    assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "dual"
+    # session 13: the dissipative default is "released" ("dual" and the partly held dual cell where the held
+    # region shrinks), test_released_dual_cell_default
+    assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "released"
 
 
 def test_dual_friction_closes_paper_form_stretch_wiggle():
@@ -1144,16 +1149,56 @@ def test_partly_held_dual_cell_option():
     for case in ("plane-cap-held-between-movers", "plane-cap-rear-rest-chain", "plane-cap-spread-wiggle"):
         data, cells = REGRESSIONS[case]
         fuzz_one("lagrangian", data, cells, options, energy=True)
-    fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, 16, {"viscosity_form": "dissipative"}, energy=True)
+    fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, 16, {"viscosity_form": "dissipative", "friction_form": "dual"},
+             energy=True)
     scene = sh.scene_from_dict(PARTLY_HELD_CREEP_CAP, source="<fuzz>")
     # the control at session 11's c_q = 0.5: with the session-12 default c_q = 1.0 partly_held passes the creeping
     # cap at 16 cells too (4; /work/notes/lag13.md, not yet measured at 17-24)
     res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options, shock_viscosity=0.5)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     # session 12: why it stays an option with c_q 1.0 (lagrangian.moving_mesh, The partly held dual cell)
-    fuzz_one("lagrangian", PARTLY_HELD_BOX, 16, {"viscosity_form": "dissipative"}, energy=True)
+    fuzz_one("lagrangian", PARTLY_HELD_BOX, 16, {"viscosity_form": "dissipative", "friction_form": "dual"},
+             energy=True)
     res = _solve("lagrangian")(sh.scene_from_dict(PARTLY_HELD_BOX, source="<fuzz>"), 16, t_end=T_FUZZ, **options)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
+
+
+def test_released_dual_cell_default():
+    """F36 session-13 addendum (stress_findings.md): ``friction_form="released"``, the dissipative default since
+    session 13, takes ``"partly_held"``'s reading only at the release edges where the held region shrinks (the
+    mover left rest beside the held boundary, the held boundary came to rest from the other direction, or the
+    mover speeds up away from it), not at a stopping edge, where a deposit grows towards the mover. Asserted:
+    it passes every invariant on the F36 family's scenes where ``"dual"`` (the default of sessions 9-12) fails
+    (the control), at their own resolutions and, for those it closes at every one, at 16-24 cells; and on the
+    two campaign finds against ``"partly_held"`` (the creeping cap of seed 1203 and the box of seed 1346) at
+    16-24, where ``"partly_held"`` fails the box (the control). Measured (session 13), alternation at 8 / 12 /
+    16-24 / 32 / 48 cells, dual -> released: spread-wiggle 2 5 6 5 5 5 5 5 5 5 4 3 2 -> 2 3 4 4 3 4 4 4 3 4 4 2 2;
+    spread-eps05 4 4 6 6 6 6 6 4 6 6 4 3 2 -> 4 4 4 4 3 4 4 4 3 3 3 3 2; box-slump-held-wiggle 4 5 7 3 6 3 5 3 4 4 4
+    3 2 -> 3 3 3 3 3 4 3 4 3 3 3 3 3; held-between-movers 4 4 6 6 6 6 6 8 8 8 8 6 4 -> 4 6 4 4 6 5 4 4 6 6 4 4 3
+    (failing at 18, 22, 23: the strict xfail of its 18-cell variant); rear-rest-chain 4 5 7 7 7 8 6 6 5 5 5 4 2 -> 4
+    5 5 6 4 4 4 6 6 6 4 4 2 (17, 21-23: its 17-cell variant); the box 2 2 2 2 2 2 2 2 2 2 2 0 0 -> 2 2 2 3 2 2 2 3 2
+    2 4 0 0 (partly_held 4 6 6 5 7 5 6 6 6 8 7 6 3)."""
+    dissipative = {"viscosity_form": "dissipative"}
+    solve = _solve("lagrangian")
+    assert solve(sh.scene_from_dict(PARTLY_HELD_BOX, source="<fuzz>"), 8, t_end=0.5,
+                 **dissipative).info["friction_form"] == "released"
+
+    def alternation(data, cells, **options):
+        res = solve(sh.scene_from_dict(data, source="<fuzz>"), cells, t_end=T_FUZZ, **dissipative, **options)
+        return max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h))
+
+    for case in ("plane-cap-spread-wiggle", "plane-cap-spread-eps05", "plane-box-slump-held-wiggle",
+                 "plane-cap-held-between-movers", "plane-cap-rear-rest-chain", "chute-profile-held-rear-bore"):
+        data, own = REGRESSIONS[case]
+        fuzz_one("lagrangian", data, own, dissipative, energy=True)
+        assert alternation(data, own, friction_form="dual") > OSC_ALTERNATION, case
+    for case in ("plane-cap-spread-wiggle", "plane-cap-spread-eps05", "plane-box-slump-held-wiggle"):
+        for cells in range(16, 25):
+            fuzz_one("lagrangian", REGRESSIONS[case][0], cells, dissipative, energy=True)
+    for cells in range(16, 25):
+        fuzz_one("lagrangian", PARTLY_HELD_BOX, cells, dissipative, energy=True)
+        fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, cells, dissipative, energy=True)
+    assert alternation(PARTLY_HELD_BOX, 16, friction_form="partly_held") > OSC_ALTERNATION
 
 
 @pytest.mark.parametrize("cells", [18, 48, 96, 192])
