@@ -170,9 +170,10 @@ N_FSTATE = 13
 #: ``moved`` codes: 0 never moved, MOVED moved, FLOWED once faster than friction stops in one update
 MOVED = 1
 FLOWED = 2
-#: the bits of ``moved`` above MOVED | FLOWED (``friction_form="released"`` only): the boundary left rest while
-#: its neighbour behind (RELEASED_BEHIND) / ahead (RELEASED_AHEAD) was at rest, and that neighbour has not
-#: moved since (:func:`update_release_flags`)
+#: the bits of ``moved`` above MOVED | FLOWED (``friction_form="released"`` only): the boundary's neighbour
+#: behind (RELEASED_BEHIND) / ahead (RELEASED_AHEAD) is at rest, and the held region there is not growing towards
+#: the boundary: it left rest beside it, the neighbour came to rest moving away from it, or it speeds up away
+#: from the neighbour (:func:`update_release_flags`)
 MOVE_BITS = 3
 RELEASED_BEHIND = 4
 RELEASED_AHEAD = 8
@@ -634,10 +635,10 @@ def face_thickness_np(xi, h, j, side):
 @njit(cache=True, inline="always")
 def _released_from_held(u, moved, j, side):
     """``FRICTION_RELEASED``: is the release edge at j (``side`` of :func:`_release_edge`) one where the held
-    region shrinks? The first mover (j if it moves, else its neighbour away from the held cell) left rest while
-    its neighbour on the held side was at rest, and that neighbour has not moved since (its RELEASED bit). At a
-    stopping edge (the held region growing towards the mover) the mover has been moving since before the held
-    side stopped, and the bit is clear."""
+    region shrinks? The first mover (j if it moves, else its neighbour away from the held cell) carries the
+    RELEASED bit of the held side (:func:`update_release_flags`). At a stopping edge (the held region growing
+    towards the mover: the held boundary came to rest moving with it, and it slows down behind it) the bit is
+    clear."""
     k = j
     if u[j] == 0.0:
         k = j - side
@@ -843,7 +844,7 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
             elif (ff == FRICTION_PARTLY_HELD or ff == FRICTION_RELEASED) and p_on:
                 side = _release_edge(u, j, n)
                 if side != 0 and ff == FRICTION_RELEASED and not _released_from_held(u, moved, j, side):
-                    side = 0  # a stopping edge: the mover has been moving since before the held side stopped
+                    side = 0  # a stopping edge: the held region grows towards the mover
                 if side != 0:  # a release edge: the dual cell's held half in static balance (see the docstring)
                     hf = _face_thickness(xi, h, j, side)
                     if hf > 0.0:

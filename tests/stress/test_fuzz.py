@@ -626,6 +626,14 @@ REGRESSIONS["profile-box-reversal-dual-wiggle-18"] = (REGRESSIONS["profile-box-r
 REGRESSIONS["plane-cap-held-between-movers-18"] = (REGRESSIONS["plane-cap-held-between-movers"][0], 18)
 REGRESSIONS["plane-cap-rear-rest-chain-17"] = (REGRESSIONS["plane-cap-rear-rest-chain"][0], 17)
 REGRESSIONS["chute-profile-held-rear-bore-18"] = (REGRESSIONS["chute-profile-held-rear-bore"][0], 18)
+# session 13 (lag14): `python -m tests.stress.campaign lagrangian-dissipative --seed 1401`, after 227 runs: a
+# frictionless trapezoid with drag on the 29 deg plane (F34's drag-head family); main's "dual" fails it the same way
+REGRESSIONS["plane-profile-drag-head"] = ({
+    "name": "fuzz-plane-profile", "units": "dimensionless", "scales": {"eps": 0.01},
+    "bed": {"type": "plane", "slope_deg": 29.0, "length": 6.0},
+    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+    "release": {"shape": "profile", "s": [0.0, 0.0625, 0.9375, 1.0], "h": [0.0, 0.5, 0.5, 0.0]},
+    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.002}}, 16)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -827,6 +835,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "comes to rest on the run-out while its rear still comes down into it; NT and KT pass at 8-48"),
     ("lagrangian", "chute-profile-held-rear-bore-18"): (
         "session 12 (lead, open, not diagnosed): the Lagrangian paper form on the same scene at 18 cells (7)"),
+    ("lagrangian-dissipative", "plane-profile-drag-head"): (
+        "session 13 (lag14, open, F34's drag-head family, not diagnosed further; found by `python -m "
+        "tests.stress.campaign lagrangian-dissipative --seed 1401` after 227 runs; friction_form 'dual', main's "
+        "default, gives the same figures): a frictionless trapezoid (eps 0.01, nearly pressureless, drag 0.002) on "
+        "the 29 deg plane: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 5 / 6 / 6 / 5 / "
+        "5 / 5 / 4 / 4 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone); the paper form "
+        "4 / 5 / 5 (at each of 16-24) / 4 / 3; NT and KT pass at 16-24"),
     ("lagrangian-dissipative", "profile-box-reversal-dual-wiggle-18"): (
         "at 18 cells since the dissipative form's c_q = 1.0 (lag13, session 12), which passes it at 16 and 17 but "
         "not at 18 and 20: 2 / 2 / 3 / 3 / 7 / 2 / 9 / 5 / 2 / 5 / 4 / 5 / 2 at 8 / 12 / 16-24 / 32 / 48 cells. "
