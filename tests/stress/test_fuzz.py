@@ -634,6 +634,15 @@ REGRESSIONS["plane-profile-drag-head"] = ({
     "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
     "release": {"shape": "profile", "s": [0.0, 0.0625, 0.9375, 1.0], "h": [0.0, 0.5, 0.5, 0.0]},
     "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.002}}, 16)
+# session 13 (lag14): `python -m tests.stress.campaign lagrangian-dissipative --seed 1402`, after 679 runs: a box down
+# 26 deg onto a -14 deg counter-slope that climbs and reverses (profile-box-reversal-dual-wiggle's family); main's
+# "dual" fails it the same way
+REGRESSIONS["profile-box-reversal-wiggle-26"] = ({
+    "name": "fuzz-profile-box", "units": "dimensionless", "scales": {"eps": 0.1},
+    "bed": {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [26.0, 26.0, -14.0, -14.0]},
+    "material": {"bed_friction_deg": 2.125, "internal_friction_deg": 17.0},
+    "release": {"shape": "box", "rear": 0.0, "length": 1.0, "height": 1.0},
+    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -842,6 +851,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "the 29 deg plane: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 5 / 6 / 6 / 5 / "
         "5 / 5 / 4 / 4 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone); the paper form "
         "4 / 5 / 5 (at each of 16-24) / 4 / 3; NT and KT pass at 16-24"),
+    ("lagrangian-dissipative", "profile-box-reversal-wiggle-26"): (
+        "session 13 (lag14, open, the family of profile-box-reversal-dual-wiggle, not diagnosed further; found by "
+        "`python -m tests.stress.campaign lagrangian-dissipative --seed 1402` after 679 runs; friction_form 'dual', "
+        "main's default, and 'partly_held' give the same figures): a box (eps 0.1, active-passive, delta 2.125, phi "
+        "17) down a 26 deg slope onto a -14 deg counter-slope, where it climbs and reverses: at t = 10.08 the second "
+        "difference of h alternates over 7 cells at 16 cells; 2 / 2 / 7 / 5 / 2 / 6 / 7 / 3 / 2 / 2 / 2 / 2 / 2 at 8 / "
+        "12 / 16-24 / 32 / 48 cells (failing at 16, 19, 20); the paper form 2 at 8-48; NT and KT pass at 16-24"),
     ("lagrangian-dissipative", "profile-box-reversal-dual-wiggle-18"): (
         "at 18 cells since the dissipative form's c_q = 1.0 (lag13, session 12), which passes it at 16 and 17 but "
         "not at 18 and 20: 2 / 2 / 3 / 3 / 7 / 2 / 9 / 5 / 2 / 5 / 4 / 5 / 2 at 8 / 12 / 16-24 / 32 / 48 cells. "
