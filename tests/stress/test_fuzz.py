@@ -1029,13 +1029,19 @@ def test_dual_smooth_k_option_passes_the_k_switch_wiggles(case):
     8 / 12 / 16-24 / 32 / 48 cells with the option: drag wiggle 3 / 3 / 4 4 4 4 4 4 4 4 4 / 4 / 4 (default
     3 / 4 / 3 3 3 6 6 6 2 4 3 / 3 / 3); k wiggle 3 / 3 / 3 ... 3 / 2 / 2 (default 4 / 4 / 6 4 4 4 4 3 3 3 3 / 3 /
     2); slump held 4 / 3 / 4 3 4 3 3 5 3 3 2 / 2 / 2 (default 4 / 5 / 7 3 6 3 5 3 4 4 4 / 3 / 2). Not the
-    default: it fails ``chute-box-front-wiggle`` at 16 and 17 cells, and ``chute-profile-held-rear-bore`` at 19-24."""
+    default: it fails ``chute-box-front-wiggle`` at 16 and 17 cells, and ``chute-profile-held-rear-bore`` at 19-24.
+    Since session 13's ``friction_form="released"`` default (lag14), the default passes
+    ``plane-box-slump-held-wiggle`` too, so its control is the dual friction it was found with; the option passes
+    all three at 16-24 with either friction (measured by the lead after the merge)."""
     data, own = REGRESSIONS[case]
     opts = {"viscosity_form": "dissipative", "k_form": "dual_smooth"}
     for cells in range(MIN_CELLS, 25):
         fuzz_one("lagrangian", data, cells, opts, energy=True)
+    control = {"viscosity_form": "dissipative"}
+    if case == "plane-box-slump-held-wiggle":
+        control["friction_form"] = "dual"
     with pytest.raises(AssertionError, match="alternates"):
-        fuzz_one("lagrangian", data, own, {"viscosity_form": "dissipative"}, energy=True)
+        fuzz_one("lagrangian", data, own, control, energy=True)
 
 
 @pytest.mark.parametrize("case", ["chute-box-held-middle-wiggle", "chute-box-front-wiggle"])
