@@ -637,7 +637,7 @@ REGRESSIONS["plane-profile-drag-head"] = ({
 # session 13 (lag14): `python -m tests.stress.campaign lagrangian-dissipative --seed 1402`, after 679 runs: a box down
 # 26 deg onto a -14 deg counter-slope that climbs and reverses (profile-box-reversal-dual-wiggle's family); main's
 # "dual" fails it the same way
-REGRESSIONS["profile-box-reversal-wiggle-26"] = ({
+REGRESSIONS["profile-box-climb-reversal-wiggle"] = ({
     "name": "fuzz-profile-box", "units": "dimensionless", "scales": {"eps": 0.1},
     "bed": {"type": "profile", "s": [0.0, 3.0, 4.0, 7.0], "zeta_deg": [26.0, 26.0, -14.0, -14.0]},
     "material": {"bed_friction_deg": 2.125, "internal_friction_deg": 17.0},
@@ -851,7 +851,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "the 29 deg plane: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 5 / 6 / 6 / 5 / "
         "5 / 5 / 4 / 4 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone); the paper form "
         "4 / 5 / 5 (at each of 16-24) / 4 / 3; NT and KT pass at 16-24"),
-    ("lagrangian-dissipative", "profile-box-reversal-wiggle-26"): (
+    ("lagrangian-dissipative", "profile-box-climb-reversal-wiggle"): (
         "session 13 (lag14, open, the family of profile-box-reversal-dual-wiggle, not diagnosed further; found by "
         "`python -m tests.stress.campaign lagrangian-dissipative --seed 1402` after 679 runs; friction_form 'dual', "
         "main's default, and 'partly_held' give the same figures): a box (eps 0.1, active-passive, delta 2.125, phi "
