@@ -612,7 +612,15 @@ REGRESSIONS = {"all-mass-leaves": (_plane(6.0, 0.0, 0.0, 1.5), 8),
                    "material": {"bed_friction_deg": 33.0, "internal_friction_deg": 33.0},
                    "release": {"shape": "profile", "s": [0.0, 0.5, 1.5, 2.0], "h": [0.0, 0.5, 0.5, 0.0]},
                    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0,
-                               "variable_friction": {"front_deg": 0.0, "rear_deg": 33.0}}}, 16)}
+                               "variable_friction": {"front_deg": 0.0, "rear_deg": 33.0}}}, 16),
+               # session 13 (kt14): `python -m tests.stress.campaign eulerian-kt --examples 800 --seed 1467` (after 388
+               # runs) on branch kt14-wedge; KT fails it on main too, with the same figures
+               "profile-cap-pressureless-staircase": ({
+                   "name": "fuzz-profile-cap", "units": "dimensionless", "scales": {"eps": 0.5},
+                   "bed": {"type": "profile", "s": [0.0, 4.0, 5.0, 9.0], "zeta_deg": [37.0, 37.0, 0.0, 0.0]},
+                   "material": {"bed_friction_deg": 11.5, "internal_friction_deg": 23.0},
+                   "release": {"shape": "cap", "rear": 0.0, "length": 2.0, "height": 1.0},
+                   "effects": {"curvature": False, "earth_pressure": "off", "drag": 0.002}}, 16)}
 # session 11 (nt12): the same scene at 20 cells, where NT with the memory projection still fails (it passes at its
 # own 16 cells and at 17-19, 23, 24)
 REGRESSIONS["wall-frictionless-rear-profile-20"] = (REGRESSIONS["wall-frictionless-rear-profile"][0], 20)
@@ -920,6 +928,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "session 11) 5 / 12 / 22 / 16 / 5 / 6 / 6 / 5 / 5, failing at 17-19, 21, 22. F33's family (a deposit "
         "held from its rear forwards); beta = 0, so the excess diffusion does not act. NT and both Lagrangian "
         "forms pass at 8-32"),
+    ("eulerian-kt", "profile-cap-pressureless-staircase"): (
+        "session 13 (kt14, open, not diagnosed; found by `python -m tests.stress.campaign eulerian-kt --seed 1467` "
+        "after 388 runs on branch kt14-wedge, the same figures on main abfc63e): KT, a pressureless cap of length 2 "
+        "(eps 0.5, drag 0.002, delta 11.5) released at the wall of a 37 deg slope that turns to the flat over one "
+        "unit: the second difference of h alternates over 6 cells at t = 10.32 at 16 cells (> 5); 9 / 7 / 15 / 6 at "
+        "18 / 19 / 21 / 23 cells, 17, 20, 22 and 24 pass. The family of profile-box-pressureless-staircase (F33, "
+        "beta = 0). NT and both Lagrangian forms pass at 16, 20 and 24"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
         "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "
