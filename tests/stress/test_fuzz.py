@@ -683,8 +683,9 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("eulerian-kt", "arc-threshold-cap"): (
         "stress_findings.md F31 (session 6, open; the F23 family; kt12 and kt13 addenda): KT on the same scene: 0.24 of "
         "the released at 16 cells; 0.17 / 0.47 / 0.25 / 0.13 / 2.8e-2 / 0.12 at 18 / 19 / 20 / 21 / 22 / 24 (22 and 24 "
-        "were 0.34 and 0.40 before session 12's excess diffusion at the shock layer's faces), 8.1e-2 at 32; 17 and 23 "
-        "pass. The rear margin cell, unheld, slides slowly into the pile, which stays held and has not "
+        "were 0.34 and 0.40 before session 12's excess diffusion at the shock layer's faces), 8.1e-2 at 32; 17 "
+        "passes (23 passed when this was written; 8.9e-3 against the bound 8.7e-3 there in session 13, kt14 and "
+        "the lead). The rear margin cell, unheld, slides slowly into the pile, which stays held and has not "
         "flowed: a rigid face; where the cell behind it is released, their face is central between two moving "
         "cells that have not flowed, and its diffusion at the speed |u| + c lifts volume into the margin cell"),
     ("eulerian-kt", "arc-threshold-cap-rear"): (
