@@ -652,6 +652,15 @@ REGRESSIONS["profile-box-climb-reversal-wiggle"] = ({
     "release": {"shape": "box", "rear": 0.0, "length": 1.0, "height": 1.0},
     "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)
 
+# session 13 (lead): `python -m tests.stress.campaign lagrangian-dissipative --examples 1000 --seed 1512` (after 498
+# runs) on main with the released friction; the dual friction (main's default before session 13) fails it too
+REGRESSIONS["plane-profile-slow-spread"] = ({
+    "name": "fuzz-plane-profile", "units": "dimensionless", "scales": {"eps": 1.0},
+    "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+    "material": {"bed_friction_deg": 4.5, "internal_friction_deg": 18.0},
+    "release": {"shape": "profile", "s": [0.0, 0.25, 0.75, 1.0], "h": [0.0, 0.5, 0.25, 0.0]},
+    "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.002}}, 16)
+
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
@@ -867,6 +876,16 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "17) down a 26 deg slope onto a -14 deg counter-slope, where it climbs and reverses: at t = 10.08 the second "
         "difference of h alternates over 7 cells at 16 cells; 2 / 2 / 7 / 5 / 2 / 6 / 7 / 3 / 2 / 2 / 2 / 2 / 2 at 8 / "
         "12 / 16-24 / 32 / 48 cells (failing at 16, 19, 20); the paper form 2 at 8-48; NT and KT pass at 16-24"),
+    ("lagrangian-dissipative", "plane-profile-slow-spread"): (
+        "session 13 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--seed 1512` after 498 runs): a profile release (h 0.5 at the rear to 0.25, eps 1, isotropic, drag 0.002) "
+        "on a 5 deg plane with delta 4.5 (just below the slope: a slow start): at t = 8.04 the second difference of "
+        "h alternates over 6 cells at 16 cells; it fails at 16 and 17 of 16-24; with friction_form='dual' (the "
+        "default before session 13) at 16-19 and 22-24; the paper form at 16, 17, 19-24; NT and KT pass at 16-24"),
+    ("lagrangian", "plane-profile-slow-spread"): (
+        "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
+        "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
+        "the second difference of h alternates over 7 cells (t = 9.72, 9.12)"),
     ("lagrangian-dissipative", "profile-box-reversal-dual-wiggle-18"): (
         "at 18 cells since the dissipative form's c_q = 1.0 (lag13, session 12), which passes it at 16 and 17 but "
         "not at 18 and 20: 2 / 2 / 3 / 3 / 7 / 2 / 9 / 5 / 2 / 5 / 4 / 5 / 2 at 8 / 12 / 16-24 / 32 / 48 cells. "
