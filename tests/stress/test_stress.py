@@ -238,8 +238,10 @@ def test_no_motion_at_all(solver, options):
     assert np.all(np.asarray(rest.u[-1]) == 0.0)
 
 
+# the 400-cell KT case (14 s on a loaded machine) is slow since session 14
 @pytest.mark.parametrize("name,scheme,cells", [("counter_slope", "nt", 16), ("drag_thin_margins", "nt", 16),
-                                               ("counter_slope+isotropic", "kt", 400)])
+                                               pytest.param("counter_slope+isotropic", "kt", 400,
+                                                            marks=pytest.mark.slow)])
 def test_eulerian_stopping_criterion_keeps_window_and_output_independence(name, scheme, cells):
     """The stopping criterion (eulerian._kernels._end_game; stress_findings.md F7 for NT, F24 for KT)
     ends these runs: it stops a creep (a volume it reports) of a deposit that static friction holds

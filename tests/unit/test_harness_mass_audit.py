@@ -49,7 +49,9 @@ def test_face_velocities_use_wet_points_and_hold_beyond():
     assert np.all(ma.face_velocities(x, 0 * h, u, faces, 1e-3) == 0.0)
 
 
-@pytest.mark.parametrize("a, b", [(0.3, 0.0), (0.3, 0.4), (0.6, -0.25)])
+# (0.3, 0.4) and (0.6, -0.25) take 11-29 s on a loaded 2-core machine (speeds up to 2.3): slow since session 14
+@pytest.mark.parametrize("a, b", [(0.3, 0.0), pytest.param(0.3, 0.4, marks=pytest.mark.slow),
+                                  pytest.param(0.6, -0.25, marks=pytest.mark.slow)])
 def test_advect_converges_to_the_exact_linear_advection(a, b):
     """u = a + b xi: characteristics are exponentials, h is carried with the factor e^{-bt}."""
     T = 2.0
@@ -92,6 +94,7 @@ def _exact_cap_result(n_points, times):
     return scene, res
 
 
+@pytest.mark.slow  # 27 s on a loaded 2-core machine (session 14); test_audit_sees_... stays in the default set
 def test_audit_of_the_exact_cap_is_small_and_shrinks_with_the_audit_grid():
     times = np.linspace(0.0, 3.0, 31)
     scene, res = _exact_cap_result(400, times)

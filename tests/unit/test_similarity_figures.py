@@ -9,7 +9,9 @@ import pytest
 from comparisons import similarity as figs
 
 
-@pytest.mark.parametrize("number,name", [(7, "fig7_similarity_arc.png"), (8, "fig8_phase_orbits.png")])
+# figure 8 (17 s on a loaded machine) is slow since session 14; figure 7 keeps the rendering in the default set
+@pytest.mark.parametrize("number,name", [(7, "fig7_similarity_arc.png"),
+                                         pytest.param(8, "fig8_phase_orbits.png", marks=pytest.mark.slow)])
 def test_figures_render(tmp_path, capsys, number, name):
     out = tmp_path / "figs"
     assert figs.main(["--figure", str(number), "--out", str(out)]) == 0
