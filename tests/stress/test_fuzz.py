@@ -877,11 +877,16 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "difference of h alternates over 7 cells at 16 cells; 2 / 2 / 7 / 5 / 2 / 6 / 7 / 3 / 2 / 2 / 2 / 2 / 2 at 8 / "
         "12 / 16-24 / 32 / 48 cells (failing at 16, 19, 20); the paper form 2 at 8-48; NT and KT pass at 16-24"),
     ("lagrangian-dissipative", "plane-profile-slow-spread"): (
-        "session 13 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
-        "--seed 1512` after 498 runs): a profile release (h 0.5 at the rear to 0.25, eps 1, isotropic, drag 0.002) "
-        "on a 5 deg plane with delta 4.5 (just below the slope: a slow start): at t = 8.04 the second difference of "
-        "h alternates over 6 cells at 16 cells; it fails at 16 and 17 of 16-24; with friction_form='dual' (the "
-        "default before session 13) at 16-19 and 22-24; the paper form at 16, 17, 19-24; NT and KT pass at 16-24"),
+        "session 13 (lead, open, diagnosed in session 14 below; found by `python -m tests.stress.campaign "
+        "lagrangian-dissipative --seed 1512` after 498 runs): a profile release (h 0.5 at the rear to 0.25, eps 1, "
+        "isotropic, drag 0.002) on a 5 deg plane with delta 4.5 (just below the slope: a slow start): at t = 8.04 the "
+        "second difference of h alternates over 6 cells at 16 cells; it fails at 16 and 17 of 16-24; with "
+        "friction_form='dual' (the default before session 13) at 16-19 and 22-24; the paper form at 16, 17, 19-24; NT "
+        "and KT pass at 16-24. Session 14 (lag15, diagnosed, stress_findings.md F36 session-14 addendum): the "
+        "stagnation point becomes a held region in the fine runs (t ~ 2.9, both sides within their static range), but "
+        "the dual friction's mean kinetic friction has no stopping rule, so at 16 cells boundary 4 creeps through 0 "
+        "where the fine runs hold it; cell 4 keeps a bump, which the released reading then over-drains; a gate to the "
+        "node reading there passes it at 16-24 but breaks plane-cap-held-between-movers at 16 (not taken)"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
