@@ -111,7 +111,8 @@ __all__ = [
     "ON", "OFF", "TERM_CONSTANTS", "term", "plain_term", "curvature_term", "plain_curvature",
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL", "K_DUAL_UPDATE",
     "K_DUAL_SMOOTH", "smoothed_strain_rates_np",
-    "FRICTION_NODE", "FRICTION_DUAL", "FRICTION_PARTLY_HELD", "FRICTION_RELEASED", "NO_SIGN_CHANGE",
+    "FRICTION_NODE", "FRICTION_DUAL", "FRICTION_PARTLY_HELD", "FRICTION_RELEASED", "FRICTION_SWEPT",
+    "NO_SIGN_CHANGE", "swept_friction_sign_np",
     "dual_friction_sign_np", "release_edge_np", "face_thickness_np", "MOVE_BITS", "RELEASED_BEHIND", "RELEASED_AHEAD",
     "update_release_flags", "update_release_flags_np", "released_from_held_np",
     "nodal_masses_np",
@@ -151,6 +152,7 @@ FRICTION_NODE = 0.0
 FRICTION_DUAL = 1.0
 FRICTION_PARTLY_HELD = 2.0
 FRICTION_RELEASED = 3.0
+FRICTION_SWEPT = 4.0
 #: :func:`dual_friction_sign_np`'s value where u does not change sign inside the dual cell (Coulomb's rule)
 NO_SIGN_CHANGE = 2.0
 
@@ -582,6 +584,118 @@ def dual_friction_sign_np(u, mass, v_stop=0.0):
     return out
 
 
+
+@njit(cache=True, inline="always")
+def _clip_integral(y):
+    """``G(y) = int_0^y clip(s, -1, 1) ds``: ``y^2 / 2`` for ``|y| <= 1``, ``|y| - 1 / 2`` beyond."""
+    ay = abs(y)
+    return 0.5 * y * y if ay <= 1.0 else ay - 0.5
+
+
+@njit(cache=True, inline="always")
+def _swept_segment_sign(p, q, d):
+    """The mean of sgn(u) over a segment on which u is linear from ``p`` to ``q``, and over the step, in which
+    the segment's velocities all change by ``tau d`` (tau from 0 to 1): the mean of sgn over the segment at one
+    time is ``clip((p + q) / |p - q|, -1, 1)`` (sgn(p) where ``p == q``), linear in the shift, so its mean over
+    the step is ``|p - q| (G(y_1) - G(y_0)) / (2 d)`` with ``y = (p + q + 2 tau d) / |p - q|``
+    (:func:`_clip_integral`); for a point (``p == q``) ``(|p + d| - |p|) / d``, the exact update's share of time
+    moving forwards less that moving backwards."""
+    ln = abs(p - q)
+    if d == 0.0:
+        if ln == 0.0:
+            return 1.0 if p > 0.0 else (-1.0 if p < 0.0 else 0.0)
+        return min(max((p + q) / ln, -1.0), 1.0)
+    if ln == 0.0:
+        return (abs(p + d) - abs(p)) / d
+    y0 = (p + q) / ln
+    y1 = (p + q + 2.0 * d) / ln
+    return ln * (_clip_integral(y1) - _clip_integral(y0)) / (2.0 * d)
+
+
+@njit(cache=True, inline="always")
+def _swept_sign(u, mass, j, n, d):
+    """The mean of sgn(u) over boundary j's dual cell and over the step, the dual cell's velocities all
+    changing by ``tau d`` over it (tau from 0 to 1): the halves of :func:`_dual_friction_sign` (u linear from
+    ``u_j`` to the half-cell's centre, the halves in the margin cells moving with the boundary) with the
+    weights of the lumped mass, each averaged by :func:`_swept_segment_sign`."""
+    uj = u[j]
+    ql = 0.5 * (u[j - 1] + uj) if j >= 2 else uj
+    qr = 0.5 * (uj + u[j + 1]) if j <= n - 2 else uj
+    wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
+    wr = 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j]
+    return (wl * _swept_segment_sign(uj, ql, d) + wr * _swept_segment_sign(uj, qr, d)) / (wl + wr)
+
+
+#: bisection steps of :func:`_swept_friction_sign` (the bracket shrinks to 2^-SWEPT_ITERATIONS of 2 dtau R)
+SWEPT_ITERATIONS = 48
+
+
+@njit(cache=True)
+def _swept_friction_sign(u, mass, j, n, a0, rj, dtau):
+    """``FRICTION_SWEPT`` at interior boundary j: where the drive without friction ``a0`` exceeds the friction
+    ``rj`` (the dual cell is not held) and u changes sign in the dual cell within the update of length ``dtau``,
+    the mean of sgn(u) over the dual cell and over the update, ``s`` of :func:`_swept_sign` with the dual cell's
+    change ``d = dtau (a0 - rj s)`` (its own update: the fixed point, by bisection on d in
+    ``dtau (a0 -/+ rj)``; ``d - dtau (a0 - rj s(d))`` increases with d); ``NO_SIGN_CHANGE`` elsewhere (where u
+    keeps one sign over the dual cell through the update, ``|s| == 1``, or ``dtau == 0``)."""
+    if not (dtau > 0.0 and abs(a0) > rj and rj > 0.0):
+        return NO_SIGN_CHANGE
+    lo = dtau * (a0 - rj)
+    hi = dtau * (a0 + rj)
+    for _ in range(SWEPT_ITERATIONS):
+        mid = 0.5 * (lo + hi)
+        if mid - dtau * (a0 - rj * _swept_sign(u, mass, j, n, mid)) > 0.0:
+            hi = mid
+        else:
+            lo = mid
+    d = 0.5 * (lo + hi)
+    s = _swept_sign(u, mass, j, n, d)
+    if abs(s) >= 1.0:
+        return NO_SIGN_CHANGE
+    return s
+
+
+def swept_friction_sign_np(u, mass, a0, r, dtau):
+    """Twin of ``_swept_friction_sign`` at every boundary (``NO_SIGN_CHANGE`` at the margins and where it does
+    not apply): the fixed point ``d = dtau (a0_j - r_j s(d))`` by bisection, s the mean of sgn(u) over the dual
+    cell (its halves u linear from ``u_j`` to the centre, the margin cells' halves moving with the boundary) and
+    over the update, the dual cell shifted by ``tau d``."""
+    u = np.asarray(u, dtype=float)
+    n = u.size - 1
+    out = np.full(n + 1, NO_SIGN_CHANGE)
+
+    def seg(p, q, d):
+        ln = abs(p - q)
+        if d == 0.0:
+            return float(np.sign(p)) if ln == 0.0 else float(np.clip((p + q) / ln, -1.0, 1.0))
+        if ln == 0.0:
+            return (abs(p + d) - abs(p)) / d
+        g = lambda y: 0.5 * y * y if abs(y) <= 1.0 else abs(y) - 0.5  # noqa: E731
+        return ln * (g((p + q + 2.0 * d) / ln) - g((p + q) / ln)) / (2.0 * d)
+
+    def mean(j, d):
+        ql = 0.5 * (u[j - 1] + u[j]) if j >= 2 else u[j]
+        qr = 0.5 * (u[j] + u[j + 1]) if j <= n - 2 else u[j]
+        wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
+        wr = 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j]
+        return (wl * seg(u[j], ql, d) + wr * seg(u[j], qr, d)) / (wl + wr)
+
+    for j in range(1, n):
+        if not (dtau > 0.0 and abs(a0[j]) > r[j] and r[j] > 0.0):
+            continue
+        lo, hi = dtau * (a0[j] - r[j]), dtau * (a0[j] + r[j])
+        for _ in range(SWEPT_ITERATIONS):
+            mid = 0.5 * (lo + hi)
+            if mid - dtau * (a0[j] - r[j] * mean(j, mid)) > 0.0:
+                hi = mid
+            else:
+                lo = mid
+        s = mean(j, 0.5 * (lo + hi))
+        if abs(s) < 1.0:
+            out[j] = s
+    return out
+
+
 @njit(cache=True, inline="always")
 def _release_edge(u, j, n):
     """``FRICTION_PARTLY_HELD``: is interior boundary j (2 <= j <= n - 2) at a release edge? -1 where its
@@ -836,14 +950,21 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
             lk = (_interp_sorted(curvature[0], curvature[2], hi)
                   - _interp_sorted(curvature[0], curvature[2], lo)) / (hi - lo)
         rj = _basal_resistance(u[j], zeta, lk, mu)
-        if ff != FRICTION_NODE and 0 < j < n:
+        sw = NO_SIGN_CHANGE
+        if ff == FRICTION_SWEPT and 0 < j < n:
+            # the dual cell's mean kinetic friction over the update, where it is not held (see the docstring)
+            sw = _swept_friction_sign(u, mass, j, n, aj, rj, dt_prev)
+            if sw != NO_SIGN_CHANGE:
+                aj -= rj * sw
+                rj = 0.0
+        if ff != FRICTION_NODE and 0 < j < n and sw == NO_SIGN_CHANGE:
             sj = _dual_friction_sign(u, mass, j, n, dt_prev * rj)
             if sj != NO_SIGN_CHANGE:  # u changes sign inside the dual cell: its mean kinetic friction
                 aj -= rj * sj
                 rj = 0.0
-            elif (ff == FRICTION_PARTLY_HELD or ff == FRICTION_RELEASED) and p_on:
+            elif (ff == FRICTION_PARTLY_HELD or ff == FRICTION_RELEASED or ff == FRICTION_SWEPT) and p_on:
                 side = _release_edge(u, j, n)
-                if side != 0 and ff == FRICTION_RELEASED and not _released_from_held(u, moved, j, side):
+                if side != 0 and ff != FRICTION_PARTLY_HELD and not _released_from_held(u, moved, j, side):
                     side = 0  # a stopping edge: the held region grows towards the mover
                 if side != 0:  # a release edge: the dual cell's held half in static balance (see the docstring)
                     hf = _face_thickness(xi, h, j, side)
@@ -981,13 +1102,20 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
     r = _v_basal(u, zeta, lk, mu)
     ff = coulomb[1] if coulomb is not None else variable[2]
     if ff != FRICTION_NODE:
+        sw = np.full(n + 1, NO_SIGN_CHANGE)
+        if ff == FRICTION_SWEPT:
+            sw = swept_friction_sign_np(u, mass, a, r, dt_prev)
+            swept = sw != NO_SIGN_CHANGE
+            a = np.where(swept, a - r * sw, a)
+            r = np.where(swept, 0.0, r)
         s = dual_friction_sign_np(u, mass, dt_prev * r)
-        dual = s != NO_SIGN_CHANGE
+        s = np.where(sw != NO_SIGN_CHANGE, NO_SIGN_CHANGE, s)
+        dual = (s != NO_SIGN_CHANGE) | (sw != NO_SIGN_CHANGE)
         a = np.where(dual, a - r * s, a)
         r = np.where(dual, 0.0, r)
         if ff == FRICTION_PARTLY_HELD and pressure is not None:
             a, r = _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual)
-        elif ff == FRICTION_RELEASED and pressure is not None:
+        elif ff in (FRICTION_RELEASED, FRICTION_SWEPT) and pressure is not None:
             a, r = _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual, moved)
     if drag is not None:
         hn = np.empty(n + 1)
@@ -1300,7 +1428,7 @@ def advance(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_at_
     t = fstate[F_T]
     dt_prev = fstate[F_DT_PREV]
     n = xi.size - 1
-    ff_released = (variable[2] if _on(variable) else coulomb[1]) == FRICTION_RELEASED
+    ff_released = (variable[2] if _on(variable) else coulomb[1]) >= FRICTION_RELEASED  # RELEASED or SWEPT
     for _ in range(max_steps):
         if t >= t_target:
             fstate[F_T] = t
@@ -1467,7 +1595,7 @@ def advance_np(xi, u, mass, h, moved, fstate, istate, t_target, max_steps, stop_
             fstate[F_T] = t
             istate[I_WHERE] = int(np.argmin(ok))
             return NONFINITE
-        if (plain_term(variable, "variable") or plain_term(coulomb, "coulomb"))[-1] == FRICTION_RELEASED:
+        if (plain_term(variable, "variable") or plain_term(coulomb, "coulomb"))[-1] >= FRICTION_RELEASED:
             moved[:] = update_release_flags_np(u, unew, moved)
         nzu = unew != 0.0
         drop = False

@@ -571,9 +571,9 @@ K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_update", "dissipative_h
 SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 1.0, "dissipative_h2": 0.0}
 #: the friction forms and their kernel codes (Friction of the dual cell)
 FRICTION_FORMS = {"node": K.FRICTION_NODE, "dual": K.FRICTION_DUAL, "partly_held": K.FRICTION_PARTLY_HELD,
-                  "released": K.FRICTION_RELEASED}
+                  "released": K.FRICTION_RELEASED, "swept": K.FRICTION_SWEPT}
 #: the friction form of each viscosity form when ``friction_form`` is None (Friction of the dual cell)
-FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "released", "dissipative_h2": "node"}
+FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "swept", "dissipative_h2": "node"}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 
@@ -663,7 +663,7 @@ class Options:
             object.__setattr__(self, "friction_form", FRICTION_FORM_DEFAULTS[self.viscosity_form])
         if self.friction_form not in FRICTION_FORMS:
             raise _option_error("friction_form",
-                                f"must be 'node', 'dual', 'partly_held' or 'released', got {self.friction_form!r}")
+                                f"must be 'node', 'dual', 'partly_held', 'released' or 'swept', got {self.friction_form!r}")
         if self.top not in ("wall", "open"):
             raise _option_error("top", f"must be 'wall' or 'open', got {self.top!r}")
 
