@@ -626,6 +626,12 @@ def _swept_sign(u, mass, j, n, d):
     return (wl * _swept_segment_sign(uj, ql, d) + wr * _swept_segment_sign(uj, qr, d)) / (wl + wr)
 
 
+@njit(cache=True, inline="always")
+def uj_crosses(uj, d):
+    """Does a boundary moving at ``uj`` reverse within an update that changes its velocity by ``d``?"""
+    return uj != 0.0 and uj * (uj + d) < 0.0
+
+
 #: bisection steps of :func:`_swept_friction_sign` (the bracket shrinks to 2^-SWEPT_ITERATIONS of 2 dtau R)
 SWEPT_ITERATIONS = 48
 
@@ -649,6 +655,8 @@ def _swept_friction_sign(u, mass, j, n, a0, rj, dtau):
         else:
             lo = mid
     d = 0.5 * (lo + hi)
+    if not (uj_crosses(u[j], d)):
+        return NO_SIGN_CHANGE
     s = _swept_sign(u, mass, j, n, d)
     if abs(s) >= 1.0:
         return NO_SIGN_CHANGE
@@ -690,7 +698,10 @@ def swept_friction_sign_np(u, mass, a0, r, dtau):
                 hi = mid
             else:
                 lo = mid
-        s = mean(j, 0.5 * (lo + hi))
+        d = 0.5 * (lo + hi)
+        if not (u[j] != 0.0 and u[j] * (u[j] + d) < 0.0):
+            continue
+        s = mean(j, d)
         if abs(s) < 1.0:
             out[j] = s
     return out
