@@ -632,6 +632,19 @@ def uj_crosses(uj, d):
     return uj != 0.0 and uj * (uj + d) < 0.0
 
 
+@njit(cache=True, inline="always")
+def _sweeps_half_cells(u, j, n, d):
+    """Does an update that changes u by ``d`` sweep the velocity span of each interior half-cell of boundary j's
+    dual cell, ``|d| >= |u_k - u_j| / 2`` (k = j -/+ 1; the margin cells' halves move with the boundary): the
+    sign change crosses the dual cell within the update rather than moving through it in several?"""
+    ad = abs(d)
+    if j >= 2 and ad < 0.5 * abs(u[j - 1] - u[j]):
+        return False
+    if j <= n - 2 and ad < 0.5 * abs(u[j + 1] - u[j]):
+        return False
+    return True
+
+
 #: bisection steps of :func:`_swept_friction_sign` (the bracket shrinks to 2^-SWEPT_ITERATIONS of 2 dtau R)
 SWEPT_ITERATIONS = 48
 
@@ -655,7 +668,7 @@ def _swept_friction_sign(u, mass, j, n, a0, rj, dtau):
         else:
             lo = mid
     d = 0.5 * (lo + hi)
-    if not (uj_crosses(u[j], d)):
+    if not (uj_crosses(u[j], d) and _sweeps_half_cells(u, j, n, d)):
         return NO_SIGN_CHANGE
     s = _swept_sign(u, mass, j, n, d)
     if abs(s) >= 1.0:
@@ -700,6 +713,8 @@ def swept_friction_sign_np(u, mass, a0, r, dtau):
                 lo = mid
         d = 0.5 * (lo + hi)
         if not (u[j] != 0.0 and u[j] * (u[j] + d) < 0.0):
+            continue
+        if (j >= 2 and abs(d) < 0.5 * abs(u[j - 1] - u[j])) or (j <= n - 2 and abs(d) < 0.5 * abs(u[j + 1] - u[j])):
             continue
         s = mean(j, d)
         if abs(s) < 1.0:

@@ -869,13 +869,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "the 29 deg plane: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 5 / 6 / 6 / 5 / "
         "5 / 5 / 4 / 4 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone); the paper form "
         "4 / 5 / 5 (at each of 16-24) / 4 / 3; NT and KT pass at 16-24"),
-    ("lagrangian-dissipative", "profile-box-climb-reversal-wiggle"): (
-        "session 13 (lag14, open, the family of profile-box-reversal-dual-wiggle, not diagnosed further; found by "
-        "`python -m tests.stress.campaign lagrangian-dissipative --seed 1402` after 679 runs; friction_form 'dual', "
-        "main's default, and 'partly_held' give the same figures): a box (eps 0.1, active-passive, delta 2.125, phi "
-        "17) down a 26 deg slope onto a -14 deg counter-slope, where it climbs and reverses: at t = 10.08 the second "
-        "difference of h alternates over 7 cells at 16 cells; 2 / 2 / 7 / 5 / 2 / 6 / 7 / 3 / 2 / 2 / 2 / 2 / 2 at 8 / "
-        "12 / 16-24 / 32 / 48 cells (failing at 16, 19, 20); the paper form 2 at 8-48; NT and KT pass at 16-24"),
     ("lagrangian-dissipative", "plane-profile-slow-spread"): (
         "session 13 (lead, open, diagnosed in session 14 below; found by `python -m tests.stress.campaign "
         "lagrangian-dissipative --seed 1512` after 498 runs): a profile release (h 0.5 at the rear to 0.25, eps 1, "
@@ -891,21 +884,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
         "the second difference of h alternates over 7 cells (t = 9.72, 9.12)"),
-    ("lagrangian-dissipative", "profile-box-reversal-dual-wiggle-18"): (
-        "at 18 cells since the dissipative form's c_q = 1.0 (lag13, session 12), which passes it at 16 and 17 but "
-        "not at 18 and 20: 2 / 2 / 3 / 3 / 7 / 2 / 9 / 5 / 2 / 5 / 4 / 5 / 2 at 8 / 12 / 16-24 / 32 / 48 cells. "
-        "session 12 (lead, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
-        "--seed 1370` after 1161 runs): the dissipative Lagrangian form, a box (eps 0.3, active-passive, delta 8, "
-        "variable friction 4 deg at the front and 0 at the rear) down a 33 deg slope onto a -14 deg counter-slope "
-        "(past the bed's end at xi = 7, along the Lagrangian's straight continuation): the pile climbs and "
-        "reverses, and as the point where u changes sign sweeps back through it h alternates over 7 cells at "
-        "t = 10.08 at 16 cells; 2 / 2 / 7 / 3 / 7 / 2 / 5 / 5 / 3 / 5 / 3 / 5 / 2 at 8 / 12 / 16-24 / 32 / 48 cells "
-        "(failing at 16 and 18). The pattern forms at once between t = 9.84 and 10.08, while the sign change "
-        "sweeps the front five boundaries (one of them at u = 0 exactly at t = 9.96), and it depends on the step "
-        "sequence (outputs every 0.06 instead of 0.12 give none). The dual friction does it: with "
-        "friction_form='node' the form passes at 8-48 "
-        "(alternation 2 everywhere); k_form='dual' and 'partly_held' the same as the default, without the shock "
-        "viscosity 17 fails (7). The paper form, NT and KT pass at 8-48"),
     ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle-20"): (
         "session 11 (lead, open; at 20 cells since session 12, where c_q = 1.0 still fails: 3 / 4 / 3 / 3 / 3 / 6 / 6 "
         "/ 6 / 2 / 4 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells, passing at its own 17; found by `python -m "
@@ -1177,8 +1155,9 @@ def test_dual_friction_releases_the_stagnation_point():
     res = solve(scene, 12, t_end=T_FUZZ, viscosity_form="dissipative", friction_form="node")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     # session 13: the dissipative default is "released" ("dual" and the partly held dual cell where the held
-    # region shrinks), test_released_dual_cell_default
-    assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "released"
+    # region shrinks), test_released_dual_cell_default; session 14: "swept" ("released" and, where a boundary
+    # reverses within the update, the dual cell's friction over the update), test_swept_friction_reversal
+    assert solve(scene, 8, t_end=0.5, viscosity_form="dissipative").info["friction_form"] == "swept"
 
 
 def test_dual_friction_closes_paper_form_stretch_wiggle():
@@ -1257,8 +1236,9 @@ def test_released_dual_cell_default():
     2 4 0 0 (partly_held 4 6 6 5 7 5 6 6 6 8 7 6 3)."""
     dissipative = {"viscosity_form": "dissipative"}
     solve = _solve("lagrangian")
+    # session 14: the default is "swept", which is "released" but where a boundary reverses within the update
     assert solve(sh.scene_from_dict(PARTLY_HELD_BOX, source="<fuzz>"), 8, t_end=0.5,
-                 **dissipative).info["friction_form"] == "released"
+                 **dissipative).info["friction_form"] == "swept"
 
     def alternation(data, cells, **options):
         res = solve(sh.scene_from_dict(data, source="<fuzz>"), cells, t_end=T_FUZZ, **dissipative, **options)
@@ -1276,6 +1256,33 @@ def test_released_dual_cell_default():
         fuzz_one("lagrangian", PARTLY_HELD_BOX, cells, dissipative, energy=True)
         fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, cells, dissipative, energy=True)
     assert alternation(PARTLY_HELD_BOX, 16, friction_form="partly_held") > OSC_ALTERNATION
+
+
+def test_swept_friction_reversal():
+    """F34 session-14 addendum (stress_findings.md, helper lagr15): ``friction_form="swept"``, the dissipative
+    default since session 14. A pile that climbs a counter-slope and reverses decelerates nearly as a block
+    (drive ~ -0.24, R ~ 0.03-0.05, du ~ 0.015 per cell at 18 cells) with the step at the output spacing (0.12),
+    so the sign change of u crosses about two boundaries per update, and each boundary it crosses took a
+    friction impulse wrong by up to 2 R dt (the stopping rule's resistance of the final direction over the whole
+    update, or a stop at 0; the dual cell's mean sign of the start held for the whole update) by the phase of
+    the crossing in the step: h alternated over 7-9 cells. ``"swept"`` gives such a boundary (drive beyond R,
+    reversing within the update) the mean of sgn(u) over its dual cell and over the update. Asserted: every
+    invariant on both reversal scenes at 16-24 cells (the cure), and ``"released"`` (the session-13 default)
+    failing them at 18 and 16 cells (the control). Measured, alternation at 8 / 12 / 16-24 / 32 / 48 cells,
+    released -> swept: reversal-dual-wiggle 2 2 3 3 7 2 9 5 2 5 4 5 2 -> 2 at every one; climb-reversal-wiggle
+    2 2 7 5 2 6 7 3 2 2 2 2 2 -> 2 at every one."""
+    dissipative = {"viscosity_form": "dissipative"}
+    solve = _solve("lagrangian")
+
+    def alternation(data, cells, **options):
+        res = solve(sh.scene_from_dict(data, source="<fuzz>"), cells, t_end=T_FUZZ, **dissipative, **options)
+        return max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h))
+
+    for case, control in (("profile-box-reversal-dual-wiggle", 18), ("profile-box-climb-reversal-wiggle", 16)):
+        data = REGRESSIONS[case][0]
+        for cells in range(16, 25):
+            fuzz_one("lagrangian", data, cells, dissipative, energy=True)
+        assert alternation(data, control, friction_form="released") > OSC_ALTERNATION, case
 
 
 @pytest.mark.parametrize("cells", [18, 48, 96, 192])

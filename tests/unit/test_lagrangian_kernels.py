@@ -68,6 +68,8 @@ CASES = [
     ("pluss87", None, "explicit", "dissipative", "energy", "dual_update", 1.0, "released"),  # F36, session 13
     ("fig8", None, "implicit", "dissipative", "paper", "dual", 0.5, "released"),
     ("cap_plane", None, "explicit", "paper", "paper", "node", 0.0, "released"),
+    ("pluss87", None, "explicit", "dissipative", "energy", "dual_update", 1.0, "swept"),  # session 14 (lagr15)
+    ("fig8", None, "implicit", "dissipative", "paper", "dual", 0.5, "swept"),
 ]
 # (name, changes, viscosity, form, pressure, k_form, shock_viscosity, friction_form)
 CASES = [c + ("paper", "paper", "node", 0.0, "node")[len(c) - 3:] for c in CASES]
@@ -78,7 +80,7 @@ def _ids(c):
             + ("-energy-pressure" if c[4] == "energy" else "") + ("-dual-k" if c[5] == "dual" else "")
             + ("-dual-update-k" if c[5] == "dual_update" else "") + ("-dual-smooth-k" if c[5] == "dual_smooth" else "")
             + (f"-shock{c[6]:g}" if c[6] else "") + ("-dual-friction" if c[7] == "dual" else "")
-            + ("-partly-held" if c[7] == "partly_held" else ""))
+            + ("-partly-held" if c[7] == "partly_held" else "") + ("-swept" if c[7] == "swept" else ""))
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -1113,10 +1115,11 @@ def test_dual_friction_through_node_forces():
 
 
 def test_friction_form_defaults_by_viscosity_form_and_info():
-    """``friction_form=None`` takes the viscosity form's: ``"released"`` for ``"dissipative"`` (session 13), ``"node"`` for the
+    """``friction_form=None`` takes the viscosity form's: ``"swept"`` for ``"dissipative"`` (session 14; ``"released"``
+    in session 13), ``"node"`` for the
     paper's scheme and ``"dissipative_h2"``; the terms carry it and ``info["friction_form"]`` records it."""
     import lagrangian
-    assert mm.FRICTION_FORM_DEFAULTS == {"paper": "node", "dissipative": "released", "dissipative_h2": "node"}
+    assert mm.FRICTION_FORM_DEFAULTS == {"paper": "node", "dissipative": "swept", "dissipative_h2": "node"}
     scene = sh.load_scene("cap_plane")
     fig8 = sh.load_scene("fig8")
     for form, ff in mm.FRICTION_FORM_DEFAULTS.items():
@@ -1453,7 +1456,7 @@ def test_advance_twin_with_the_release_flags():
     positions and ``moved`` with its RELEASED bits, to t = 6 (13 steps); the reading is taken at some of them."""
     from tests.stress.test_fuzz import REGRESSIONS
     scene = sh.scene_from_dict(REGRESSIONS["plane-cap-rear-rest-chain"][0], source="<test>")
-    terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative"))
+    terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative", friction_form="released"))
     assert terms.coulomb[1] == K.FRICTION_RELEASED
     xi, mass, h, u = mm.initial_mesh(scene, 16)
     moved = np.zeros(xi.size, np.int8)
@@ -1478,3 +1481,129 @@ def test_advance_twin_with_the_release_flags():
     np.testing.assert_array_equal(m1, m2)
     # the reading was taken: "dual" from the same state ends elsewhere (and sets no RELEASED bit)
     assert np.max(np.abs(u3 - u1)) > 1e-3 and not np.any(m3 & ~K.MOVE_BITS & ~moved)
+
+
+# ---------------------------------------------------------------------------------------------------
+# friction_form="swept" (session 14, lagr15; stress_findings.md F34 session-14 addendum)
+def test_swept_segment_sign_is_the_space_time_mean_of_sgn():
+    """The mean of sgn(u) over a segment, u linear from p to q, and over an update that shifts it by tau d
+    (tau in [0, 1]), against a brute-force mean on a fine space-time grid; d = 0 is the spatial mean
+    ``clip((p + q) / |p - q|, -1, 1)``, a point (p == q) the share of time moving forwards less backwards."""
+    rng = np.random.default_rng(14)
+    x = (np.arange(400) + 0.5) / 400
+    for _ in range(200):
+        p, q, d = rng.standard_normal(3) * (1.0, 1.0, 1.5)
+        uu = (1.0 - x)[:, None] * p + x[:, None] * q + x[None, :] * d
+        assert K._swept_segment_sign(p, q, d) == pytest.approx(np.mean(np.sign(uu)), abs=4e-3)
+        assert K._swept_segment_sign(p, q, 0.0) == pytest.approx(np.clip((p + q) / abs(p - q), -1, 1), rel=1e-14)
+        assert K._swept_segment_sign(p, p, d) == pytest.approx(np.mean(np.sign(p + x * d)), abs=4e-3)
+    assert K._swept_segment_sign(0.3, 0.1, 0.0) == 1.0 and K._swept_segment_sign(-0.3, -0.1, 0.1) == -1.0
+    assert K._swept_segment_sign(0.2, 0.2, -0.6) == pytest.approx(1.0 / 3.0 - 2.0 / 3.0, rel=1e-14)
+
+
+def test_swept_friction_sign_twin_and_rule():
+    """``FRICTION_SWEPT``: kernel against twin on random states; it acts only where the drive without friction
+    exceeds R and the boundary reverses within the update, and there the update ``u + dtau (a0 - R s)`` is the
+    fixed point of its own sweep. For a boundary whose dual cell is two margin halves (2 cells: a point) it is
+    ``coulomb_update_exact`` (the exact reversal); where the boundary does not reverse, NO_SIGN_CHANGE."""
+    from savage_hutter import physics
+    rng = np.random.default_rng(15)
+    hits = 0
+    for _ in range(400):
+        n = int(rng.integers(2, 10))
+        u = rng.standard_normal(n + 1) * 0.05
+        mass = rng.uniform(0.2, 1.0, n)
+        a0 = rng.standard_normal(n + 1) * 0.3
+        r = rng.uniform(0.0, 0.2, n + 1)
+        dtau = float(rng.uniform(0.0, 0.3))
+        s2 = K.swept_friction_sign_np(u, mass, a0, r, dtau)
+        for j in range(1, n):
+            s1 = K._swept_friction_sign(u, mass, j, n, a0[j], r[j], dtau)
+            assert s1 == pytest.approx(s2[j], rel=1e-12, abs=1e-14)
+            if s1 != K.NO_SIGN_CHANGE:
+                hits += 1
+                assert abs(a0[j]) > r[j] and -1.0 < s1 < 1.0
+                d = dtau * (a0[j] - r[j] * s1)
+                assert u[j] * (u[j] + d) < 0.0  # it reverses within the update
+                assert K._swept_sign(u, mass, j, n, d) == pytest.approx(s1, abs=1e-9)  # the fixed point
+        assert s2[0] == s2[n] == K.NO_SIGN_CHANGE
+    assert hits > 50
+    # a point: the exact reversal of the stopping rule
+    mass = np.array([0.5, 0.5])
+    for uj, a0, r, dtau in ((0.02, -0.3, 0.05, 0.12), (-0.01, 0.2, 0.1, 0.2), (0.001, -1.0, 0.5, 0.01)):
+        s = K._swept_friction_sign(np.array([uj, uj, uj]), mass, 1, 2, a0, r, dtau)
+        assert s != K.NO_SIGN_CHANGE
+        assert uj + dtau * (a0 - r * s) == pytest.approx(physics.coulomb_update_exact(uj, a0, r, dtau), rel=1e-10)
+        assert physics.coulomb_update(uj, a0, r, dtau) != pytest.approx(physics.coulomb_update_exact(uj, a0, r, dtau))
+    # no reversal within the update, a drive within the friction (held: the stopping rule), no step
+    for uj, a0, r, dtau in ((0.2, -0.3, 0.05, 0.12), (0.02, -0.04, 0.05, 0.12), (0.02, -0.3, 0.05, 0.0),
+                            (0.0, -0.3, 0.05, 0.12)):
+        assert K._swept_friction_sign(np.array([uj, uj, uj]), mass, 1, 2, a0, r, dtau) == K.NO_SIGN_CHANGE
+
+
+def _reversal_state(cells=18, t=9.72):
+    """The state of ``profile-box-reversal-dual-wiggle`` at t (dissipative, default friction), where the sign
+    change of u sweeps through the pile; returns (terms, xi, u, mass, h, moved, fstate, istate)."""
+    from tests.stress.test_fuzz import REGRESSIONS
+    scene = sh.scene_from_dict(REGRESSIONS["profile-box-reversal-dual-wiggle"][0], source="<test>")
+    terms = mm.build_terms(scene, mm.Options(viscosity_form="dissipative"))
+    xi, mass, h, u = mm.initial_mesh(scene, cells)
+    moved = np.zeros(xi.size, np.int8)
+    fs = np.zeros(K.N_FSTATE)
+    fs[K.F_DT_MIN] = np.inf
+    ist = np.zeros(3, dtype=np.int64)
+    work = [np.empty(xi.size) for _ in range(6)]
+    for target in np.linspace(0.0, 12.0, 101):  # the fuzz's outputs: the same steps
+        if target > t + 1e-9:
+            break
+        st = K.advance(xi, u, mass, h, moved, fs, ist, target, 100000, True, 0.5, 100.0 * h.max(), *terms.bed,
+                       *terms.kernel_args(), *work)
+        assert st == K.REACHED
+    return terms, xi, u, mass, h, moved, fs, ist
+
+
+def test_swept_friction_through_node_forces_and_advance():
+    """``friction_form="swept"`` (the dissipative default since session 14) on a state of the reversal wiggle
+    (18 cells, t = 9.72): kernel against twin, node_forces and advance; the boundaries the sign change crosses
+    within the update take ``-R s`` with s the mean over the dual cell and the update (r = 0); every other
+    boundary's forces are ``"released"``'s bit for bit (the control); advance then differs from ``"released"``."""
+    terms, xi, u, mass, h, moved, fs, ist = _reversal_state()
+    assert terms.coulomb[1] == K.FRICTION_SWEPT or terms.variable[2] == K.FRICTION_SWEPT
+    assert np.any(u > 0.0) and np.any(u < 0.0)
+    dtp = fs[K.F_DT_PREV]
+    assert dtp > 0.0
+    scene_terms = {}
+    for ff in ("swept", "released"):
+        opts = mm.Options(viscosity_form="dissipative", friction_form=ff)
+        from tests.stress.test_fuzz import REGRESSIONS
+        scene = sh.scene_from_dict(REGRESSIONS["profile-box-reversal-dual-wiggle"][0], source="<test>")
+        scene_terms[ff] = mm.build_terms(scene, opts)
+    out = {}
+    for ff, tm in scene_terms.items():
+        a, r, cz = np.empty(xi.size), np.empty(xi.size), np.empty(xi.size)
+        K.node_forces(xi, u, h, mass, moved, *tm.bed, *tm.force_args(), a, r, cz, dtp)
+        a2, r2, _ = K.node_forces_np(xi, u, h, mass, moved, *tm.bed, *tm.force_args(), dtp)
+        np.testing.assert_allclose(a, a2, rtol=RTOL, atol=1e-14)
+        np.testing.assert_allclose(r, r2, rtol=RTOL, atol=1e-14)
+        out[ff] = a.copy(), r.copy()
+    (a_s, r_s), (a_r, r_r) = out["swept"], out["released"]
+    changed = (a_s != a_r) | (r_s != r_r)
+    assert 1 <= np.count_nonzero(changed) <= 3
+    assert np.all(r_s[changed] == 0.0)
+    for j in np.flatnonzero(changed):  # a boundary reversing within the update, its drive beyond R
+        assert u[j] != 0.0 and u[j] * (u[j] + dtp * a_s[j]) < 0.0
+    # advance: kernel against twin over 6 updates, and against "released"
+    ends = []
+    for impl, tm in (("numba", scene_terms["swept"]), ("numpy", scene_terms["swept"]),
+                     ("numba", scene_terms["released"])):
+        x, uu, hh, mv, f, i = xi.copy(), u.copy(), h.copy(), moved.copy(), fs.copy(), ist.copy()
+        common = (x, uu, mass, hh, mv, f, i, 10.44, 6, True, 0.5, 100.0 * h.max(), *tm.bed, *tm.kernel_args())
+        st = K.advance(*common, *(np.empty(xi.size) for _ in range(6))) if impl == "numba" else K.advance_np(*common)
+        ends.append((st, x, uu, hh, mv))
+    (s1, x1, u1, h1, m1), (s2, x2, u2, h2, m2), (s3, x3, u3, h3, m3) = ends
+    assert s1 == s2
+    np.testing.assert_allclose(x1, x2, rtol=1e-11)
+    np.testing.assert_allclose(u1, u2, rtol=1e-9, atol=1e-11)
+    np.testing.assert_allclose(h1, h2, rtol=1e-9)
+    np.testing.assert_array_equal(m1, m2)
+    assert np.max(np.abs(u3 - u1)) > 1e-3
