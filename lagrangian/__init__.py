@@ -102,7 +102,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         the pile that has come to rest, ``chute-box-held-middle-wiggle``), 0 with ``"dissipative_h2"``.
         Explicit (with its own step limit) in either viscosity mode. See :mod:`lagrangian.moving_mesh`, Shock
         viscosity (stress_findings.md F34).
-    friction_form : {None, "node", "dual", "partly_held", "released"}
+    friction_form : {None, "node", "dual", "partly_held", "released", "swept"}
         The basal (Coulomb) friction at the boundaries. ``"node"``: ``-R sgn(u_j)`` at the boundary with the
         stopping rule (the boundary's dual cell moves as one). ``"dual"``: the same wherever u has one sign
         on the boundary's dual cell; where it changes sign inside it (u linear in each interior cell), the
@@ -116,8 +116,12 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         where that drives it away (stress_findings.md F36, session-11 addendum). ``"released"``: ``"partly_held"``'s
         reading only where the held region shrinks (the mover left rest beside the held boundary, the held boundary
         came to rest from the other direction, or the mover speeds up away from it), not at a stopping edge, where
-        a deposit grows towards the mover (F36, session-13 addendum). None (the default): ``"released"`` with
-        ``"dissipative"`` (``"dual"`` in sessions 9-12), ``"node"`` otherwise (``moving_mesh.FRICTION_FORM_DEFAULTS``;
+        a deposit grows towards the mover (F36, session-13 addendum). ``"swept"``: ``"released"``, and at a
+        boundary that reverses within the update, driven beyond its friction, where the update sweeps the
+        sign change across its dual cell, the mean of the kinetic friction over the dual cell and over the
+        update (F34, session-14 addendum: a pile reversing nearly as a block on a coarse mesh). None (the
+        default): ``"swept"`` with ``"dissipative"`` (``"dual"`` in sessions 9-12, ``"released"`` in 13),
+        ``"node"`` otherwise (``moving_mesh.FRICTION_FORM_DEFAULTS``;
         the paper's scheme is unchanged). See :mod:`lagrangian.moving_mesh`, Friction of the dual cell (stress_findings.md F34,
         session-9 addendum).
     top : {"open", "wall"}

@@ -21,8 +21,9 @@ Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`; ``on`` the 
                                                      :data:`PRESSURE_ENERGY`, ``kf`` :data:`K_NODE`,
                                                      :data:`K_DUAL` or :data:`K_DUAL_UPDATE` (below)
 ``coulomb``   ``(mu, ff, on)``                       constant tan delta; ``ff`` the friction form
-                                                     :data:`FRICTION_NODE`, :data:`FRICTION_DUAL` or
-                                                     :data:`FRICTION_PARTLY_HELD`
+                                                     :data:`FRICTION_NODE`, :data:`FRICTION_DUAL`,
+                                                     :data:`FRICTION_PARTLY_HELD`,
+                                                     :data:`FRICTION_RELEASED` or :data:`FRICTION_SWEPT`
 ``variable``  ``(mu_f, mu_r, ff, on)``               Eq. (20) over the current pile; ``ff`` as above
 ``curvature`` ``(s, lam_kappa_segments, cum)``       curvature load lambda kappa u^2, lambda kappa
                                                      averaged over each boundary's dual cell
@@ -84,6 +85,11 @@ centre, the viscous and shock terms; taken only where that drives j away from th
 ``friction_form="released"``, the dissipative default since session 13, F36 session-13 addendum) is
 ``FRICTION_PARTLY_HELD`` at the release edges where the held region shrinks only (:func:`_released_from_held`,
 the RELEASED bits of ``moved`` that :func:`advance` keeps with :func:`update_release_flags`).
+:data:`FRICTION_SWEPT` (4.0, ``friction_form="swept"``, the dissipative default since session 14, F34 session-14
+addendum) is ``FRICTION_RELEASED`` and, at an interior boundary driven beyond its friction (``|a0| > R``, a0 the
+drive before the friction) that reverses within the update, where the update sweeps the velocity span of its
+interior half-cells, the mean of sgn(u) over the dual cell and over the update, ``-R s`` in the drive and no
+stopping rule (:func:`swept_friction_sign_np`; the update's length read as ``dt_prev``).
 
 The ``shock`` term (``shock_viscosity`` of :func:`lagrangian.solve`, stress_findings.md F34) is a pressure
 ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` in every cell (the margin cells too), 0 where a cell extends;
@@ -172,7 +178,7 @@ N_FSTATE = 13
 #: ``moved`` codes: 0 never moved, MOVED moved, FLOWED once faster than friction stops in one update
 MOVED = 1
 FLOWED = 2
-#: the bits of ``moved`` above MOVED | FLOWED (``friction_form="released"`` only): the boundary's neighbour
+#: the bits of ``moved`` above MOVED | FLOWED (``friction_form="released"`` and ``"swept"`` only): the boundary's neighbour
 #: behind (RELEASED_BEHIND) / ahead (RELEASED_AHEAD) is at rest, and the held region there is not growing towards
 #: the boundary: it left rest beside it, the neighbour came to rest moving away from it, or it speeds up away
 #: from the neighbour (:func:`update_release_flags`)

@@ -199,7 +199,8 @@ Choices the paper leaves open, and why:
   19-24 (next to the bore, the neighbour's compression reads an extending cell passive, and the held middle
   keeps an odd-even imprint); stress_findings.md F34 session-13 addendum.
 * **Friction of the dual cell** (``friction_form``; the default, None, is :data:`FRICTION_FORM_DEFAULTS`:
-  ``"released"`` with ``"dissipative"`` since session 13, ``"dual"`` before; ``"node"`` with the paper's scheme
+  ``"swept"`` with ``"dissipative"`` since session 14, ``"released"`` in session 13, ``"dual"`` before; ``"node"``
+  with the paper's scheme
   and ``"dissipative_h2"``). Coulomb's
   friction is a boundary's, ``-R sgn(u_j)`` with the stopping rule (``"node"``): the boundary's dual cell
   moves, and comes to rest, as one block. Where u changes sign inside the dual cell that is not so: at a
@@ -325,6 +326,35 @@ Choices the paper leaves open, and why:
   -> 3 3 4 4 6 4 4 4 4 4 3 3 2; seed 1346's box 2 2 2 2 2 2 2 2 2 2 2 0 0 -> 2 2 2 3 2 2 2 3 2 2 4 0 0
   (``"partly_held"`` 4 6 6 5 7 5 6 6 6 8 7 6 3); seed 1203's creeping cap 3 3 3 3 3 3 2 2 2 2 2 2 0 -> 2 3 3 3 2 2
   2 2 2 2 2 2 0. Every other regression scene keeps its verdicts at 16-24 cells.
+* **The dual cell's friction over the update** (``friction_form="swept"``, the default with ``"dissipative"``
+  since session 14; stress_findings.md F34 session-14 addendum). The friction forms above read the friction at
+  the start of the update and hold it for the whole update: the stopping rule's ``-R sgn`` (of the final
+  direction where the boundary reverses, or a stop at exactly 0), the dual cell's mean sign. Where a pile
+  reverses nearly as a block on a coarse mesh (it climbs a counter-slope and turns back: a drive of ~0.24
+  against R ~ 0.03-0.05, a velocity difference of ~0.015 per cell at 18 cells) with a step as long as the
+  output spacing (0.12), the sign change of u crosses about two boundaries in each update, and each boundary
+  it crosses takes an impulse wrong by up to ``2 R dt`` (~0.01, comparable to the velocity differences), by the
+  phase of its crossing within the step: the strains behind the sweep alternate and h alternates over 7-9
+  cells (``profile-box-reversal-dual-wiggle`` and ``profile-box-climb-reversal-wiggle``; ``"node"`` passes them,
+  and so does ``"released"`` with outputs every 0.06). ``"swept"`` takes, at such a boundary, the mean of
+  sgn(u) over the dual cell and over the update. The dual cell is read as ``"dual"``'s (u linear from ``u_j``
+  to each half-cell's centre, the margin cells' halves moving with the boundary) and shifted as a whole by the
+  boundary's own update ``tau d`` (tau from 0 to 1); the mean of sgn over a segment on which u is linear from
+  p to q is ``clip((p + q) / |p - q|, -1, 1)``, linear in the shift, so its mean over the update is closed
+  (:func:`lagrangian._kernels._swept_segment_sign`), and d is the fixed point ``d = dtau (a0 - R s(d))`` (a0
+  the drive without friction; by bisection: the left side less the right increases with d). For a point it is
+  the exact update through a reversal (``physics.coulomb_update_exact``, F25). dtau is read as the previous
+  step (the update's is known only after the forces). It is taken only where the drive exceeds R (a dual cell
+  that friction holds keeps static friction and the stopping rule), where the boundary moves and reverses
+  within the update, and where the update sweeps each interior half-cell's velocity span, ``|d| >= |u_k -
+  u_j| / 2`` (the sign change crosses the dual cell within the update; where it moves through it in several,
+  as next to a bore, ``"released"``'s reading is kept: without that gate ``chute-profile-held-rear-bore``
+  failed at 19 cells, a boundary between the bore and the held region that reversed). Everywhere else the forces
+  are ``"released"``'s bit for bit (:func:`lagrangian._kernels.swept_friction_sign_np`). Measured (session 14),
+  the fuzz's alternation at 8 / 12 / 16-24 / 32 / 48 cells, ``"released"`` -> ``"swept"``:
+  ``profile-box-reversal-dual-wiggle`` 2 2 3 3 7 2 9 5 2 5 4 5 2 -> 2 at every one;
+  ``profile-box-climb-reversal-wiggle`` 2 2 7 5 2 6 7 3 2 2 2 2 2 -> 2 at every one; every other regression scene
+  keeps its verdicts at 16-24 cells.
 * **Shock viscosity** (``shock_viscosity``, c_q). A bore narrower than the cells (the viscous width
   ``2 mu / [u]`` of mu = 0.02 is 0.03 where the frictionless rear of F34's ``chute-cap-rear-bore`` slides at
   [u] ~ 1.3 into the slow pile, against cells of 0.13-0.5 at 16 cells) rings: h behind it alternates. The
@@ -618,7 +648,9 @@ class Options:
         ``"partly_held"`` (``"dual"``, and at a release edge the held half of the dual cell in static balance;
         **The partly held dual cell**, an option) or ``"released"`` (the same only where the held region
         shrinks, by the order of the stops and starts beside it; **The partly held dual cell where the held
-        region shrinks**, the ``"dissipative"`` default since session 13).
+        region shrinks**, the ``"dissipative"`` default in session 13) or ``"swept"`` (``"released"``, and the
+        dual cell's friction averaged over the update where a boundary reverses within it; **The dual cell's
+        friction over the update**, the ``"dissipative"`` default since session 14).
         None: the viscosity form's default, :data:`FRICTION_FORM_DEFAULTS` (the attribute then holds it).
     top : str
         ``"open"`` (the default: the mesh runs on above the bed's top along its straight continuation) or
