@@ -592,138 +592,180 @@ def dual_friction_sign_np(u, mass, v_stop=0.0):
 
 
 @njit(cache=True, inline="always")
-def _clip_integral(y):
-    """``G(y) = int_0^y clip(s, -1, 1) ds``: ``y^2 / 2`` for ``|y| <= 1``, ``|y| - 1 / 2`` beyond."""
-    ay = abs(y)
-    return 0.5 * y * y if ay <= 1.0 else ay - 0.5
-
-
-@njit(cache=True, inline="always")
-def _swept_segment_sign(p, q, d):
-    """The mean of sgn(u) over a segment on which u is linear from ``p`` to ``q``, and over the step, in which
-    the segment's velocities all change by ``tau d`` (tau from 0 to 1): the mean of sgn over the segment at one
-    time is ``clip((p + q) / |p - q|, -1, 1)`` (sgn(p) where ``p == q``), linear in the shift, so its mean over
-    the step is ``|p - q| (G(y_1) - G(y_0)) / (2 d)`` with ``y = (p + q + 2 tau d) / |p - q|``
-    (:func:`_clip_integral`); for a point (``p == q``) ``(|p + d| - |p|) / d``, the exact update's share of time
-    moving forwards less that moving backwards."""
+def _shifted_half_sign(p, q, d):
+    """The mean of sgn(u) over a half-cell on which u is linear from ``p + d`` to ``q + d`` (the half-cell of
+    :func:`_half_cell_sign` shifted by d): ``clip((p + q + 2 d) / |p - q|, -1, 1)``; ``sgn(p + d)`` for a point."""
+    a = p + d
+    b = q + d
+    if a > 0.0 and b > 0.0:
+        return 1.0
+    if a < 0.0 and b < 0.0:
+        return -1.0
     ln = abs(p - q)
-    if d == 0.0:
-        if ln == 0.0:
-            return 1.0 if p > 0.0 else (-1.0 if p < 0.0 else 0.0)
-        return min(max((p + q) / ln, -1.0), 1.0)
     if ln == 0.0:
-        return (abs(p + d) - abs(p)) / d
-    y0 = (p + q) / ln
-    y1 = (p + q + 2.0 * d) / ln
-    return ln * (_clip_integral(y1) - _clip_integral(y0)) / (2.0 * d)
+        return 0.0
+    return min(max((a + b) / ln, -1.0), 1.0)
 
 
 @njit(cache=True, inline="always")
-def _swept_sign(u, mass, j, n, d):
-    """The mean of sgn(u) over boundary j's dual cell and over the step, the dual cell's velocities all
-    changing by ``tau d`` over it (tau from 0 to 1): the halves of :func:`_dual_friction_sign` (u linear from
-    ``u_j`` to the half-cell's centre, the halves in the margin cells moving with the boundary) with the
-    weights of the lumped mass, each averaged by :func:`_swept_segment_sign`."""
-    uj = u[j]
-    ql = 0.5 * (u[j - 1] + uj) if j >= 2 else uj
-    qr = 0.5 * (uj + u[j + 1]) if j <= n - 2 else uj
-    wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
-    wr = 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j]
-    return (wl * _swept_segment_sign(uj, ql, d) + wr * _swept_segment_sign(uj, qr, d)) / (wl + wr)
+def _shifted_half_slope(p, q, d):
+    """The derivative of :func:`_shifted_half_sign` in d (``2 / |p - q|`` where the half-cell holds the sign
+    change, 0 elsewhere)."""
+    ln = abs(p - q)
+    if ln == 0.0:
+        return 0.0
+    y = (p + q + 2.0 * d) / ln
+    return 2.0 / ln if -1.0 < y < 1.0 else 0.0
 
 
 @njit(cache=True, inline="always")
-def uj_crosses(uj, d):
-    """Does a boundary moving at ``uj`` reverse within an update that changes its velocity by ``d``?"""
-    return uj != 0.0 and uj * (uj + d) < 0.0
-
-
-@njit(cache=True, inline="always")
-def _sweeps_half_cells(u, j, n, d):
-    """Does an update that changes u by ``d`` sweep the velocity span of each interior half-cell of boundary j's
-    dual cell, ``|d| >= |u_k - u_j| / 2`` (k = j -/+ 1; the margin cells' halves move with the boundary): the
-    sign change crosses the dual cell within the update rather than moving through it in several?"""
-    ad = abs(d)
-    if j >= 2 and ad < 0.5 * abs(u[j - 1] - u[j]):
-        return False
-    if j <= n - 2 and ad < 0.5 * abs(u[j + 1] - u[j]):
-        return False
-    return True
+def _block_time(pl, ql, pr, qr, wl, wr, a0, rj, d_end):
+    """The time the dual cell needs, moving as a block under ``a0 - rj S(d)``, to shift its velocities by
+    ``d_end``: ``int_0^d_end dd / (a0 - rj S(d))``, S the mass-weighted mean sign of its two halves shifted
+    by d (piecewise linear in d; exact between its break points, where a half's sign change enters or leaves
+    it). ``|a0| > rj``: the integrand keeps the sign of a0."""
+    bp = np.empty(6)
+    m = 0
+    for (p, q) in ((pl, ql), (pr, qr)):
+        ln = abs(p - q)
+        if ln == 0.0:
+            bp[m] = -p
+            m += 1
+        else:
+            bp[m] = 0.5 * (ln - p - q)
+            bp[m + 1] = 0.5 * (-ln - p - q)
+            m += 2
+    lo = min(0.0, d_end)
+    hi = max(0.0, d_end)
+    pts = np.empty(m + 2)
+    k = 0
+    pts[k] = lo
+    k += 1
+    for i in range(m):
+        if lo < bp[i] < hi:
+            pts[k] = bp[i]
+            k += 1
+    pts[k] = hi
+    k += 1
+    pts = np.sort(pts[:k])
+    w = wl + wr
+    t = 0.0
+    for i in range(k - 1):
+        x0 = pts[i]
+        x1 = pts[i + 1]
+        if x1 <= x0:
+            continue
+        xm = 0.5 * (x0 + x1)
+        sm = (wl * _shifted_half_sign(pl, ql, xm) + wr * _shifted_half_sign(pr, qr, xm)) / w
+        sl = (wl * _shifted_half_slope(pl, ql, xm) + wr * _shifted_half_slope(pr, qr, xm)) / w
+        c0 = a0 - rj * sm  # the net acceleration at xm, and its slope in d: c0 + c1 (d - xm)
+        c1 = -rj * sl
+        if c1 == 0.0:
+            t += (x1 - x0) / c0
+        else:
+            t += math.log((c0 + c1 * (x1 - xm)) / (c0 + c1 * (x0 - xm))) / c1
+    return t if d_end >= 0.0 else -t
 
 
 #: bisection steps of :func:`_swept_friction_sign` (the bracket shrinks to 2^-SWEPT_ITERATIONS of 2 dtau R)
-SWEPT_ITERATIONS = 48
+SWEPT_ITERATIONS = 60
 
 
 @njit(cache=True)
 def _swept_friction_sign(u, mass, j, n, a0, rj, dtau):
-    """``FRICTION_SWEPT`` at interior boundary j: where the drive without friction ``a0`` exceeds the friction
-    ``rj`` (the dual cell is not held) and u changes sign in the dual cell within the update of length ``dtau``,
-    the mean of sgn(u) over the dual cell and over the update, ``s`` of :func:`_swept_sign` with the dual cell's
-    change ``d = dtau (a0 - rj s)`` (its own update: the fixed point, by bisection on d in
-    ``dtau (a0 -/+ rj)``; ``d - dtau (a0 - rj s(d))`` increases with d); ``NO_SIGN_CHANGE`` elsewhere (where u
-    keeps one sign over the dual cell through the update, ``|s| == 1``, or ``dtau == 0``)."""
-    if not (dtau > 0.0 and abs(a0) > rj and rj > 0.0):
+    """``FRICTION_SWEPT`` at interior boundary j, in an update of length ``dtau`` with the drive without friction
+    ``a0`` and the friction ``rj``: the dual cell (``"dual"``'s halves, u linear from ``u_j`` to each half-cell's
+    centre, the margin cells' halves moving with the boundary) moves as a block under the mean kinetic friction
+    of its material, ``dd/dt = a0 - rj S(d)`` (S the mass-weighted mean sign of the dual cell shifted by d),
+    exactly over the update (:func:`_block_time`; for a point this is ``coulomb_update_exact``): its change d
+    and the mean sign over the update ``s = (a0 - d / dtau) / rj``. Returned where the drive exceeds the friction
+    (``|a0| > rj``: not held), the boundary moves against the drive and reverses within the update, the update
+    sweeps the velocity span of each interior half-cell (``|d| >= |u_k - u_j| / 2``) and ``|s| < 1``;
+    ``NO_SIGN_CHANGE`` elsewhere (and where ``dtau == 0``)."""
+    uj = u[j]
+    if not (dtau > 0.0 and rj > 0.0 and abs(a0) > rj and uj * a0 < 0.0 and abs(uj) < dtau * (abs(a0) + rj)):
         return NO_SIGN_CHANGE
+    pl = uj
+    ql = 0.5 * (u[j - 1] + uj) if j >= 2 else uj
+    pr = uj
+    qr = 0.5 * (uj + u[j + 1]) if j <= n - 2 else uj
+    wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
+    wr = 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j]
     lo = dtau * (a0 - rj)
     hi = dtau * (a0 + rj)
-    for _ in range(SWEPT_ITERATIONS):
+    for _ in range(SWEPT_ITERATIONS):  # the block's time to d grows with |d| (d of the sign of a0)
         mid = 0.5 * (lo + hi)
-        if mid - dtau * (a0 - rj * _swept_sign(u, mass, j, n, mid)) > 0.0:
+        if (_block_time(pl, ql, pr, qr, wl, wr, a0, rj, mid) > dtau) == (a0 > 0.0):
             hi = mid
         else:
             lo = mid
     d = 0.5 * (lo + hi)
-    if not (uj_crosses(u[j], d) and _sweeps_half_cells(u, j, n, d)):
+    if not (uj * (uj + d) < 0.0):
         return NO_SIGN_CHANGE
-    s = _swept_sign(u, mass, j, n, d)
-    if abs(s) >= 1.0:
+    if (j >= 2 and abs(d) < 0.5 * abs(u[j - 1] - uj)) or (j <= n - 2 and abs(d) < 0.5 * abs(u[j + 1] - uj)):
+        return NO_SIGN_CHANGE
+    s = (a0 - d / dtau) / rj
+    if not (-1.0 < s < 1.0):
         return NO_SIGN_CHANGE
     return s
 
 
 def swept_friction_sign_np(u, mass, a0, r, dtau):
     """Twin of ``_swept_friction_sign`` at every boundary (``NO_SIGN_CHANGE`` at the margins and where it does
-    not apply): the fixed point ``d = dtau (a0_j - r_j s(d))`` by bisection, s the mean of sgn(u) over the dual
-    cell (its halves u linear from ``u_j`` to the centre, the margin cells' halves moving with the boundary) and
-    over the update, the dual cell shifted by ``tau d``."""
+    not apply), with its own integration of the block's time (scipy's quad over the mean sign of the shifted
+    dual cell, break points given) and the same bisection."""
+    from scipy.integrate import quad
     u = np.asarray(u, dtype=float)
     n = u.size - 1
     out = np.full(n + 1, NO_SIGN_CHANGE)
-
-    def seg(p, q, d):
-        ln = abs(p - q)
-        if d == 0.0:
-            return float(np.sign(p)) if ln == 0.0 else float(np.clip((p + q) / ln, -1.0, 1.0))
-        if ln == 0.0:
-            return (abs(p + d) - abs(p)) / d
-        g = lambda y: 0.5 * y * y if abs(y) <= 1.0 else abs(y) - 0.5  # noqa: E731
-        return ln * (g((p + q + 2.0 * d) / ln) - g((p + q) / ln)) / (2.0 * d)
-
-    def mean(j, d):
-        ql = 0.5 * (u[j - 1] + u[j]) if j >= 2 else u[j]
-        qr = 0.5 * (u[j] + u[j + 1]) if j <= n - 2 else u[j]
-        wl = 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]
-        wr = 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j]
-        return (wl * seg(u[j], ql, d) + wr * seg(u[j], qr, d)) / (wl + wr)
-
     for j in range(1, n):
-        if not (dtau > 0.0 and abs(a0[j]) > r[j] and r[j] > 0.0):
+        uj, a, rj = u[j], a0[j], r[j]
+        if not (dtau > 0.0 and rj > 0.0 and abs(a) > rj and uj * a < 0.0 and abs(uj) < dtau * (abs(a) + rj)):
             continue
-        lo, hi = dtau * (a0[j] - r[j]), dtau * (a0[j] + r[j])
+        halves = [(uj, 0.5 * (u[j - 1] + uj) if j >= 2 else uj, 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]),
+                  (uj, 0.5 * (uj + u[j + 1]) if j <= n - 2 else uj, 0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j])]
+        w = sum(h[2] for h in halves)
+
+        def sign(d):
+            tot = 0.0
+            for p, q, wh in halves:
+                lo_, hi_ = min(p, q) + d, max(p, q) + d
+                if lo_ > 0.0:
+                    g = 1.0
+                elif hi_ < 0.0:
+                    g = -1.0
+                elif hi_ == lo_:
+                    g = 0.0
+                else:
+                    g = (max(hi_, 0.0) - max(-lo_, 0.0)) / (hi_ - lo_)  # the share above 0 less the share below
+                tot += wh * g
+            return tot / w
+
+        brk = []
+        for p, q, _ in halves:
+            brk += [-p] if p == q else [0.5 * (abs(p - q) - p - q), 0.5 * (-abs(p - q) - p - q)]
+
+        def block_time(d_end):
+            lo_, hi_ = min(0.0, d_end), max(0.0, d_end)
+            pts = [x for x in brk if lo_ < x < hi_]
+            val = quad(lambda d: 1.0 / (a - rj * sign(d)), lo_, hi_, points=pts or None, epsabs=1e-14, epsrel=1e-12,
+                       limit=200)[0]
+            return val if d_end >= 0.0 else -val
+
+        lo, hi = dtau * (a - rj), dtau * (a + rj)
         for _ in range(SWEPT_ITERATIONS):
             mid = 0.5 * (lo + hi)
-            if mid - dtau * (a0[j] - r[j] * mean(j, mid)) > 0.0:
+            if (block_time(mid) > dtau) == (a > 0.0):
                 hi = mid
             else:
                 lo = mid
         d = 0.5 * (lo + hi)
-        if not (u[j] != 0.0 and u[j] * (u[j] + d) < 0.0):
+        if not uj * (uj + d) < 0.0:
             continue
-        if (j >= 2 and abs(d) < 0.5 * abs(u[j - 1] - u[j])) or (j <= n - 2 and abs(d) < 0.5 * abs(u[j + 1] - u[j])):
+        if (j >= 2 and abs(d) < 0.5 * abs(u[j - 1] - uj)) or (j <= n - 2 and abs(d) < 0.5 * abs(u[j + 1] - uj)):
             continue
-        s = mean(j, d)
-        if abs(s) < 1.0:
+        s = (a - d / dtau) / rj
+        if -1.0 < s < 1.0:
             out[j] = s
     return out
 

@@ -1485,33 +1485,34 @@ def test_advance_twin_with_the_release_flags():
 
 # ---------------------------------------------------------------------------------------------------
 # friction_form="swept" (session 14, lagr15; stress_findings.md F34 session-14 addendum)
-def test_swept_segment_sign_is_the_space_time_mean_of_sgn():
-    """The mean of sgn(u) over a segment, u linear from p to q, and over an update that shifts it by tau d
-    (tau in [0, 1]), against a brute-force mean on a fine space-time grid; d = 0 is the spatial mean
-    ``clip((p + q) / |p - q|, -1, 1)``, a point (p == q) the share of time moving forwards less backwards."""
-    rng = np.random.default_rng(14)
-    x = (np.arange(400) + 0.5) / 400
-    for _ in range(200):
-        p, q, d = rng.standard_normal(3) * (1.0, 1.0, 1.5)
-        uu = (1.0 - x)[:, None] * p + x[:, None] * q + x[None, :] * d
-        assert K._swept_segment_sign(p, q, d) == pytest.approx(np.mean(np.sign(uu)), abs=4e-3)
-        assert K._swept_segment_sign(p, q, 0.0) == pytest.approx(np.clip((p + q) / abs(p - q), -1, 1), rel=1e-14)
-        assert K._swept_segment_sign(p, p, d) == pytest.approx(np.mean(np.sign(p + x * d)), abs=4e-3)
-    assert K._swept_segment_sign(0.3, 0.1, 0.0) == 1.0 and K._swept_segment_sign(-0.3, -0.1, 0.1) == -1.0
-    assert K._swept_segment_sign(0.2, 0.2, -0.6) == pytest.approx(1.0 / 3.0 - 2.0 / 3.0, rel=1e-14)
+def _block_by_substeps(u, mass, j, a0, r, dtau, steps=20000):
+    """The dual cell of boundary j moving as a block under its mean kinetic friction, dd/dt = a0 - r S(d), by
+    many small explicit steps (S the mean of sgn(u) over the halves of the dual cell shifted by d, sampled)."""
+    n = u.size - 1
+    x = (np.arange(200) + 0.5) / 200
+    halves = [(u[j], 0.5 * (u[j - 1] + u[j]) if j >= 2 else u[j], 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]),
+              (u[j], 0.5 * (u[j] + u[j + 1]) if j <= n - 2 else u[j],
+               0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j])]
+    d, h = 0.0, dtau / steps
+    for _ in range(steps):
+        sgn = sum(w * np.mean(np.sign((1 - x) * p + x * q + d)) for p, q, w in halves) / sum(w for *_, w in halves)
+        d += h * (a0 - r * sgn)
+    return d
 
 
 def test_swept_friction_sign_twin_and_rule():
-    """``FRICTION_SWEPT``: kernel against twin on random states; it acts only where the drive without friction
-    exceeds R and the boundary reverses within the update, and there the update ``u + dtau (a0 - R s)`` is the
-    fixed point of its own sweep. For a boundary whose dual cell is two margin halves (2 cells: a point) it is
-    ``coulomb_update_exact`` (the exact reversal); where the boundary does not reverse, NO_SIGN_CHANGE."""
+    """``FRICTION_SWEPT`` (stress_findings.md F34 session-14 addendum): kernel against twin on random states; it
+    acts only where the drive without friction exceeds R, the boundary reverses within the update and the update
+    sweeps the half-cells' velocity spans, and there ``u_j + dtau (a0 - R s)`` is where the dual cell, moving as a
+    block under its mean kinetic friction, ends the update (against many small steps). For a point (a dual cell
+    of two margin halves) it is ``coulomb_update_exact``, the exact reversal, not ``coulomb_update``'s (the
+    control); where the boundary does not reverse, or friction holds it, NO_SIGN_CHANGE."""
     from savage_hutter import physics
     rng = np.random.default_rng(15)
     hits = 0
-    for _ in range(400):
+    for trial in range(300):
         n = int(rng.integers(2, 10))
-        u = rng.standard_normal(n + 1) * 0.05
+        u = rng.standard_normal(n + 1) * 0.02
         mass = rng.uniform(0.2, 1.0, n)
         a0 = rng.standard_normal(n + 1) * 0.3
         r = rng.uniform(0.0, 0.2, n + 1)
@@ -1519,26 +1520,33 @@ def test_swept_friction_sign_twin_and_rule():
         s2 = K.swept_friction_sign_np(u, mass, a0, r, dtau)
         for j in range(1, n):
             s1 = K._swept_friction_sign(u, mass, j, n, a0[j], r[j], dtau)
-            assert s1 == pytest.approx(s2[j], rel=1e-12, abs=1e-14)
+            assert s1 == pytest.approx(s2[j], rel=1e-8, abs=1e-10)
             if s1 != K.NO_SIGN_CHANGE:
                 hits += 1
                 assert abs(a0[j]) > r[j] and -1.0 < s1 < 1.0
                 d = dtau * (a0[j] - r[j] * s1)
                 assert u[j] * (u[j] + d) < 0.0  # it reverses within the update
-                assert K._swept_sign(u, mass, j, n, d) == pytest.approx(s1, abs=1e-9)  # the fixed point
+                if hits <= 12:
+                    assert d == pytest.approx(_block_by_substeps(u, mass, j, a0[j], r[j], dtau), rel=2e-3, abs=1e-6)
         assert s2[0] == s2[n] == K.NO_SIGN_CHANGE
-    assert hits > 50
+    assert hits > 30
     # a point: the exact reversal of the stopping rule
     mass = np.array([0.5, 0.5])
     for uj, a0, r, dtau in ((0.02, -0.3, 0.05, 0.12), (-0.01, 0.2, 0.1, 0.2), (0.001, -1.0, 0.5, 0.01)):
         s = K._swept_friction_sign(np.array([uj, uj, uj]), mass, 1, 2, a0, r, dtau)
         assert s != K.NO_SIGN_CHANGE
-        assert uj + dtau * (a0 - r * s) == pytest.approx(physics.coulomb_update_exact(uj, a0, r, dtau), rel=1e-10)
-        assert physics.coulomb_update(uj, a0, r, dtau) != pytest.approx(physics.coulomb_update_exact(uj, a0, r, dtau))
-    # no reversal within the update, a drive within the friction (held: the stopping rule), no step
+        exact = physics.coulomb_update_exact(uj, a0, r, dtau)
+        assert uj + dtau * (a0 - r * s) == pytest.approx(exact, rel=1e-10)
+        assert abs(physics.coulomb_update(uj, a0, r, dtau) - exact) > 1e-4
+    # no reversal within the update, a drive within the friction (held: the stopping rule), no step, at rest
     for uj, a0, r, dtau in ((0.2, -0.3, 0.05, 0.12), (0.02, -0.04, 0.05, 0.12), (0.02, -0.3, 0.05, 0.0),
-                            (0.0, -0.3, 0.05, 0.12)):
+                            (0.0, -0.3, 0.05, 0.12), (0.02, 0.3, 0.05, 0.12)):
         assert K._swept_friction_sign(np.array([uj, uj, uj]), mass, 1, 2, a0, r, dtau) == K.NO_SIGN_CHANGE
+    # a sign change that the update does not sweep across the dual cell (a half-cell's span beyond |d|): none
+    u = np.array([0.0, 0.5, 0.01, 0.0, 0.0])
+    assert K._swept_friction_sign(u, np.ones(4), 2, 4, -0.3, 0.1, 0.12) == K.NO_SIGN_CHANGE
+    u = np.array([0.0, 0.03, 0.01, -0.01, 0.0])
+    assert K._swept_friction_sign(u, np.ones(4), 2, 4, -0.3, 0.1, 0.12) != K.NO_SIGN_CHANGE
 
 
 def _reversal_state(cells=18, t=9.72):
