@@ -661,6 +661,15 @@ REGRESSIONS["plane-profile-slow-spread"] = ({
     "release": {"shape": "profile", "s": [0.0, 0.25, 0.75, 1.0], "h": [0.0, 0.5, 0.25, 0.0]},
     "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.002}}, 16)
 
+# session 14 (lagr15): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed 1642` (after 652
+# runs) on lagr15 ("swept"); main ("released") gives the same figures, and the paper form fails it too
+REGRESSIONS["plane-box-slump-stop-wiggle"] = ({
+    "name": "fuzz-plane-box", "units": "dimensionless", "scales": {"eps": 0.5},
+    "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+    "material": {"bed_friction_deg": 15.0, "internal_friction_deg": 30.0},
+    "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
+    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)
+
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
@@ -880,6 +889,16 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "the dual friction's mean kinetic friction has no stopping rule, so at 16 cells boundary 4 creeps through 0 "
         "where the fine runs hold it; cell 4 keeps a bump, which the released reading then over-drains; a gate to the "
         "node reading there passes it at 16-24 but breaks plane-cap-held-between-movers at 16 (not taken)"),
+    ("lagrangian-dissipative", "plane-box-slump-stop-wiggle"): (
+        "session 14 (lagr15, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--examples 800 --seed 1642` after 652 runs; main's 'released' and this branch's 'swept' give the same "
+        "figures): a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg plane, which friction stops after "
+        "it slumps: at t = 11.04 the second difference of h alternates over 6 cells at 16 cells; 5 / 5 / 6 / 6 / 4 / "
+        "5 / 5 / 5 / 2 / 4 / 4 / 3 / 4 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 and 17); NT and KT pass at "
+        "16"),
+    ("lagrangian", "plane-box-slump-stop-wiggle"): (
+        "session 14 (lagr15, open, not diagnosed): the paper form on the same scene: 8 at t = 11.64 at 16 cells; "
+        "3 / 5 / 8 / 6 / 4 / 7 / 6 / 8 / 3 / 5 / 6 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
