@@ -1239,8 +1239,9 @@ def test_partly_held_dual_cell_option():
 
 
 def test_released_dual_cell_default():
-    """F36 session-13 addendum (stress_findings.md): ``friction_form="released"``, the dissipative default since
-    session 13, takes ``"partly_held"``'s reading only at the release edges where the held region shrinks (the
+    """F36 session-13 addendum (stress_findings.md): ``friction_form="released"``, the dissipative default of
+    session 13 (since session 14 ``"swept"``, which is ``"released"`` but at a boundary reversing within the
+    update: test_swept_friction_reversal; this test runs the default), takes ``"partly_held"``'s reading only at the release edges where the held region shrinks (the
     mover left rest beside the held boundary, the held boundary came to rest from the other direction, or the
     mover speeds up away from it), not at a stopping edge, where a deposit grows towards the mover. Asserted:
     it passes every invariant on the F36 family's scenes where ``"dual"`` (the default of sessions 9-12) fails
