@@ -961,7 +961,39 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     passes at every resolution (before: 16, 17 failed; 6.3e-3 of the released at 16 cells),
     wall-frictionless-rear-profile too (before: 21, 23), arc-threshold-cap-rear passes at 22 and 24
     (before: none), no other scene changes its verdict; the wall cell behind a stopping shock keeps its
-    1.0247 h2 (test_kt_wall_cells_overshoot)."""
+    1.0247 h2 (test_kt_wall_cells_overshoot).
+
+    A front's wedge (session 13, kt14). The sub-cell wedge of a margin cell (:func:`_faces5`) continues the
+    inner neighbour's slope s to a margin inside the cell: top ``sqrt(2 h s)`` at the inner face, 0 at the outer
+    one. Where the profile is convex towards the margin (a thin front sliding away from a held or slower pile:
+    the neighbour's slope is steep, the margin cell's own inner difference mild) that top exceeds the
+    neighbour's own face value, and the wedge is not the profile: its outer face carries nothing while the
+    cell moves outward, and the central diffusion at its inner face, against the high top, feeds it too
+    little to fill it. The cell then gains momentum from gravity while no volume leaves it: the energy rises
+    (fuzz plane-profile-frictionless-front: +2.7e-2 of the released at 16 cells, the frictionless front cell
+    h 0.014 -> 0.027 at u 0.09 -> 0.26 over t = 1.9-3.1 beside a held pile). So in a margin cell that moves
+    outward the wedge's top is at most the inner neighbour's face value ``tp``: a wedge of top ``tp`` (length
+    ``2 h / tp``) where that still holds the cell's volume (``tp >= 2 h``), else the cell's linear faces (its
+    margin slope, :func:`_slope5`). The same in a margin cell at rest that is not held: there the central
+    diffusion against the high top lifted volume out of the margin cell into its thicker neighbour, upslope,
+    while both crept down (fuzz chute-threshold-box, a box held but at its front edge: 1.4e-2 of the released
+    at 18 cells, the front cell u = 0 between creeps; session 9's box-slump mechanism). A draining rear (moving
+    inward) and a held margin keep the wedge (a held cell's faces are rigid, and its static drive is
+    :func:`held_cells`'), as does a front whose wedge is the continued profile (top at most tp: the linear
+    margin, for which the top is tp exactly; the parabolic cap's order is kept, 1.807 against 1.813). Without
+    the motion condition (session 9's patch 2) rears and held margins changed too; with the linear faces for
+    every outward-moving margin cell (no top condition) the cap's total order fell to 1.706 (< 1.75).
+
+    Only in a margin cell that has flowed (``flowed``, session 14, kt15): the convex toe is what the flow makes
+    of a front that slides away from a held or slower pile (both fuzz cases' margin cells had flowed for a
+    long time); a margin cell that has never flowed (a released margin in its first steps, a cell a slow film
+    has filled) keeps the wedge, as on main. Measured (drag_thin_margins KT, 400 cells): the clamp acts only
+    while the front runs out (t < 6, 577 stages in 553 cells, and one cell at t = 60); the gate leaves out
+    the first stage of each of the two released-front cells 400 and 434 (not yet flowed). With it the run
+    rests at t = 94.04 (main 92.63, without the gate 100.35 > the test's t_max of 100). That end game is
+    chaotic: a deposit's rear flank creeping at u ~ 3-4e-3 while a film thinner than h_rest feeds it, and
+    when it stops depends on details of the deposit (main itself rests at 137.05 at 380 cells); see
+    stress_findings.md F31, kt15 addendum."""
     hd = par[P_HDRY]
     hf = par[P_HFRONT]
     hrs = par[P_HREST]
@@ -1031,6 +1063,23 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
         # neighbouring cells' range: no spurious speeds where a face thickness is tiny);
         # h with the wet/dry margin rule (_hfaces, from the slopes computed once per cell)
         hw, he = _faces5(h[i - 2], h[i - 1], h[i], h[i + 1], h[i + 2], s_m, s_0, s_p, hf)
+        # a margin wedge of a cell that has flowed, moving outward (a front) or at rest and not held: its top at
+        # most the inner neighbour's face value, a wedge of that top where it holds the cell's volume
+        # (tp >= 2 h), else the linear faces (see the docstring)
+        if he == 0.0 and flowed[i] and (u_0 > 0.0 or (u_0 == 0.0 and not held[i])) and hw > h[i - 1] + 0.5 * s_m:
+            tp = h[i - 1] + 0.5 * s_m
+            if tp >= 2.0 * h[i]:
+                hw = tp
+            else:
+                hw = h[i] - 0.5 * s_0
+                he = h[i] + 0.5 * s_0
+        elif hw == 0.0 and flowed[i] and (u_0 < 0.0 or (u_0 == 0.0 and not held[i])) and he > h[i + 1] - 0.5 * s_p:
+            tp = h[i + 1] - 0.5 * s_p
+            if tp >= 2.0 * h[i]:
+                he = tp
+            else:
+                hw = h[i] - 0.5 * s_0
+                he = h[i] + 0.5 * s_0
         if wedge and i <= G:
             if i < G:
                 hw = tw
@@ -2496,6 +2545,25 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     uc = vel_np(h, q, hd)
     su = np.zeros(N)
     hW, hE = hfaces_np(h, lim, par[P_HFRONT], wall=True)
+    # a margin wedge of a cell that has flowed, moving outward (a front) or at rest and not held: its top at most
+    # the inner neighbour's face value (_kt_recon); the wall cell's own wedge stays
+    sl, wside, _ = wall_np(h, hslope_np(h, lim, par[P_HFRONT]), *wedge_np(h, lim, par[P_HFRONT]), lim, par[P_HFRONT])
+    side0, _ = wedge_np(h, lim, par[P_HFRONT])
+    fr = np.zeros(N)
+    fl = np.zeros(N)
+    fr[1:] = h[:-1] + 0.5 * sl[:-1]          # the inner neighbour's face value (margin on the right)
+    fl[:-1] = h[1:] - 0.5 * sl[1:]           # (margin on the left)
+    rest = (uc == 0.0) & ~held
+    outr = (side0 == 1) & flowed & ((uc > 0.0) | rest) & (hW > fr)
+    outl = (side0 == -1) & flowed & ((uc < 0.0) | rest) & (hE > fl)
+    if wside[G] != side0[G]:
+        outr[G - 1:G + 1] = False
+        outl[G - 1:G + 1] = False
+    keepr = outr & (fr >= 2.0 * h)
+    keepl = outl & (fl >= 2.0 * h)
+    lin = (outr & ~keepr) | (outl & ~keepl)
+    hW = np.where(keepr, fr, np.where(lin, h - 0.5 * sl, hW))
+    hE = np.where(keepl, fl, np.where(lin, h + 0.5 * sl, hE))
     su[1:-1] = limit_np(uc[1:-1] - uc[:-2], uc[2:] - uc[1:-1], lim)
     uE, uW = uc + 0.5 * su, uc - 0.5 * su
     du = su if par[P_KSLOPE] == 0.0 else kslope_np(h, uc, par[P_HFRONT])

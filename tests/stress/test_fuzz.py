@@ -772,16 +772,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "(2.4e-7 released at 16 cells, of a total energy of 5.7e-3) and KT's energy rises by 1.22 times that at 16 "
         "cells; it fails at 16, 17, 18 and 23 of 8-48. NT passes at 16-24 but fails at 12 (193 times the 2.4e-9 "
         "released), 32 and 48 (2.4e-2 and 2.0e-2 of the released, against 0.2/cells)"),
-    ("eulerian-kt", "plane-profile-frictionless-front"): (
-        "session 12 (kt13, open; found by `python -m tests.stress.campaign eulerian-kt --seed 1321` "
-        "after 1775 runs on kt13, the same figures on main): a trapezoid release on a 5 deg plane, eps 0.01, "
-        "active-passive, variable friction 33 deg at the rear to 0 at the front: the pile is held but at its "
-        "frictionless front, which slides out as a film; KT's energy rises by 2.7e-2 of the 4.4e-4 released at 16 cells "
-        "(> 0.2/16; 3.5e-2 at 12); 8 and 17-24, 32 cells pass. NT and both Lagrangian forms pass at 8-32. The rise "
-        "(+1.1e-5) is at t = 1.9-3.1: the front margin cell (h 0.014 -> 0.027) accelerates (u 0.09 -> 0.26) but sends "
-        "nothing into the film beyond it (h ~1e-7 < h_front: its sub-cell wedge puts h = 0 at its outer face), so "
-        "the energy rises while the front is stuck; at t = 3.2 it spills (h 2.4e-3 in the next cell) and the energy "
-        "falls. Likely a margin reconstruction question (stress_findings F31 session-9 patch 2), not shown"),
     ("lagrangian", "wall-frictionless-rear-small-cap"): (
         "session 11 (lead, open, F29's family): the Lagrangian paper form on the same scene, with the energy "
         "asserted as on every regression: it rises by 9.8 / 4.5 / 2.0 / 1.2 / 0.85 / 0.58 / 0.54 times the energy "
@@ -936,10 +926,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "plane-cap-rear-rest-chain"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 6 / 7 / 7 "
         "/ 7 / 7 / 7 / 7 / 7 / 7 / 5 / 5 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-22)"),
-    ("eulerian-kt", "chute-threshold-box"): (
-        "stress_findings.md F31 (session 6, open; the F23 family): KT, a box held but at its edges on the "
-        "chute, isotropic pressure: the energy rises by 3.7e-2 of the 4.1e-5 released at 18 cells; 16, 24, 32 "
-        "pass"),
     ("eulerian-kt", "profile-box-pressureless-staircase"): (
         "stress_findings.md kt12 addendum (session 11, open, not diagnosed further; found by `python -m "
         "tests.stress.campaign eulerian-kt --seed 1211` after 862 runs on kt12): KT, a pressureless box (eps 1, "

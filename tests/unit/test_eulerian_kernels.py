@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 import pytest
@@ -891,12 +892,16 @@ def test_march_does_not_depend_on_an_output_inside_the_last_step():
     result (the frozen cells' rested flags are set before the step): on this scene (fuzz regression
     wall-profile-cap-output-stop, KT 20 cells) an output at t = 9.24 made the march stop at 9.1995, after
     that output had shown motion; without the output it stops at 9.2706. Both now stop at the same time,
-    with the same final state."""
+    with the same final state. Since session 13 (kt14: an outward-moving margin wedge's top at most the inner
+    neighbour's face value, :func:`eulerian._kernels._kt_recon`) the scene no longer stops at 9.27 with its
+    front at the bed's end: its pile slides back down the counter-slope and stops at t = 37.592 in the valley,
+    as main's KT and NT do at 40 cells (37.33, 36.36); the last step is 37.554 -> 37.592, and the output
+    inside it is taken at 37.57."""
     from tests.stress.test_fuzz import REGRESSIONS
     data, cells = REGRESSIONS["wall-profile-cap-output-stop"]
     setup = fv.build(sh.scene_from_dict(data, source="<test>"), cells, fv.Options(scheme="kt"))
     ends = []
-    for outputs in ([9.12, 9.5], [9.12, 9.24, 9.36, 9.5]):
+    for outputs in ([37.4, 37.7], [37.4, 37.57, 37.65, 37.7]):
         m = fv.March(setup)
         for t in outputs:
             m.advance_to(t)
@@ -904,7 +909,7 @@ def test_march_does_not_depend_on_an_output_inside_the_last_step():
                 h, q = m.physical()
                 assert np.any(q != 0.0)
         ends.append((m.stop_time, m.steps, m.h.copy()))
-    assert ends[0][0] is not None and ends[0][0] > 9.24
+    assert ends[0][0] is not None and ends[0][0] > 37.57
     assert ends[0][0] == ends[1][0] and ends[0][1] == ends[1][1]
     assert np.array_equal(ends[0][2], ends[1][2])
 
@@ -961,3 +966,72 @@ def test_excess_jump_diffuses_only_what_static_friction_cannot_hold():
         assert x * d >= 0.0 and -hl <= x <= hr
         assert (x == 0.0) == (abs(d) <= dx * 0.5 * rs / bf or (d > 0 and hr == 0.0) or (d < 0 and hl == 0.0))
         assert abs(x) <= max(abs(d) - dx * 0.5 * rs / bf, 0.0) + 1e-15
+
+
+def _front_stage(u_margin, u_nb, held_margin=False, held_cells=(10,), hm=0.008, flowed_margin=True):
+    """One KT stage on a pile whose right margin is a convex toe (plane-profile-frictionless-front's front at
+    t ~ 2.5, 16 cells): a thick cell (0.164, held), a thin one (0.0658) and the margin cell (hm) beside dry bed
+    (``flowed_margin``: whether the margin cell has flowed); checks the numpy twin's new h against the kernel's
+    and returns the margin cell's west face value, its inner neighbour's east face value, the wedge's top and
+    the new h of the margin cell."""
+    setup = fv.build(sh.load_scene("cap_plane"), 20, fv.Options(scheme="kt"))
+    N, n, g = setup.h0.size, setup.n, K.G
+    h, q = np.zeros(N), np.zeros(N)
+    i = g + 12
+    h[g:i - 2] = 0.5
+    h[i - 2], h[i - 1], h[i] = 0.164, 0.0658, hm
+    q[i - 1], q[i] = u_nb * h[i - 1], u_margin * h[i]
+    K.fill_ghosts(h, q, n, True)
+    frozen = np.zeros(N, dtype=np.bool_)
+    held = np.zeros(N, dtype=np.bool_)
+    for k in held_cells:
+        held[g + k] = True
+    held[i] = held_margin
+    flowed = np.zeros(N, dtype=np.bool_)
+    flowed[i] = flowed_margin
+    w = np.zeros((18, N))
+    ds, rs = np.zeros(N), np.zeros(N)
+    h1 = h.copy()
+    K.kt_stage(setup.code, h, q, h1, q.copy(), frozen, held, flowed, g, g + n - 1, g, g + n - 1, -1.0,
+               setup.geo, setup.par, w, ds, rs, 0.0, 1.0, n)
+    h1n, *_ = K.kt_stage_np(setup.code, h, q, frozen, -1.0, setup.geo, setup.par, n, 0.0, 1.0, held=held,
+                            flowed=flowed)
+    s = min(h[i - 2] - h[i - 1], 2.0 * (h[i - 1] - h[i]))   # the inner neighbour's slope (next to the margin)
+    np.testing.assert_allclose(h1[g:g + n], h1n[g:g + n], rtol=1e-13, atol=1e-15)   # the twin's rule
+    return w[1, i], w[0, i - 1], math.sqrt(2.0 * h[i] * s), h1n[i]
+
+
+def test_kt_front_wedge_top_at_most_the_neighbours_face():
+    """A margin wedge of a cell that has flowed, moving outward (a front) or at rest and not held, has its top
+    at most the inner neighbour's face value (session 13, kt14; session 14, kt15; fuzz
+    plane-profile-frictionless-front, chute-threshold-box): its top sqrt(2 h s) is above that face on a convex
+    toe, and the central diffusion against it fed the moving front cell too little (its momentum grew while
+    nothing left it: the energy rose) or, at rest, lifted its volume into the thicker neighbour. A draining
+    margin (moving inward) and a held one keep the wedge."""
+    for um, un in [(0.12, 0.06), (0.0, 0.0)]:
+        west, nb, top, _ = _front_stage(um, un)
+        assert top > nb >= 2.0 * 0.008                 # the wedge's top would be above the neighbour's face
+        assert west == nb                              # the top clamped at it (a wedge of that top)
+        west, nb, top, _ = _front_stage(um, un, hm=0.0199)
+        assert top > 2.0 * 0.0199 > nb                 # the clamped wedge would not hold the cell's volume
+        assert west == pytest.approx(2.0 * 0.0199, rel=1e-15)   # the linear faces (margin slope 2 h)
+    for um, un, held_margin in [(-0.05, -0.02, False), (0.0, 0.0, True)]:
+        for hm in (0.008, 0.0199):
+            west, nb, top, _ = _front_stage(um, un, held_margin=held_margin, hm=hm)
+            assert west == pytest.approx(top, rel=1e-15)   # the wedge kept
+
+
+def test_kt_front_wedge_kept_where_the_margin_never_flowed():
+    """The clamp of the front wedge's top acts only in a margin cell that has flowed (session 14, kt15): a
+    margin cell that has never flowed (a released margin in its first steps) keeps the wedge of main, moving
+    outward or at rest. On drag_thin_margins (KT, 400 cells) this leaves out the first stage of the two
+    released-front cells, and the run rests at t = 94.04 (100.35 without the gate, past the slow rest test's
+    t_max of 100; main 92.63). The control: the same states with the margin cell flowed are clamped."""
+    for um, un in [(0.12, 0.06), (0.0, 0.0)]:
+        for hm in (0.008, 0.0199):
+            west, nb, top, h_kept = _front_stage(um, un, hm=hm, flowed_margin=False)
+            assert top > nb                                # the wedge's top above the neighbour's face
+            assert west == pytest.approx(top, rel=1e-15)   # the wedge kept (main's reconstruction)
+            west_c, _, _, h_clamped = _front_stage(um, un, hm=hm, flowed_margin=True)
+            assert west_c < top                            # control: clamped once the cell has flowed
+            assert h_clamped != h_kept                     # and the stage's new h differs
