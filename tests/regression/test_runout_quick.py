@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -20,11 +21,27 @@ FIGURES = {"trajectories.png", "profiles_on_bed.png", "kymograph_eulerian.png", 
            "convergence.png", "work_precision.png", "viscosity.png", "mass_audit.png", "report.json"}
 
 
+#: A hang guard, not a speed bound (speed is the benchmarks' business): in a fresh venv the quick job compiles
+#: every numba kernel first, in each of its two workers, and on a loaded 2-core machine that took over 300 s
+#: (session 14: the CI clone's first run, with two other test runs on the machine; 19 s with a warm cache).
+HANG_GUARD_S = 1200
+
+
 def _run(args, cwd):
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""),
                MPLBACKEND="Agg", FIPY_SOLVERS="scipy")
-    return subprocess.run([sys.executable, "-m", "comparisons.runout", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=300)
+    # its own process group, so that a hang takes the job's worker processes down with it (subprocess.run's
+    # timeout kills the parent only, and its workers ran on, orphaned, through the rest of the suite)
+    proc = subprocess.Popen([sys.executable, "-m", "comparisons.runout", *args], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=HANG_GUARD_S)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        pytest.fail(f"comparisons.runout {' '.join(args)} did not finish in {HANG_GUARD_S} s (a hang guard); "
+                    f"its process group was killed")
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
 
 
 @pytest.fixture(scope="module")
