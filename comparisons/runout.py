@@ -199,8 +199,10 @@ PLANS = MappingProxyType({
                     extra_ladders=(("lagrangian_implicit", "lagrangian", (("mu", 0.02), ("viscosity", "implicit")),
                                     tuple(ladder.doubling(25, 6))),
                                    (VANISHING, "lagrangian", VANISHING_OPTIONS, tuple(ladder.doubling(25, 6))))),
+    # the quick audit took 17-19 s of wall (warm cache, the machine loaded) and over 30 s with a cold numba cache
+    # and fipy's first solve on a loaded machine (session 14's CI clone): its guard is 120 s
     "quick": Plan("quick", tuple(ladder.doubling(8, 4)), tuple(ladder.doubling(8, 4)), (16, 32),
-                  audit_rungs=1, audit_grids=(16.0,), audit_spacing=0.05, run_limit=10.0, audit_limit=30.0,
+                  audit_rungs=1, audit_grids=(16.0,), audit_spacing=0.05, run_limit=10.0, audit_limit=120.0,
                   extra_ladders=(("lagrangian_implicit", "lagrangian", (("mu", 0.02), ("viscosity", "implicit")),
                                   tuple(ladder.doubling(8, 4))),
                                  (VANISHING, "lagrangian", VANISHING_OPTIONS, tuple(ladder.doubling(8, 4))))),

@@ -108,7 +108,10 @@ def test_quick_runs_give_finite_runouts_on_the_bed(quick):
 def test_quick_wrote_figures_and_report(quick):
     proc, out = quick
     assert proc.returncode == 0
-    assert FIGURES <= {p.name for p in out.iterdir()}
+    missing = FIGURES - {p.name for p in out.iterdir()}
+    # a figure left out says why in the report (e.g. an audit stopped by its wall limit draws no mass_audit.png)
+    assert not missing, (missing, {s: [e.get("error") for e in json.loads(proc.stdout)["mass_audit"][s]]
+                                   for s in ("lagrangian", "eulerian")})
     assert json.loads((out / "report.json").read_text())["scene"]["name"] == "pluss87"
     # nothing temporary left beside the output
     assert [p.name for p in out.parent.iterdir() if p.name.startswith(".")] == []
