@@ -2547,8 +2547,9 @@ def kt_stage_np(code, h, q, frozen, dt, geo, par, n, rear, front, slo=None, shi=
     hW, hE = hfaces_np(h, lim, par[P_HFRONT], wall=True)
     # a margin wedge of a cell that has flowed, moving outward (a front) or at rest and not held: its top at most
     # the inner neighbour's face value (_kt_recon); the wall cell's own wedge stays
-    sl, wside, _ = wall_np(h, hslope_np(h, lim, par[P_HFRONT]), *wedge_np(h, lim, par[P_HFRONT]), lim, par[P_HFRONT])
-    side0, _ = wedge_np(h, lim, par[P_HFRONT])
+    sl0 = hslope_np(h, lim, par[P_HFRONT])
+    side0, ws0 = wedge_np(h, lim, par[P_HFRONT], sl0)
+    sl, wside, _ = wall_np(h, sl0, side0, ws0, lim, par[P_HFRONT])
     fr = np.zeros(N)
     fl = np.zeros(N)
     fr[1:] = h[:-1] + 0.5 * sl[:-1]          # the inner neighbour's face value (margin on the right)
