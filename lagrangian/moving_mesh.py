@@ -338,11 +338,12 @@ Choices the paper leaves open, and why:
   cells (``profile-box-reversal-dual-wiggle`` and ``profile-box-climb-reversal-wiggle``; ``"node"`` passes them,
   and so does ``"released"`` with outputs every 0.06). ``"swept"`` takes, at such a boundary, the mean of
   sgn(u) over the dual cell and over the update. The dual cell is read as ``"dual"``'s (u linear from ``u_j``
-  to each half-cell's centre, the margin cells' halves moving with the boundary) and shifted as a whole by the
-  boundary's own update ``tau d`` (tau from 0 to 1); the mean of sgn over a segment on which u is linear from
-  p to q is ``clip((p + q) / |p - q|, -1, 1)``, linear in the shift, so its mean over the update is closed
-  (:func:`lagrangian._kernels._swept_segment_sign`), and d is the fixed point ``d = dtau (a0 - R s(d))`` (a0
-  the drive without friction; by bisection: the left side less the right increases with d). For a point it is
+  to each half-cell's centre, the margin cells' halves moving with the boundary) and moves as a block under its
+  mean kinetic friction, ``dd/dt = a0 - R S(d)`` (a0 the drive without friction, S the mass-weighted mean sign
+  of the dual cell shifted by d, piecewise linear in d), solved exactly over the update: the block's time to
+  reach d is integrated in closed form between S's break points (:func:`lagrangian._kernels._block_time`), d
+  follows by bisection, and the mean sign over the update is ``s = (a0 - d / dtau) / R``
+  (:func:`lagrangian._kernels._swept_friction_sign`). For a point it is
   the exact update through a reversal (``physics.coulomb_update_exact``, F25). dtau is read as the previous
   step (the update's is known only after the forces). It is taken only where the drive exceeds R (a dual cell
   that friction holds keeps static friction and the stopping rule), where the boundary moves and reverses
