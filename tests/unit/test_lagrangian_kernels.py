@@ -1299,7 +1299,8 @@ def test_partly_held_dual_cell_at_a_release_edge(pressure):
     seen = {}
     for u, edges, hh, xx, sc in ((np.concatenate(([0.0] * 9, up)), [8, 9], h, xi, scene),      # 8 at rest
                                  (np.concatenate(([0.0] * 8, [0.004], up)), [7, 8], h, xi, scene),  # 8 moving with 9
-                                 (-np.concatenate(([0.0] * 9, up))[::-1], [3, 4], h[::-1], -xi[::-1], mirror)):
+                                 (-np.concatenate(([0.0] * 9, up))[::-1], [3, 4], np.ascontiguousarray(h[::-1]), -xi[::-1],
+                                  mirror)):  # contiguous, as the solver passes it (a view compiles node_forces anew)
         xi, h = xx, hh
         mass = h * np.diff(xi)
         zeta = sc.bed.zeta(xi)
@@ -1493,9 +1494,18 @@ def _block_by_substeps(u, mass, j, a0, r, dtau, steps=20000):
     halves = [(u[j], 0.5 * (u[j - 1] + u[j]) if j >= 2 else u[j], 0.75 * mass[0] if j == 1 else 0.5 * mass[j - 1]),
               (u[j], 0.5 * (u[j] + u[j + 1]) if j <= n - 2 else u[j],
                0.75 * mass[n - 1] if j == n - 1 else 0.5 * mass[j])]
+    # the weighted mean of sign(v + d) over the sampled velocities v of both halves, (W(v > -d) - W(v < -d)) / W,
+    # counted in the sorted samples with their cumulated weights: the same sampled block as averaging
+    # np.sign(...) over each half, ties (sign 0) included, without numpy passes over the samples in each of the
+    # many small steps (that took ~40 s of CI)
+    v = np.concatenate([(1 - x) * p + x * q for p, q, _ in halves])
+    wv = np.concatenate([np.full(x.size, w / x.size) for *_, w in halves])
+    order = np.argsort(v, kind="stable")
+    v, cw = v[order], np.concatenate(([0.0], np.cumsum(wv[order])))
+    wsum = cw[-1]
     d, h = 0.0, dtau / steps
     for _ in range(steps):
-        sgn = sum(w * np.mean(np.sign((1 - x) * p + x * q + d)) for p, q, w in halves) / sum(w for *_, w in halves)
+        sgn = (wsum - cw[np.searchsorted(v, -d, "right")] - cw[np.searchsorted(v, -d, "left")]) / wsum
         d += h * (a0 - r * sgn)
     return d
 
@@ -1510,7 +1520,7 @@ def test_swept_friction_sign_twin_and_rule():
     from savage_hutter import physics
     rng = np.random.default_rng(15)
     hits = 0
-    for trial in range(300):
+    for trial in range(100):  # ~110 reversals of ~500 boundaries (300 trials took ~35 s in the twin's quad)
         n = int(rng.integers(2, 10))
         u = rng.standard_normal(n + 1) * 0.02
         mass = rng.uniform(0.2, 1.0, n)
