@@ -116,7 +116,7 @@ from savage_hutter import physics
 __all__ = [
     "ON", "OFF", "TERM_CONSTANTS", "term", "plain_term", "curvature_term", "plain_curvature",
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL", "K_DUAL_UPDATE",
-    "K_DUAL_SMOOTH", "smoothed_strain_rates_np",
+    "K_DUAL_SMOOTH", "K_DUAL_STOP", "smoothed_strain_rates_np",
     "FRICTION_NODE", "FRICTION_DUAL", "FRICTION_PARTLY_HELD", "FRICTION_RELEASED", "FRICTION_SWEPT",
     "NO_SIGN_CHANGE", "swept_friction_sign_np",
     "dual_friction_sign_np", "release_edge_np", "face_thickness_np", "MOVE_BITS", "RELEASED_BEHIND", "RELEASED_AHEAD",
@@ -152,6 +152,7 @@ K_NODE = 0.0
 K_DUAL = 1.0
 K_DUAL_UPDATE = 2.0
 K_DUAL_SMOOTH = 3.0
+K_DUAL_STOP = 4.0
 
 # friction forms (last entry of the ``coulomb`` / ``variable`` tuples)
 FRICTION_NODE = 0.0
@@ -317,6 +318,20 @@ def _neighbours_at_rest(u, j, n):
 
 
 @njit(cache=True, inline="always")
+def _stopping_among_stopping(u, j, n, v_stop):
+    """``K_DUAL_STOP``: are boundary j and its neighbours each at rest or slower than ``v_stop`` (the friction at
+    rest's stop in one update), with ``v_stop > 0``?"""
+    if not v_stop > 0.0:
+        return False
+    lo = j - 1 if j > 0 else j
+    hi = j + 1 if j < n else j
+    for k in range(lo, hi + 1):
+        if abs(u[k]) > v_stop:
+            return False
+    return True
+
+
+@njit(cache=True, inline="always")
 def _flows_through_dual_cell(xi, u, j, czj, mu, kf, dt_prev):
     """The gate of the dual K at interior boundary j: where it is closed, the cells' strains are read as the
     noise of the stopping, not a resolved deformation, and Eq. (13)'s node K is kept (the stopping phase of a
@@ -327,7 +342,7 @@ def _flows_through_dual_cell(xi, u, j, czj, mu, kf, dt_prev):
     F35: on a coarse mesh the first closes on a whole pile still sliding at 0.3, and the node K then feeds
     an odd-even mode of u)? ``K_DUAL_SMOOTH`` has the gate of ``K_DUAL_UPDATE``. ``mu`` the friction
     coefficient at the boundary."""
-    if kf == K_DUAL_UPDATE or kf == K_DUAL_SMOOTH:
+    if kf == K_DUAL_UPDATE or kf == K_DUAL_SMOOTH or kf == K_DUAL_STOP:
         return abs(u[j]) > dt_prev * mu * czj
     return u[j] * u[j] > (xi[j + 1] - xi[j - 1]) * mu * czj
 
@@ -1003,7 +1018,9 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                 kj = ((wl * _select_k(el, pressure[1], pressure[2])
                        + wr * _select_k(er, pressure[1], pressure[2])) / (wl + wr))
             q = pressure[0] * czj * grad
-            if (moved[j] & MOVE_BITS) != 0 and q != 0.0 and u[j] == 0.0 and _neighbours_at_rest(u, j, n):
+            if (moved[j] & MOVE_BITS) != 0 and q != 0.0 and (
+                    (u[j] == 0.0 and _neighbours_at_rest(u, j, n))
+                    or (pressure[4] == K_DUAL_STOP and _stopping_among_stopping(u, j, n, dt_prev * mu * czj))):
                 # a boundary that has come to rest among resting neighbours: K is set-valued like static
                 # friction, anywhere in [K_act, K_pass]; the one that brings the drive nearest to zero
                 kj = min(max(aj / q, pressure[1]), pressure[2])
@@ -1148,7 +1165,7 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
             else:
                 mu_rest = np.full(n + 1, coulomb[0])
             # only where the boundary flows (the gate of _flows_through_dual_cell)
-            if pressure[4] in (K_DUAL_UPDATE, K_DUAL_SMOOTH):  # faster than friction at rest removes in one update
+            if pressure[4] in (K_DUAL_UPDATE, K_DUAL_SMOOTH, K_DUAL_STOP):  # faster than friction at rest removes in one update
                 flows = np.abs(u[1:n]) > dt_prev * mu_rest[1:n] * np.cos(zeta[1:n])
             else:  # faster than friction at rest stops it within its dual cell
                 flows = u[1:n] ** 2 > (xi[2:] - xi[:-2]) * mu_rest[1:n] * np.cos(zeta[1:n])
@@ -1159,6 +1176,20 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         nb_rest[n] = u[n - 1] == 0.0
         nb_rest[1:n] = (u[:-2] == 0.0) & (u[2:] == 0.0)
         static = ((np.asarray(moved) & MOVE_BITS) != 0) & (q != 0.0) & (u == 0.0) & nb_rest
+        if pressure[4] == K_DUAL_STOP and dt_prev > 0.0:
+            # a boundary stopping among stopping neighbours: each of j-1, j, j+1 within the friction at rest's
+            # stop in one update (_stopping_among_stopping)
+            if variable is not None:
+                mu_rest = _v_variable_mu(xi, xi[0], xi[n], variable[0], variable[1])
+            else:
+                mu_rest = np.full(n + 1, coulomb[0])
+            v_stop = dt_prev * mu_rest * np.cos(zeta)
+            au = np.abs(np.asarray(u, dtype=float))
+            slow = au <= v_stop
+            lo = np.concatenate(([True], au[:-1] <= v_stop[1:]))
+            hi = np.concatenate((au[1:] <= v_stop[:-1], [True]))
+            stopping = (v_stop > 0.0) & slow & lo & hi
+            static = static | (((np.asarray(moved) & MOVE_BITS) != 0) & (q != 0.0) & stopping)
         kstar = np.clip(a / np.where(q != 0.0, q, 1.0), pressure[1], pressure[2])
         k = np.where(static, kstar, k)
         a = a - k * q

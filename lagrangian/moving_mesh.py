@@ -595,9 +595,9 @@ VISCOSITY_FORMS = {"paper": K.PAPER, "dissipative": K.DISSIPATIVE, "dissipative_
 #: the forms of the pressure force at the interior boundaries and their kernel codes (Pressure force)
 PRESSURE_FORMS = {"paper": K.PRESSURE_PAPER, "energy": K.PRESSURE_ENERGY}
 #: the choices of K at the interior boundaries and their kernel codes (K at a local extremum of u)
-K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL, "dual_update": K.K_DUAL_UPDATE, "dual_smooth": K.K_DUAL_SMOOTH}
+K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL, "dual_update": K.K_DUAL_UPDATE, "dual_smooth": K.K_DUAL_SMOOTH, "dual_stop": K.K_DUAL_STOP}
 #: the K form of each viscosity form when ``k_form`` is None (K of the dual cell)
-K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_update", "dissipative_h2": "dual"}
+K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_stop", "dissipative_h2": "dual"}
 #: the shock viscosity c_q of each viscosity form when ``shock_viscosity`` is None (Shock viscosity)
 SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 1.0, "dissipative_h2": 0.0}
 #: the friction forms and their kernel codes (Friction of the dual cell)
