@@ -879,16 +879,14 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "the dual friction's mean kinetic friction has no stopping rule, so at 16 cells boundary 4 creeps through 0 "
         "where the fine runs hold it; cell 4 keeps a bump, which the released reading then over-drains; a gate to the "
         "node reading there passes it at 16-24 but breaks plane-cap-held-between-movers at 16 (not taken)"),
-    ("lagrangian-dissipative", "plane-box-slump-stop-wiggle"): (
-        "session 14 (lagr15, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
-        "--examples 800 --seed 1642` after 652 runs; main's 'released' and this branch's 'swept' give the same "
-        "figures): a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg plane, which friction stops after "
-        "it slumps: at t = 11.04 the second difference of h alternates over 6 cells at 16 cells; 5 / 5 / 6 / 6 / 4 / "
-        "5 / 5 / 5 / 2 / 4 / 4 / 3 / 4 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 and 17); NT and KT pass at "
-        "16"),
     ("lagrangian", "plane-box-slump-stop-wiggle"): (
         "session 14 (lagr15, open, not diagnosed): the paper form on the same scene: 8 at t = 11.64 at 16 cells; "
-        "3 / 5 / 8 / 6 / 4 / 7 / 6 / 8 / 3 / 5 / 6 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells"),
+        "3 / 5 / 8 / 6 / 4 / 7 / 6 / 8 / 3 / 5 / 6 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells. Session 15 (lags16, "
+        "stress_findings.md F36 session-15 addendum): a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg "
+        "plane that friction stops; on 8-48 cells the front half, creeping to rest, restarts where a stopping "
+        "boundary's node K reads its neighbours' stopping noise as compression (K_pass / K_act = 5.9); the dissipative "
+        "form's k_form='dual_stop' (the set-valued K where the dual cell stops) closes it there; the paper form keeps "
+        "the published K"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
@@ -1419,3 +1417,32 @@ def test_fuzz_oscillation_invariant_tells_resolved_humps_from_grid_scale_modes()
         _fuzz_oscillation(_profiles(mode))
     with pytest.raises(inv.InvariantError, match="sign changes"):
         _fuzz_oscillation(_profiles(1.0 + 0.3 * np.sin(2 * np.pi * (i + 0.5) / 4.0)))
+
+
+def test_dual_stop_k_default_stops_the_slump():
+    """Session 15 (lags16; stress_findings.md F36 session-15 addendum): ``plane-box-slump-stop-wiggle`` (campaign
+    seed 1642), a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg plane that friction stops. 64-144
+    cells come to rest at t ~ 4.5-5. On 8-48 cells with ``k_form="dual_update"`` the front half, creeping to rest
+    (u ~ 1e-3, the drive with K_act 0.255 against R = 0.267 at 16 cells), restarts: a stopping boundary's node K
+    reads its neighbours' stopping noise as compression (u_12 - u_10 = -6e-4 at boundary 11, t = 4.13: K_pass,
+    5.9 x K_act, drive 1.07), a chain of restarts follows, boundary 15 reaches 0.31, and the pile creeps on past
+    t = 12 with a grid-scale pattern of u and h (alternation 6 at 16 and 17 cells). ``k_form="dual_stop"``, the
+    dissipative default, takes the set-valued K where the dual cell stops. Asserted: every invariant at 8-24 / 32 /
+    48 cells with the default, the pile at rest by t = 6 at 16 cells, and ``"dual_update"`` failing at 16 cells
+    and still moving at t = 12 (the control). Measured, alternation at 8 / 12 / 16-24 / 32 / 48 cells:
+    ``"dual_update"`` 5 5 6 6 4 5 5 5 2 4 4 3 4, ``"dual_stop"`` 2 at every one but 48 (0)."""
+    data, own = REGRESSIONS["plane-box-slump-stop-wiggle"]
+    opts = {"viscosity_form": "dissipative"}
+    for cells in (8, 12, *range(MIN_CELLS, 25), 32, 48):
+        fuzz_one("lagrangian", data, cells, opts, energy=True)
+    scene = sh.scene_from_dict(data, source="<fuzz>")
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, **opts)
+    assert res.info["k_form"] == "dual_stop"
+    assert res.info["reason"] == "at rest"
+    at6 = int(np.argmin(np.abs(np.asarray(res.t) - 6.0)))
+    assert np.all(np.asarray(res.info["u_edges"][at6]) == 0.0)
+    control = {"viscosity_form": "dissipative", "k_form": "dual_update"}
+    with pytest.raises(AssertionError, match="alternates"):
+        fuzz_one("lagrangian", data, own, control, energy=True)
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, **control)
+    assert np.max(np.abs(res.info["u_edges"][-1])) > 0.05

@@ -70,6 +70,9 @@ CASES = [
     ("cap_plane", None, "explicit", "paper", "paper", "node", 0.0, "released"),
     ("pluss87", None, "explicit", "dissipative", "energy", "dual_update", 1.0, "swept"),  # session 14 (lagr15)
     ("fig8", None, "implicit", "dissipative", "paper", "dual", 0.5, "swept"),
+    ("pluss87", None, "explicit", "dissipative", "energy", "dual_stop", 1.0, "swept"),  # session 15 (lags16)
+    ("fig8", None, "implicit", "dissipative", "paper", "dual_stop", 1.0, "swept"),
+    ("cap_plane", None, "explicit", "dissipative", "energy", "dual_stop", 1.0, "released"),
 ]
 # (name, changes, viscosity, form, pressure, k_form, shock_viscosity, friction_form)
 CASES = [c + ("paper", "paper", "node", 0.0, "node")[len(c) - 3:] for c in CASES]
@@ -79,6 +82,7 @@ def _ids(c):
     return (f"{c[0]}-{c[2]}-{c[3]}" + ("-" + "-".join(f"{k}" for k in c[1]["effects"]) if c[1] else "")
             + ("-energy-pressure" if c[4] == "energy" else "") + ("-dual-k" if c[5] == "dual" else "")
             + ("-dual-update-k" if c[5] == "dual_update" else "") + ("-dual-smooth-k" if c[5] == "dual_smooth" else "")
+            + ("-dual-stop-k" if c[5] == "dual_stop" else "")
             + (f"-shock{c[6]:g}" if c[6] else "") + ("-dual-friction" if c[7] == "dual" else "")
             + ("-partly-held" if c[7] == "partly_held" else "") + ("-swept" if c[7] == "swept" else ""))
 
@@ -1138,7 +1142,9 @@ def test_dual_update_k_gate_and_defaults():
     where the dual-cell gate of ``"dual"`` (``u_j^2 > 2 L_j mu cos zeta_j``) is closed on a slow but sliding
     pile, the update gate is open. The numba kernel equals its twin; the defaults by viscosity form."""
     import lagrangian
-    assert mm.K_FORM_DEFAULTS == {"paper": "dual", "dissipative": "dual_update", "dissipative_h2": "dual"}
+    # "dual_stop" (session 15, lags16) is "dual_update" with the set-valued K where the dual cell stops:
+    # test_dual_stop_k_is_set_valued_where_the_dual_cell_stops
+    assert mm.K_FORM_DEFAULTS == {"paper": "dual", "dissipative": "dual_stop", "dissipative_h2": "dual"}
     scene = sh.load_scene("cap_plane").with_changes({"material": {"bed_friction_deg": 20.0}})
     for form, kf in mm.K_FORM_DEFAULTS.items():
         assert mm.Options(viscosity_form=form).k_form == kf
@@ -1625,3 +1631,55 @@ def test_swept_friction_through_node_forces_and_advance():
     np.testing.assert_allclose(h1, h2, rtol=1e-9)
     np.testing.assert_array_equal(m1, m2)
     assert np.max(np.abs(u3 - u1)) > 1e-3
+
+
+def test_dual_stop_k_is_set_valued_where_the_dual_cell_stops():
+    """``k_form="dual_stop"`` (session 15, lags16, the dissipative default; stress_findings.md F36 session-15
+    addendum): ``"dual_update"``, and at a boundary that has moved whose dual cell stops, each of ``u_{j-1}, u_j,
+    u_{j+1}`` (one neighbour at a margin) within the friction at rest's stop in one update, ``|u| <= dt_prev mu cos
+    zeta_j``, K set-valued in [K_act, K_pass] like static friction: the value nearest to holding it, as at a
+    boundary at rest among resting neighbours. The velocity differences there are the noise of the stopping; the
+    node K would read them as compression (K_pass) or extension. At ``dt_prev = 0`` (the first update and the end
+    game's static test) and at a boundary that has not moved it is ``"dual_update"``. Kernel equals twin."""
+    scene = sh.load_scene("cap_plane").with_changes({"material": {"bed_friction_deg": 20.0}})
+    assert mm.Options(k_form="dual_stop").k_form == "dual_stop"
+    assert mm.build_terms(scene, mm.Options(k_form="dual_stop")).pressure[4] == K.K_DUAL_STOP
+    n = 10
+    xi, mass, h, _ = mm.initial_mesh(scene, n)
+    xi = xi * (1.0 + 0.05 * np.sin(np.arange(n + 1.0)))  # a non-uniform mesh
+    h = mass / np.diff(xi)
+    zeta = scene.bed.zeta_nodes[0]
+    mu_cz = np.tan(np.radians(20.0)) * np.cos(zeta)
+    dtp = 0.1
+    v = dtp * mu_cz  # the stop in one update
+    # boundaries 0-5 stopping (|u| <= v, the signs of the differences mixed), 6 slow but 7 fast, 8-10 fast
+    u = v * np.array([0.3, 0.5, 0.2, 0.9, -0.4, 0.6, 0.8, 3.0, 4.0, 5.0, 6.0])
+    moved = np.ones(n + 1, np.int8)
+    out = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
+    acc = {}
+    for kf in ("dual_update", "dual_stop"):
+        t = mm.build_terms(scene, mm.Options(mu=0.0, shock_viscosity=0.0, k_form=kf))
+        for d in (0.0, dtp):
+            for mv in (moved, np.zeros(n + 1, np.int8)):
+                a_np, r_np, _ = K.node_forces_np(xi, u, h, mass, mv, *t.bed, *t.force_args(), d)
+                K.node_forces(xi, u, h, mass, mv, *t.bed, *t.force_args(), *out, d)
+                np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
+                np.testing.assert_allclose(out[1], r_np, rtol=RTOL, atol=1e-15)
+                acc[kf, d, bool(mv[0])] = a_np
+    t = mm.build_terms(scene, mm.Options(mu=0.0, shock_viscosity=0.0, k_form="dual_stop"))
+    ka, kp = t.pressure[1:3]
+    assert kp / ka > 2.0
+    q = t.pressure[0] * np.cos(zeta) * np.concatenate((
+        [h[0] / (0.5 * (xi[1] - xi[0]))], (h[1:] - h[:-1]) / (0.5 * (xi[2:] - xi[:-2])),
+        [-h[-1] / (0.5 * (xi[-1] - xi[-2]))]))  # Eq. (11)'s difference: the paper pressure form of Options()
+    kstar = np.clip(np.sin(zeta) / q, ka, kp)
+    stopping = [0, 1, 2, 3, 4, 5]  # 6 is slow, but its neighbour 7 is not: 6 is not stopping
+    np.testing.assert_allclose(acc["dual_stop", dtp, True][stopping], np.sin(zeta) - kstar[stopping] * q[stopping],
+                               rtol=1e-12, atol=1e-14)
+    assert np.all(np.abs(acc["dual_stop", dtp, True][stopping]) <= np.abs(acc["dual_update", dtp, True][stopping]))
+    # the set-valued K differs from the node K somewhere in the stopping patch (the control), nowhere else
+    diff = set(np.flatnonzero(acc["dual_stop", dtp, True] != acc["dual_update", dtp, True]))
+    assert diff and diff <= set(stopping), diff
+    # no previous step, or not moved: "dual_update" bit for bit
+    np.testing.assert_array_equal(acc["dual_stop", 0.0, True], acc["dual_update", 0.0, True])
+    np.testing.assert_array_equal(acc["dual_stop", dtp, False], acc["dual_update", dtp, False])
