@@ -63,8 +63,11 @@ node K elsewhere; ``k_form="dual"`` of :func:`lagrangian.solve`, stress_findings
 one update, ``|u_j| > dt_prev mu cos zeta_j``, and the node K elsewhere; ``k_form="dual_update"``,
 stress_findings.md F35) or :data:`K_DUAL_SMOOTH` (3.0: ``K_DUAL_UPDATE`` with each cell's K by the sign of its
 strain rate smoothed 1 / 2 / 1 over the cell and its two neighbours, :func:`smoothed_strain_rates_np`;
-``k_form="dual_smooth"``, an option, stress_findings.md F34 session-13 addendum). The margins take the margin
-cell's K in all four.
+``k_form="dual_smooth"``, an option, stress_findings.md F34 session-13 addendum) or :data:`K_DUAL_STOP` (4.0:
+``K_DUAL_UPDATE``, and at a boundary that has moved whose dual cell stops, ``|u| <= dt_prev mu cos zeta_j`` at
+j - 1, j and j + 1, K set-valued in [K_act, K_pass] like static friction, :func:`_stopping_among_stopping`;
+``k_form="dual_stop"``, the dissipative default since session 15, stress_findings.md F35 session-15 addendum).
+The margins take the margin cell's K in all five.
 
 The friction form (last entry of ``coulomb`` / ``variable``) is :data:`FRICTION_NODE` (0.0: Coulomb's
 friction at the boundary, ``-R sgn(u_j)``, with the stopping rule: the boundary's dual cell moves as one)
@@ -1021,8 +1024,9 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
             if (moved[j] & MOVE_BITS) != 0 and q != 0.0 and (
                     (u[j] == 0.0 and _neighbours_at_rest(u, j, n))
                     or (pressure[4] == K_DUAL_STOP and _stopping_among_stopping(u, j, n, dt_prev * mu * czj))):
-                # a boundary that has come to rest among resting neighbours: K is set-valued like static
-                # friction, anywhere in [K_act, K_pass]; the one that brings the drive nearest to zero
+                # a boundary that has come to rest among resting neighbours (K_DUAL_STOP: or whose dual cell
+                # stops, its strains the noise of the stopping): K is set-valued like static friction,
+                # anywhere in [K_act, K_pass]; the one that brings the drive nearest to zero
                 kj = min(max(aj / q, pressure[1]), pressure[2])
             aj -= kj * q
         if v_on:
@@ -1165,7 +1169,8 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
             else:
                 mu_rest = np.full(n + 1, coulomb[0])
             # only where the boundary flows (the gate of _flows_through_dual_cell)
-            if pressure[4] in (K_DUAL_UPDATE, K_DUAL_SMOOTH, K_DUAL_STOP):  # faster than friction at rest removes in one update
+            if pressure[4] in (K_DUAL_UPDATE, K_DUAL_SMOOTH, K_DUAL_STOP):
+                # faster than friction at rest removes in one update
                 flows = np.abs(u[1:n]) > dt_prev * mu_rest[1:n] * np.cos(zeta[1:n])
             else:  # faster than friction at rest stops it within its dual cell
                 flows = u[1:n] ** 2 > (xi[2:] - xi[:-2]) * mu_rest[1:n] * np.cos(zeta[1:n])

@@ -882,7 +882,7 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "plane-box-slump-stop-wiggle"): (
         "session 14 (lagr15, open, not diagnosed): the paper form on the same scene: 8 at t = 11.64 at 16 cells; "
         "3 / 5 / 8 / 6 / 4 / 7 / 6 / 8 / 3 / 5 / 6 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells. Session 15 (lags16, "
-        "stress_findings.md F36 session-15 addendum): a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg "
+        "stress_findings.md F35 session-15 addendum): a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg "
         "plane that friction stops; on 8-48 cells the front half, creeping to rest, restarts where a stopping "
         "boundary's node K reads its neighbours' stopping noise as compression (K_pass / K_act = 5.9); the dissipative "
         "form's k_form='dual_stop' (the set-valued K where the dual cell stops) closes it there; the paper form keeps "
@@ -1060,7 +1060,10 @@ def test_dual_smooth_k_option_passes_the_k_switch_wiggles(case):
         fuzz_one("lagrangian", data, cells, opts, energy=True)
     control = {"viscosity_form": "dissipative"}
     if case == "plane-box-slump-held-wiggle":
+        # session 15: the default k_form "dual_stop" passes it with the dual friction too (2 at 16 cells), so the
+        # control is the session-13 pair it was found with
         control["friction_form"] = "dual"
+        control["k_form"] = "dual_update"
     with pytest.raises(AssertionError, match="alternates"):
         fuzz_one("lagrangian", data, own, control, energy=True)
 
@@ -1212,13 +1215,17 @@ def test_partly_held_dual_cell_option():
              energy=True)
     scene = sh.scene_from_dict(PARTLY_HELD_CREEP_CAP, source="<fuzz>")
     # the control at session 11's c_q = 0.5: with the session-12 default c_q = 1.0 partly_held passes the creeping
-    # cap at 16 cells too (4; /work/notes/lag13.md, not yet measured at 17-24)
-    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options, shock_viscosity=0.5)
+    # cap at 16 cells too (4; /work/notes/lag13.md, not yet measured at 17-24); and at session 11's k_form
+    # "dual_update": with the session-15 default "dual_stop" the control gives 3
+    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options, shock_viscosity=0.5, k_form="dual_update")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     # session 12: why it stays an option with c_q 1.0 (lagrangian.moving_mesh, The partly held dual cell)
     fuzz_one("lagrangian", PARTLY_HELD_BOX, 16, {"viscosity_form": "dissipative", "friction_form": "dual"},
              energy=True)
-    res = _solve("lagrangian")(sh.scene_from_dict(PARTLY_HELD_BOX, source="<fuzz>"), 16, t_end=T_FUZZ, **options)
+    # (at the k_form of sessions 10-14: with the session-15 default "dual_stop" partly_held passes the box at 16
+    # cells, 2)
+    res = _solve("lagrangian")(sh.scene_from_dict(PARTLY_HELD_BOX, source="<fuzz>"), 16, t_end=T_FUZZ, **options,
+                               k_form="dual_update")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
@@ -1252,14 +1259,18 @@ def test_released_dual_cell_default():
                  "plane-cap-held-between-movers", "plane-cap-rear-rest-chain", "chute-profile-held-rear-bore"):
         data, own = REGRESSIONS[case]
         fuzz_one("lagrangian", data, own, dissipative, energy=True)
-        assert alternation(data, own, friction_form="dual") > OSC_ALTERNATION, case
+        # the control at the k_form of sessions 10-14 ("dual_update"): with the session-15 default "dual_stop"
+        # "dual" passes plane-box-slump-held-wiggle at its 16 cells too (2)
+        assert alternation(data, own, friction_form="dual", k_form="dual_update") > OSC_ALTERNATION, case
     for case in ("plane-cap-spread-wiggle", "plane-cap-spread-eps05", "plane-box-slump-held-wiggle"):
         for cells in range(16, 25):
             fuzz_one("lagrangian", REGRESSIONS[case][0], cells, dissipative, energy=True)
     for cells in range(16, 25):
         fuzz_one("lagrangian", PARTLY_HELD_BOX, cells, dissipative, energy=True)
         fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, cells, dissipative, energy=True)
-    assert alternation(PARTLY_HELD_BOX, 16, friction_form="partly_held") > OSC_ALTERNATION
+    # the control at the k_form of sessions 10-14: with the session-15 default "dual_stop" partly_held passes the
+    # box at 16 cells (2)
+    assert alternation(PARTLY_HELD_BOX, 16, friction_form="partly_held", k_form="dual_update") > OSC_ALTERNATION
 
 
 def test_swept_friction_reversal():
@@ -1420,7 +1431,7 @@ def test_fuzz_oscillation_invariant_tells_resolved_humps_from_grid_scale_modes()
 
 
 def test_dual_stop_k_default_stops_the_slump():
-    """Session 15 (lags16; stress_findings.md F36 session-15 addendum): ``plane-box-slump-stop-wiggle`` (campaign
+    """Session 15 (lags16; stress_findings.md F35 session-15 addendum): ``plane-box-slump-stop-wiggle`` (campaign
     seed 1642), a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg plane that friction stops. 64-144
     cells come to rest at t ~ 4.5-5. On 8-48 cells with ``k_form="dual_update"`` the front half, creeping to rest
     (u ~ 1e-3, the drive with K_act 0.255 against R = 0.267 at 16 cells), restarts: a stopping boundary's node K

@@ -1634,7 +1634,7 @@ def test_swept_friction_through_node_forces_and_advance():
 
 
 def test_dual_stop_k_is_set_valued_where_the_dual_cell_stops():
-    """``k_form="dual_stop"`` (session 15, lags16, the dissipative default; stress_findings.md F36 session-15
+    """``k_form="dual_stop"`` (session 15, lags16, the dissipative default; stress_findings.md F35 session-15
     addendum): ``"dual_update"``, and at a boundary that has moved whose dual cell stops, each of ``u_{j-1}, u_j,
     u_{j+1}`` (one neighbour at a margin) within the friction at rest's stop in one update, ``|u| <= dt_prev mu cos
     zeta_j``, K set-valued in [K_act, K_pass] like static friction: the value nearest to holding it, as at a
