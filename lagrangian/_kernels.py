@@ -64,8 +64,9 @@ one update, ``|u_j| > dt_prev mu cos zeta_j``, and the node K elsewhere; ``k_for
 stress_findings.md F35) or :data:`K_DUAL_SMOOTH` (3.0: ``K_DUAL_UPDATE`` with each cell's K by the sign of its
 strain rate smoothed 1 / 2 / 1 over the cell and its two neighbours, :func:`smoothed_strain_rates_np`;
 ``k_form="dual_smooth"``, an option, stress_findings.md F34 session-13 addendum) or :data:`K_DUAL_STOP` (4.0:
-``K_DUAL_UPDATE``, and at a boundary that has moved whose dual cell stops, ``|u| <= dt_prev mu cos zeta_j`` at
-j - 1, j and j + 1, K set-valued in [K_act, K_pass] like static friction, :func:`_stopping_among_stopping`;
+``K_DUAL_UPDATE``, and at a boundary whose dual cell stops, j - 1, j and j + 1 each ``FLOWED`` and within
+``|u| <= dt_prev mu cos zeta_j``, K set-valued in [K_act, K_pass] like static friction,
+:func:`_stopping_among_stopping`;
 ``k_form="dual_stop"``, the dissipative default since session 15, stress_findings.md F35 session-15 addendum).
 The margins take the margin cell's K in all five.
 
@@ -321,15 +322,16 @@ def _neighbours_at_rest(u, j, n):
 
 
 @njit(cache=True, inline="always")
-def _stopping_among_stopping(u, j, n, v_stop):
-    """``K_DUAL_STOP``: are boundary j and its neighbours each at rest or slower than ``v_stop`` (the friction at
-    rest's stop in one update), with ``v_stop > 0``?"""
+def _stopping_among_stopping(u, moved, j, n, v_stop):
+    """``K_DUAL_STOP``: have boundary j and its neighbours each flowed (``FLOWED``: they are stopping, not
+    starting) and are they each at rest or slower than ``v_stop`` (the friction at rest's stop in one update),
+    with ``v_stop > 0``?"""
     if not v_stop > 0.0:
         return False
     lo = j - 1 if j > 0 else j
     hi = j + 1 if j < n else j
     for k in range(lo, hi + 1):
-        if abs(u[k]) > v_stop:
+        if abs(u[k]) > v_stop or (moved[k] & MOVE_BITS) != FLOWED:
             return False
     return True
 
@@ -1023,7 +1025,7 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
             q = pressure[0] * czj * grad
             if (moved[j] & MOVE_BITS) != 0 and q != 0.0 and (
                     (u[j] == 0.0 and _neighbours_at_rest(u, j, n))
-                    or (pressure[4] == K_DUAL_STOP and _stopping_among_stopping(u, j, n, dt_prev * mu * czj))):
+                    or (pressure[4] == K_DUAL_STOP and _stopping_among_stopping(u, moved, j, n, dt_prev * mu * czj))):
                 # a boundary that has come to rest among resting neighbours (K_DUAL_STOP: or whose dual cell
                 # stops, its strains the noise of the stopping): K is set-valued like static friction,
                 # anywhere in [K_act, K_pass]; the one that brings the drive nearest to zero
@@ -1182,17 +1184,18 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         nb_rest[1:n] = (u[:-2] == 0.0) & (u[2:] == 0.0)
         static = ((np.asarray(moved) & MOVE_BITS) != 0) & (q != 0.0) & (u == 0.0) & nb_rest
         if pressure[4] == K_DUAL_STOP and dt_prev > 0.0:
-            # a boundary stopping among stopping neighbours: each of j-1, j, j+1 within the friction at rest's
-            # stop in one update (_stopping_among_stopping)
+            # a boundary stopping among stopping neighbours: each of j-1, j, j+1 has flowed and is within the
+            # friction at rest's stop in one update (_stopping_among_stopping)
             if variable is not None:
                 mu_rest = _v_variable_mu(xi, xi[0], xi[n], variable[0], variable[1])
             else:
                 mu_rest = np.full(n + 1, coulomb[0])
             v_stop = dt_prev * mu_rest * np.cos(zeta)
             au = np.abs(np.asarray(u, dtype=float))
-            slow = au <= v_stop
-            lo = np.concatenate(([True], au[:-1] <= v_stop[1:]))
-            hi = np.concatenate((au[1:] <= v_stop[:-1], [True]))
+            flowed = (np.asarray(moved) & MOVE_BITS) == FLOWED
+            slow = (au <= v_stop) & flowed
+            lo = np.concatenate(([True], (au[:-1] <= v_stop[1:]) & flowed[:-1]))
+            hi = np.concatenate(((au[1:] <= v_stop[:-1]) & flowed[1:], [True]))
             stopping = (v_stop > 0.0) & slow & lo & hi
             static = static | (((np.asarray(moved) & MOVE_BITS) != 0) & (q != 0.0) & stopping)
         kstar = np.clip(a / np.where(q != 0.0, q, 1.0), pressure[1], pressure[2])

@@ -1635,12 +1635,13 @@ def test_swept_friction_through_node_forces_and_advance():
 
 def test_dual_stop_k_is_set_valued_where_the_dual_cell_stops():
     """``k_form="dual_stop"`` (session 15, lags16, the dissipative default; stress_findings.md F35 session-15
-    addendum): ``"dual_update"``, and at a boundary that has moved whose dual cell stops, each of ``u_{j-1}, u_j,
-    u_{j+1}`` (one neighbour at a margin) within the friction at rest's stop in one update, ``|u| <= dt_prev mu cos
-    zeta_j``, K set-valued in [K_act, K_pass] like static friction: the value nearest to holding it, as at a
-    boundary at rest among resting neighbours. The velocity differences there are the noise of the stopping; the
-    node K would read them as compression (K_pass) or extension. At ``dt_prev = 0`` (the first update and the end
-    game's static test) and at a boundary that has not moved it is ``"dual_update"``. Kernel equals twin."""
+    addendum): ``"dual_update"``, and at a boundary whose dual cell stops, each of ``u_{j-1}, u_j, u_{j+1}`` (one
+    neighbour at a margin) having flowed (``FLOWED``) and within the friction at rest's stop in one update,
+    ``|u| <= dt_prev mu cos zeta_j``, K set-valued in [K_act, K_pass] like static friction: the value nearest to
+    holding it, as at a boundary at rest among resting neighbours. The velocity differences there are the noise
+    of the stopping; the node K would read them as compression (K_pass) or extension. At ``dt_prev = 0`` (the
+    first update and the end game's static test), and where one of the three has not flowed (a pile starting from
+    rest), it is ``"dual_update"``. Kernel equals twin."""
     scene = sh.load_scene("cap_plane").with_changes({"material": {"bed_friction_deg": 20.0}})
     assert mm.Options(k_form="dual_stop").k_form == "dual_stop"
     assert mm.build_terms(scene, mm.Options(k_form="dual_stop")).pressure[4] == K.K_DUAL_STOP
@@ -1654,18 +1655,20 @@ def test_dual_stop_k_is_set_valued_where_the_dual_cell_stops():
     v = dtp * mu_cz  # the stop in one update
     # boundaries 0-5 stopping (|u| <= v, the signs of the differences mixed), 6 slow but 7 fast, 8-10 fast
     u = v * np.array([0.3, 0.5, 0.2, 0.9, -0.4, 0.6, 0.8, 3.0, 4.0, 5.0, 6.0])
-    moved = np.ones(n + 1, np.int8)
+    moved = np.full(n + 1, K.FLOWED, np.int8)
+    started = moved.copy()
+    started[2] = K.MOVED  # boundary 2 has moved but not flowed (a pile starting from rest): 1-3 are not stopping
     out = np.empty(n + 1), np.empty(n + 1), np.empty(n + 1)
     acc = {}
     for kf in ("dual_update", "dual_stop"):
         t = mm.build_terms(scene, mm.Options(mu=0.0, shock_viscosity=0.0, k_form=kf))
         for d in (0.0, dtp):
-            for mv in (moved, np.zeros(n + 1, np.int8)):
+            for mv in (moved, np.full(n + 1, K.MOVED, np.int8), started):
                 a_np, r_np, _ = K.node_forces_np(xi, u, h, mass, mv, *t.bed, *t.force_args(), d)
                 K.node_forces(xi, u, h, mass, mv, *t.bed, *t.force_args(), *out, d)
                 np.testing.assert_allclose(out[0], a_np, rtol=RTOL, atol=1e-15)
                 np.testing.assert_allclose(out[1], r_np, rtol=RTOL, atol=1e-15)
-                acc[kf, d, bool(mv[0])] = a_np
+                acc[kf, d, int(mv[0]), int(mv[2])] = a_np
     t = mm.build_terms(scene, mm.Options(mu=0.0, shock_viscosity=0.0, k_form="dual_stop"))
     ka, kp = t.pressure[1:3]
     assert kp / ka > 2.0
@@ -1674,12 +1677,16 @@ def test_dual_stop_k_is_set_valued_where_the_dual_cell_stops():
         [-h[-1] / (0.5 * (xi[-1] - xi[-2]))]))  # Eq. (11)'s difference: the paper pressure form of Options()
     kstar = np.clip(np.sin(zeta) / q, ka, kp)
     stopping = [0, 1, 2, 3, 4, 5]  # 6 is slow, but its neighbour 7 is not: 6 is not stopping
-    np.testing.assert_allclose(acc["dual_stop", dtp, True][stopping], np.sin(zeta) - kstar[stopping] * q[stopping],
+    f, m = K.FLOWED, K.MOVED
+    np.testing.assert_allclose(acc["dual_stop", dtp, f, f][stopping], np.sin(zeta) - kstar[stopping] * q[stopping],
                                rtol=1e-12, atol=1e-14)
-    assert np.all(np.abs(acc["dual_stop", dtp, True][stopping]) <= np.abs(acc["dual_update", dtp, True][stopping]))
+    assert np.all(np.abs(acc["dual_stop", dtp, f, f][stopping]) <= np.abs(acc["dual_update", dtp, f, f][stopping]))
     # the set-valued K differs from the node K somewhere in the stopping patch (the control), nowhere else
-    diff = set(np.flatnonzero(acc["dual_stop", dtp, True] != acc["dual_update", dtp, True]))
+    diff = set(np.flatnonzero(acc["dual_stop", dtp, f, f] != acc["dual_update", dtp, f, f]))
     assert diff and diff <= set(stopping), diff
-    # no previous step, or not moved: "dual_update" bit for bit
-    np.testing.assert_array_equal(acc["dual_stop", 0.0, True], acc["dual_update", 0.0, True])
-    np.testing.assert_array_equal(acc["dual_stop", dtp, False], acc["dual_update", dtp, False])
+    # a boundary that has moved but not flowed (starting) and its neighbours: "dual_update"'s K
+    started_diff = set(np.flatnonzero(acc["dual_stop", dtp, f, m] != acc["dual_update", dtp, f, m]))
+    assert started_diff == diff - {1, 2, 3}, (started_diff, diff)
+    # no previous step, or nothing has flowed: "dual_update" bit for bit
+    np.testing.assert_array_equal(acc["dual_stop", 0.0, f, f], acc["dual_update", 0.0, f, f])
+    np.testing.assert_array_equal(acc["dual_stop", dtp, m, m], acc["dual_update", dtp, m, m])
