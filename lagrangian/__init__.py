@@ -84,14 +84,13 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         with each cell's K by the sign of its strain rate smoothed 1 / 2 / 1 over the cell and its two
         neighbours, so that a weak compression wave on a coarse mesh does not become an odd-even pattern of
         passive and active cells; it converges to Eq. (13) as the cells shrink (stress_findings.md F34
-        session-13 addendum; not the default: it fails ``chute-box-front-wiggle``). ``"dual_stop"`` (session
-        15): ``"dual_update"``, and at a boundary whose dual cell stops (the boundary and both neighbours have
-        flowed and are within ``|u| <= dt_prev mu cos zeta``) K set-valued in [K_act, K_pass] like static
-        friction, the value nearest to holding it: there the velocity differences are the noise of the stopping, which the
-        node K reads as compression or extension (stress_findings.md F35 session-15 addendum). None (the
-        default): ``"dual_stop"`` with ``"dissipative"`` (``"dual_update"`` in sessions 10-14), ``"dual"``
-        otherwise (``moving_mesh.K_FORM_DEFAULTS``; the paper's scheme is unchanged); ``info["k_form"]`` says
-        which.
+        session-13 addendum; not the default: it fails ``chute-box-front-wiggle``). ``"dual_stop"`` (session 15):
+        ``"dual_update"``, and at a boundary whose dual cell stops (the boundary and both neighbours have flowed and
+        are within ``|u| <= dt_prev mu cos zeta``) K set-valued in [K_act, K_pass] like static friction, the value
+        nearest to holding it: there the velocity differences are the noise of the stopping, which the node K reads
+        as compression or extension (stress_findings.md F35 session-15 addendum). None (the default):
+        ``"dual_stop"`` with ``"dissipative"`` (``"dual_update"`` in sessions 10-14), ``"dual"`` otherwise
+        (``moving_mesh.K_FORM_DEFAULTS``; the paper's scheme is unchanged); ``info["k_form"]`` says which.
     shock_viscosity : float, optional
         c_q >= 0 of a quadratic (von Neumann-Richtmyer) viscosity in compression, added to ``mu``'s: each
         cell carries the pressure ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` (0 where it extends) and

@@ -200,24 +200,24 @@ Choices the paper leaves open, and why:
   19-24 (next to the bore, the neighbour's compression reads an extending cell passive, and the held middle
   keeps an odd-even imprint); stress_findings.md F34 session-13 addendum.
   *The stopping dual cell* (``"dual_stop"``, session 15, the dissipative form's default since then,
-  :data:`K_FORM_DEFAULTS`): the update gate, and at a boundary whose dual cell stops, each of j - 1, j, j + 1
-  (one neighbour at a margin) having flowed (``FLOWED``: stopping, not starting from rest) and within the
-  friction at rest's stop in one update, ``|u| <= dt_prev mu cos zeta_j``, K set-valued in [K_act, K_pass]
-  like static friction: the value nearest to holding the boundary, the rule of a boundary at rest among
-  resting neighbours above (Rest). Below the update gate the velocity differences are the noise of the stopping (the stopping rule leaves strains of
+  :data:`K_FORM_DEFAULTS`): the update gate, and at a boundary whose dual cell stops, each of j - 1, j, j + 1 (one
+  neighbour at a margin) having flowed (``FLOWED``: stopping, not starting from rest) and within the friction at
+  rest's stop in one update, ``|u| <= dt_prev mu cos zeta_j``, K set-valued in [K_act, K_pass] like static friction:
+  the value nearest to holding the boundary, the rule of a boundary at rest among resting neighbours above (Rest).
+  Below the update gate the velocity differences are the noise of the stopping (the stopping rule leaves strains of
   size ``dtau R``), and the node K reads their signs as compression or extension. Why: in
-  ``plane-box-slump-stop-wiggle`` (eps 0.5, delta 15, phi 30: K_pass / K_act = 5.9) the front half of a box
-  that friction stops creeps to rest at u ~ 1e-3 (16 cells, the drive with K_act 0.255 against R = 0.267).
-  At t = 4.13 boundary 11 reads ``u_12 - u_10 = -6e-4`` as compression: K_pass, a drive of 1.07. It restarts,
-  the next boundaries follow one by one as they stop, and the pile slumps again and creeps on past t = 12
-  with a grid-scale pattern of u and h, where 64-144 cells rest at t ~ 4.5-5. With the set-valued K the
-  coarse runs rest at t ~ 5 too, and the alternation is 2 at 8-40 cells (``"dual_update"`` 5 5 3 6 6 4 5 5 5
-  2 4 4 5 3 0 4 at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48). The band shrinks with the step, so the rule
-  converges to Eq. (13) as the cells shrink. The first update and the end game's static test (``dt_prev =
-  0``), and a dual cell where a boundary has not flowed, keep ``"dual_update"``: without the ``FLOWED`` test
-  the first updates of a pile released from rest, all slower than the band, took the set-valued K, and the
-  vanishing-viscosity cap (tests/verification) converged at order 0.08 instead of 0.98 (the cap's L1 0.0393 /
-  0.0360 / 0.0350 / 0.0332 at 50-400 cells); stress_findings.md F35 session-15 addendum.
+  ``plane-box-slump-stop-wiggle`` (eps 0.5, delta 15, phi 30: K_pass / K_act = 5.9) the front half of a box that
+  friction stops creeps to rest at u ~ 1e-3 (16 cells, the drive with K_act 0.255 against R = 0.267). At t = 4.13
+  boundary 11 reads ``u_12 - u_10 = -6e-4`` as compression: K_pass, a drive of 1.07. It restarts, the next
+  boundaries follow one by one as they stop, and the pile slumps again and creeps on past t = 12 with a grid-scale
+  pattern of u and h, where 64-144 cells rest at t ~ 4.5-5. With the set-valued K the coarse runs rest at t ~ 5 too,
+  and the alternation is 2 at 8-40 cells (``"dual_update"`` 5 5 3 6 6 4 5 5 5 2 4 4 5 3 0 4 at 8 / 12 / 14 / 16-24 /
+  28 / 32 / 40 / 48). The band shrinks with the step, so the rule converges to Eq. (13) as the cells shrink. The
+  first update and the end game's static test (``dt_prev = 0``), and a dual cell where a boundary has not flowed,
+  keep ``"dual_update"``: without the ``FLOWED`` test the first updates of a pile released from rest, all slower
+  than the band, took the set-valued K, and the vanishing-viscosity cap (tests/verification) converged at order 0.08
+  instead of 0.98 (the cap's L1 0.0393 / 0.0360 / 0.0350 / 0.0332 at 50-400 cells); stress_findings.md F35
+  session-15 addendum.
 * **Friction of the dual cell** (``friction_form``; the default, None, is :data:`FRICTION_FORM_DEFAULTS`:
   ``"swept"`` with ``"dissipative"`` since session 14, ``"released"`` in session 13, ``"dual"`` before; ``"node"``
   with the paper's scheme

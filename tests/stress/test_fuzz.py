@@ -884,9 +884,9 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "3 / 5 / 8 / 6 / 4 / 7 / 6 / 8 / 3 / 5 / 6 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells. Session 15 (lags16, "
         "stress_findings.md F35 session-15 addendum): a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg "
         "plane that friction stops; on 8-48 cells the front half, creeping to rest, restarts where a stopping "
-        "boundary's node K reads its neighbours' stopping noise as compression (K_pass / K_act = 5.9); the dissipative "
-        "form's k_form='dual_stop' (the set-valued K where the dual cell stops) closes it there; the paper form keeps "
-        "the published K"),
+        "boundary's node K reads its neighbours' stopping noise as compression (K_pass / K_act = 5.9); the "
+        "dissipative form's k_form='dual_stop' (the set-valued K where the dual cell stops) closes it there; the "
+        "paper form keeps the published K"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
