@@ -211,8 +211,8 @@ Choices the paper leaves open, and why:
   boundary 11 reads ``u_12 - u_10 = -6e-4`` as compression: K_pass, a drive of 1.07. It restarts, the next
   boundaries follow one by one as they stop, and the pile slumps again and creeps on past t = 12 with a grid-scale
   pattern of u and h, where 64-144 cells rest at t ~ 4.5-5. With the set-valued K the coarse runs rest at t ~ 5 too,
-  and the alternation is 2 at 8-40 cells (``"dual_update"`` 5 5 3 6 6 4 5 5 5 2 4 4 5 3 0 4 at 8 / 12 / 14 / 16-24 /
-  28 / 32 / 40 / 48). The band shrinks with the step, so the rule converges to Eq. (13) as the cells shrink. The
+  and the alternation is 2 2 2 2 2 2 2 3 2 2 2 2 2 2 0 2 at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells
+  (``"dual_update"`` 5 5 3 6 6 4 5 5 5 2 4 4 5 3 0 4). The band shrinks with the step, so the rule converges to Eq. (13) as the cells shrink. The
   first update and the end game's static test (``dt_prev = 0``), and a dual cell where a boundary has not flowed,
   keep ``"dual_update"``: without the ``FLOWED`` test the first updates of a pile released from rest, all slower
   than the band, took the set-valued K, and the vanishing-viscosity cap (tests/verification) converged at order 0.08

@@ -1441,7 +1441,7 @@ def test_dual_stop_k_default_stops_the_slump():
     dissipative default, takes the set-valued K where the dual cell stops. Asserted: every invariant at 8-24 / 32 /
     48 cells with the default, the pile at rest by t = 6 at 16 cells, and ``"dual_update"`` failing at 16 cells
     and still moving at t = 12 (the control). Measured, alternation at 8 / 12 / 16-24 / 32 / 48 cells:
-    ``"dual_update"`` 5 5 6 6 4 5 5 5 2 4 4 3 4, ``"dual_stop"`` 2 at every one but 48 (0)."""
+    ``"dual_update"`` 5 5 6 6 4 5 5 5 2 4 4 3 4, ``"dual_stop"`` 2 2 2 2 2 2 3 2 2 2 2 2 2."""
     data, own = REGRESSIONS["plane-box-slump-stop-wiggle"]
     opts = {"viscosity_form": "dissipative"}
     for cells in (8, 12, *range(MIN_CELLS, 25), 32, 48):
