@@ -88,9 +88,10 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``"dual_update"``, and at a boundary whose dual cell stops (the boundary and both neighbours have flowed and
         are within ``|u| <= dt_prev mu cos zeta``) K set-valued in [K_act, K_pass] like static friction, the value
         nearest to holding it: there the velocity differences are the noise of the stopping, which the node K reads
-        as compression or extension (stress_findings.md F35 session-15 addendum). None (the default):
-        ``"dual_stop"`` with ``"dissipative"`` (``"dual_update"`` in sessions 10-14), ``"dual"`` otherwise
-        (``moving_mesh.K_FORM_DEFAULTS``; the paper's scheme is unchanged); ``info["k_form"]`` says which.
+        as compression or extension (an option: stress_findings.md F35 session-15 addendum; not the default: pluss87
+        at 3200 cells does not come to rest with it). None (the default): ``"dual_update"`` with ``"dissipative"``,
+        ``"dual"`` otherwise (``moving_mesh.K_FORM_DEFAULTS``; the paper's scheme is unchanged); ``info["k_form"]``
+        says which.
     shock_viscosity : float, optional
         c_q >= 0 of a quadratic (von Neumann-Richtmyer) viscosity in compression, added to ``mu``'s: each
         cell carries the pressure ``q_i = c_q h_i min(u_{i+1} - u_i, 0)^2`` (0 where it extends) and

@@ -67,7 +67,7 @@ strain rate smoothed 1 / 2 / 1 over the cell and its two neighbours, :func:`smoo
 ``K_DUAL_UPDATE``, and at a boundary whose dual cell stops, j - 1, j and j + 1 each ``FLOWED`` and within
 ``|u| <= dt_prev mu cos zeta_j``, K set-valued in [K_act, K_pass] like static friction,
 :func:`_stopping_among_stopping`;
-``k_form="dual_stop"``, the dissipative default since session 15, stress_findings.md F35 session-15 addendum).
+``k_form="dual_stop"``, an option, stress_findings.md F35 session-15 addendum).
 The margins take the margin cell's K in all five.
 
 The friction form (last entry of ``coulomb`` / ``variable``) is :data:`FRICTION_NODE` (0.0: Coulomb's

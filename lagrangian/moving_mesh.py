@@ -161,9 +161,8 @@ Choices the paper leaves open, and why:
   game, against 13.30 / 13.32 / 13.34). On F34's chute and pluss87 (paper form) the gate changes nothing
   measurable (the fronts and rears above hold with it). Figures elsewhere in this docstring that predate
   the option (session 7) are with ``"node"``.
-  *The update gate* (``"dual_update"``, session 10, the dissipative form's default in sessions 10-14,
-  :data:`K_FORM_DEFAULTS`; the paper's scheme and ``"dissipative_h2"`` keep ``"dual"``): the dual mean wherever
-  the boundary is faster
+  *The update gate* (``"dual_update"``, session 10, the dissipative form's default, :data:`K_FORM_DEFAULTS`;
+  the paper's scheme and ``"dissipative_h2"`` keep ``"dual"``): the dual mean wherever the boundary is faster
   than the friction at rest removes in one update, ``|u_j| > dt_prev mu cos zeta_j``, the node K below.
   The stopping phase in which the strains are noise is the stopping rule's: it sets to 0 a velocity below
   ``dtau R`` and so leaves strains of that size. The dual-cell gate asks instead whether the boundary would
@@ -199,24 +198,25 @@ Choices the paper leaves open, and why:
   0.6 %, under the fuzz's 1 % threshold, beside F34's drag head) and ``chute-profile-held-rear-bore`` at
   19-24 (next to the bore, the neighbour's compression reads an extending cell passive, and the held middle
   keeps an odd-even imprint); stress_findings.md F34 session-13 addendum.
-  *The stopping dual cell* (``"dual_stop"``, session 15, the dissipative form's default since then,
-  :data:`K_FORM_DEFAULTS`): the update gate, and at a boundary whose dual cell stops, each of j - 1, j, j + 1 (one
-  neighbour at a margin) having flowed (``FLOWED``: stopping, not starting from rest) and within the friction at
-  rest's stop in one update, ``|u| <= dt_prev mu cos zeta_j``, K set-valued in [K_act, K_pass] like static friction:
-  the value nearest to holding the boundary, the rule of a boundary at rest among resting neighbours above (Rest).
-  Below the update gate the velocity differences are the noise of the stopping (the stopping rule leaves strains of
-  size ``dtau R``), and the node K reads their signs as compression or extension. Why: in
-  ``plane-box-slump-stop-wiggle`` (eps 0.5, delta 15, phi 30: K_pass / K_act = 5.9) the front half of a box that
-  friction stops creeps to rest at u ~ 1e-3 (16 cells, the drive with K_act 0.255 against R = 0.267). At t = 4.13
-  boundary 11 reads ``u_12 - u_10 = -6e-4`` as compression: K_pass, a drive of 1.07. It restarts, the next
-  boundaries follow one by one as they stop, and the pile slumps again and creeps on past t = 12 with a grid-scale
-  pattern of u and h, where 64-144 cells rest at t ~ 4.5-5. With the set-valued K the coarse runs rest at t ~ 5 too,
-  and the alternation is 2 2 2 2 2 2 2 3 2 2 2 2 2 2 0 2 at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells
-  (``"dual_update"`` 5 5 3 6 6 4 5 5 5 2 4 4 5 3 0 4). The band shrinks with the step, so the rule converges to Eq. (13) as the cells shrink. The
-  first update and the end game's static test (``dt_prev = 0``), and a dual cell where a boundary has not flowed,
-  keep ``"dual_update"``: without the ``FLOWED`` test the first updates of a pile released from rest, all slower
-  than the band, took the set-valued K, and the vanishing-viscosity cap (tests/verification) converged at order 0.08
-  instead of 0.98 (the cap's L1 0.0393 / 0.0360 / 0.0350 / 0.0332 at 50-400 cells); stress_findings.md F35
+  *The stopping dual cell* (``"dual_stop"``, session 15, an option of the dissipative form, not its default): the
+  update gate, and at a boundary whose dual cell stops, each of j - 1, j, j + 1 (one neighbour at a margin) having
+  flowed (``FLOWED``: stopping, not starting from rest) and within the friction at rest's stop in one update, ``|u|
+  <= dt_prev mu cos zeta_j``, K set-valued in [K_act, K_pass] like static friction: the value nearest to holding the
+  boundary, the rule of a boundary at rest among resting neighbours above (Rest). Below the update gate the velocity
+  differences are the noise of the stopping (the stopping rule leaves strains of size ``dtau R``), and the node K
+  reads their signs as compression or extension. Why: in ``plane-box-slump-stop-wiggle`` (eps 0.5, delta 15, phi 30:
+  K_pass / K_act = 5.9) the front half of a box that friction stops creeps to rest at u ~ 1e-3 (16 cells, the drive
+  with K_act 0.255 against R = 0.267). At t = 4.13 boundary 11 reads ``u_12 - u_10 = -6e-4`` as compression: K_pass,
+  a drive of 1.07. It restarts, the next boundaries follow one by one as they stop, and the pile slumps again and
+  creeps on past t = 12 with a grid-scale pattern of u and h, where 64-144 cells rest at t ~ 4.5-5. With the
+  set-valued K the coarse runs rest at t ~ 5 too, and the alternation is 2 2 2 2 2 2 2 3 2 2 2 2 2 2 0 2 at 8 / 12 /
+  14 / 16-24 / 28 / 32 / 40 / 48 cells (``"dual_update"`` 5 5 3 6 6 4 5 5 5 2 4 4 5 3 0 4). The band shrinks with
+  the step, so the rule converges to Eq. (13) as the cells shrink. The first update and the end game's static test
+  (``dt_prev = 0``), and a dual cell where a boundary has not flowed, keep ``"dual_update"``: without the ``FLOWED``
+  test the first updates of a pile released from rest, all slower than the band, took the set-valued K, and the
+  vanishing-viscosity cap (tests/verification) converged at order 0.08 instead of 0.98 (the cap's L1 0.0393 / 0.0360
+  / 0.0350 / 0.0332 at 50-400 cells). Not the default: with it pluss87 (implicit) does not come to rest at 3200
+  cells by t = 120 (max |u| 2.7e-6), nor at one of 400 / 800 / 1600 cells (the slow tests); stress_findings.md F35
   session-15 addendum.
 * **Friction of the dual cell** (``friction_form``; the default, None, is :data:`FRICTION_FORM_DEFAULTS`:
   ``"swept"`` with ``"dissipative"`` since session 14, ``"released"`` in session 13, ``"dual"`` before; ``"node"``
@@ -618,7 +618,7 @@ PRESSURE_FORMS = {"paper": K.PRESSURE_PAPER, "energy": K.PRESSURE_ENERGY}
 K_FORMS = {"node": K.K_NODE, "dual": K.K_DUAL, "dual_update": K.K_DUAL_UPDATE, "dual_smooth": K.K_DUAL_SMOOTH,
            "dual_stop": K.K_DUAL_STOP}
 #: the K form of each viscosity form when ``k_form`` is None (K of the dual cell)
-K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_stop", "dissipative_h2": "dual"}
+K_FORM_DEFAULTS = {"paper": "dual", "dissipative": "dual_update", "dissipative_h2": "dual"}
 #: the shock viscosity c_q of each viscosity form when ``shock_viscosity`` is None (Shock viscosity)
 SHOCK_VISCOSITY_DEFAULTS = {"paper": 0.0, "dissipative": 1.0, "dissipative_h2": 0.0}
 #: the friction forms and their kernel codes (Friction of the dual cell)
@@ -659,7 +659,7 @@ class Options:
         boundary is faster than the friction at rest removes in one update), ``"dual_smooth"`` (that, each
         cell's K by its strain rate smoothed 1 / 2 / 1 over its neighbours), ``"dual_stop"`` (``"dual_update"``,
         and K set-valued like static friction where the boundary and its neighbours have flowed and are within
-        one update's stop; the ``"dissipative"`` default since session 15) or ``"node"`` (Eq. (13) at each
+        one update's stop; an option, session 15) or ``"node"`` (Eq. (13) at each
         interior boundary by the sign of u_{j+1} - u_{j-1}). None: the viscosity form's default,
         :data:`K_FORM_DEFAULTS` (the attribute then holds it).
     shock_viscosity : float or None

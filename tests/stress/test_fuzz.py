@@ -879,14 +879,22 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "the dual friction's mean kinetic friction has no stopping rule, so at 16 cells boundary 4 creeps through 0 "
         "where the fine runs hold it; cell 4 keeps a bump, which the released reading then over-drains; a gate to the "
         "node reading there passes it at 16-24 but breaks plane-cap-held-between-movers at 16 (not taken)"),
+    ("lagrangian-dissipative", "plane-box-slump-stop-wiggle"): (
+        "session 14 (lagr15, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--examples 800 --seed 1642` after 652 runs; main's 'released' and this branch's 'swept' give the same "
+        "figures): a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg plane, which friction stops after "
+        "it slumps: at t = 11.04 the second difference of h alternates over 6 cells at 16 cells; 5 / 5 / 6 / 6 / 4 / "
+        "5 / 5 / 5 / 2 / 4 / 4 / 3 / 4 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 and 17); NT and KT pass at "
+        "16. Session 15 (lags16, diagnosed, stress_findings.md F35 session-15 addendum): 64-144 cells rest at t ~ "
+        "4.5-5; on 8-48 cells the front half, creeping to rest below the dual K's update gate, restarts where a "
+        "stopping boundary's node K reads its neighbours' stopping noise as compression (K_pass / K_act = 5.9), and "
+        "creeps on past t = 12. The option k_form='dual_stop' (K set-valued like static friction where the dual "
+        "cell stops) passes it at 8-48 cells (test_dual_stop_k_option_stops_the_slump); not the default: pluss87 "
+        "(implicit) then does not come to rest at 3200 cells by t = 120 and in one of 400 / 800 / 1600 (the slow "
+        "tests)"),
     ("lagrangian", "plane-box-slump-stop-wiggle"): (
         "session 14 (lagr15, open, not diagnosed): the paper form on the same scene: 8 at t = 11.64 at 16 cells; "
-        "3 / 5 / 8 / 6 / 4 / 7 / 6 / 8 / 3 / 5 / 6 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells. Session 15 (lags16, "
-        "stress_findings.md F35 session-15 addendum): a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg "
-        "plane that friction stops; on 8-48 cells the front half, creeping to rest, restarts where a stopping "
-        "boundary's node K reads its neighbours' stopping noise as compression (K_pass / K_act = 5.9); the "
-        "dissipative form's k_form='dual_stop' (the set-valued K where the dual cell stops) closes it there; the "
-        "paper form keeps the published K"),
+        "3 / 5 / 8 / 6 / 4 / 7 / 6 / 8 / 3 / 5 / 6 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
@@ -1060,10 +1068,7 @@ def test_dual_smooth_k_option_passes_the_k_switch_wiggles(case):
         fuzz_one("lagrangian", data, cells, opts, energy=True)
     control = {"viscosity_form": "dissipative"}
     if case == "plane-box-slump-held-wiggle":
-        # session 15: the default k_form "dual_stop" passes it with the dual friction too (2 at 16 cells), so the
-        # control is the session-13 pair it was found with
         control["friction_form"] = "dual"
-        control["k_form"] = "dual_update"
     with pytest.raises(AssertionError, match="alternates"):
         fuzz_one("lagrangian", data, own, control, energy=True)
 
@@ -1215,17 +1220,13 @@ def test_partly_held_dual_cell_option():
              energy=True)
     scene = sh.scene_from_dict(PARTLY_HELD_CREEP_CAP, source="<fuzz>")
     # the control at session 11's c_q = 0.5: with the session-12 default c_q = 1.0 partly_held passes the creeping
-    # cap at 16 cells too (4; /work/notes/lag13.md, not yet measured at 17-24); and at session 11's k_form
-    # "dual_update": with the session-15 default "dual_stop" the control gives 3
-    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options, shock_viscosity=0.5, k_form="dual_update")
+    # cap at 16 cells too (4; /work/notes/lag13.md, not yet measured at 17-24)
+    res = _solve("lagrangian")(scene, 16, t_end=T_FUZZ, **options, shock_viscosity=0.5)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
     # session 12: why it stays an option with c_q 1.0 (lagrangian.moving_mesh, The partly held dual cell)
     fuzz_one("lagrangian", PARTLY_HELD_BOX, 16, {"viscosity_form": "dissipative", "friction_form": "dual"},
              energy=True)
-    # (at the k_form of sessions 10-14: with the session-15 default "dual_stop" partly_held passes the box at 16
-    # cells, 2)
-    res = _solve("lagrangian")(sh.scene_from_dict(PARTLY_HELD_BOX, source="<fuzz>"), 16, t_end=T_FUZZ, **options,
-                               k_form="dual_update")
+    res = _solve("lagrangian")(sh.scene_from_dict(PARTLY_HELD_BOX, source="<fuzz>"), 16, t_end=T_FUZZ, **options)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
@@ -1259,18 +1260,14 @@ def test_released_dual_cell_default():
                  "plane-cap-held-between-movers", "plane-cap-rear-rest-chain", "chute-profile-held-rear-bore"):
         data, own = REGRESSIONS[case]
         fuzz_one("lagrangian", data, own, dissipative, energy=True)
-        # the control at the k_form of sessions 10-14 ("dual_update"): with the session-15 default "dual_stop"
-        # "dual" passes plane-box-slump-held-wiggle at its 16 cells too (2)
-        assert alternation(data, own, friction_form="dual", k_form="dual_update") > OSC_ALTERNATION, case
+        assert alternation(data, own, friction_form="dual") > OSC_ALTERNATION, case
     for case in ("plane-cap-spread-wiggle", "plane-cap-spread-eps05", "plane-box-slump-held-wiggle"):
         for cells in range(16, 25):
             fuzz_one("lagrangian", REGRESSIONS[case][0], cells, dissipative, energy=True)
     for cells in range(16, 25):
         fuzz_one("lagrangian", PARTLY_HELD_BOX, cells, dissipative, energy=True)
         fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, cells, dissipative, energy=True)
-    # the control at the k_form of sessions 10-14: with the session-15 default "dual_stop" partly_held passes the
-    # box at 16 cells (2)
-    assert alternation(PARTLY_HELD_BOX, 16, friction_form="partly_held", k_form="dual_update") > OSC_ALTERNATION
+    assert alternation(PARTLY_HELD_BOX, 16, friction_form="partly_held") > OSC_ALTERNATION
 
 
 def test_swept_friction_reversal():
@@ -1430,20 +1427,21 @@ def test_fuzz_oscillation_invariant_tells_resolved_humps_from_grid_scale_modes()
         _fuzz_oscillation(_profiles(1.0 + 0.3 * np.sin(2 * np.pi * (i + 0.5) / 4.0)))
 
 
-def test_dual_stop_k_default_stops_the_slump():
+def test_dual_stop_k_option_stops_the_slump():
     """Session 15 (lags16; stress_findings.md F35 session-15 addendum): ``plane-box-slump-stop-wiggle`` (campaign
     seed 1642), a box (eps 0.5, active-passive, delta 15, phi 30) on the 5 deg plane that friction stops. 64-144
-    cells come to rest at t ~ 4.5-5. On 8-48 cells with ``k_form="dual_update"`` the front half, creeping to rest
-    (u ~ 1e-3, the drive with K_act 0.255 against R = 0.267 at 16 cells), restarts: a stopping boundary's node K
-    reads its neighbours' stopping noise as compression (u_12 - u_10 = -6e-4 at boundary 11, t = 4.13: K_pass,
-    5.9 x K_act, drive 1.07), a chain of restarts follows, boundary 15 reaches 0.31, and the pile creeps on past
-    t = 12 with a grid-scale pattern of u and h (alternation 6 at 16 and 17 cells). ``k_form="dual_stop"``, the
-    dissipative default, takes the set-valued K where the dual cell stops. Asserted: every invariant at 8-24 / 32 /
-    48 cells with the default, the pile at rest by t = 6 at 16 cells, and ``"dual_update"`` failing at 16 cells
-    and still moving at t = 12 (the control). Measured, alternation at 8 / 12 / 16-24 / 32 / 48 cells:
-    ``"dual_update"`` 5 5 6 6 4 5 5 5 2 4 4 3 4, ``"dual_stop"`` 2 2 2 2 2 2 3 2 2 2 2 2 2."""
+    cells come to rest at t ~ 4.5-5. On 8-48 cells with the default ``k_form="dual_update"`` the front half,
+    creeping to rest (u ~ 1e-3, the drive with K_act 0.255 against R = 0.267 at 16 cells), restarts: a stopping
+    boundary's node K reads its neighbours' stopping noise as compression (u_12 - u_10 = -6e-4 at boundary 11,
+    t = 4.13: K_pass, 5.9 x K_act, drive 1.07), a chain of restarts follows, boundary 15 reaches 0.31, and the
+    pile creeps on past t = 12 with a grid-scale pattern of u and h (alternation 6 at 16 and 17 cells; its strict
+    xfail). ``k_form="dual_stop"``, an option, takes the set-valued K where the dual cell stops. Asserted: every
+    invariant at 8, 12, 16-24, 32 and 48 cells with the option, the pile at rest by t = 6 at 16 cells, and the
+    default still moving at t = 12 (the control). Measured, alternation at 8 / 12 / 16-24 / 32 / 48 cells:
+    default 5 5 6 6 4 5 5 5 2 4 4 3 4, the option 2 2 2 2 2 2 3 2 2 2 2 2 2. Not the default: pluss87 (implicit,
+    dissipative) does not come to rest at 3200 cells by t = 120 with it (max |u| 2.7e-6)."""
     data, own = REGRESSIONS["plane-box-slump-stop-wiggle"]
-    opts = {"viscosity_form": "dissipative"}
+    opts = {"viscosity_form": "dissipative", "k_form": "dual_stop"}
     for cells in (8, 12, *range(MIN_CELLS, 25), 32, 48):
         fuzz_one("lagrangian", data, cells, opts, energy=True)
     scene = sh.scene_from_dict(data, source="<fuzz>")
@@ -1452,8 +1450,6 @@ def test_dual_stop_k_default_stops_the_slump():
     assert res.info["reason"] == "at rest"
     at6 = int(np.argmin(np.abs(np.asarray(res.t) - 6.0)))
     assert np.all(np.asarray(res.info["u_edges"][at6]) == 0.0)
-    control = {"viscosity_form": "dissipative", "k_form": "dual_update"}
-    with pytest.raises(AssertionError, match="alternates"):
-        fuzz_one("lagrangian", data, own, control, energy=True)
-    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, **control)
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative")
+    assert res.info["k_form"] == "dual_update"
     assert np.max(np.abs(res.info["u_edges"][-1])) > 0.05

@@ -1142,9 +1142,7 @@ def test_dual_update_k_gate_and_defaults():
     where the dual-cell gate of ``"dual"`` (``u_j^2 > 2 L_j mu cos zeta_j``) is closed on a slow but sliding
     pile, the update gate is open. The numba kernel equals its twin; the defaults by viscosity form."""
     import lagrangian
-    # "dual_stop" (session 15, lags16) is "dual_update" with the set-valued K where the dual cell stops:
-    # test_dual_stop_k_is_set_valued_where_the_dual_cell_stops
-    assert mm.K_FORM_DEFAULTS == {"paper": "dual", "dissipative": "dual_stop", "dissipative_h2": "dual"}
+    assert mm.K_FORM_DEFAULTS == {"paper": "dual", "dissipative": "dual_update", "dissipative_h2": "dual"}
     scene = sh.load_scene("cap_plane").with_changes({"material": {"bed_friction_deg": 20.0}})
     for form, kf in mm.K_FORM_DEFAULTS.items():
         assert mm.Options(viscosity_form=form).k_form == kf
@@ -1634,7 +1632,7 @@ def test_swept_friction_through_node_forces_and_advance():
 
 
 def test_dual_stop_k_is_set_valued_where_the_dual_cell_stops():
-    """``k_form="dual_stop"`` (session 15, lags16, the dissipative default; stress_findings.md F35 session-15
+    """``k_form="dual_stop"`` (session 15, lags16, an option; stress_findings.md F35 session-15
     addendum): ``"dual_update"``, and at a boundary whose dual cell stops, each of ``u_{j-1}, u_j, u_{j+1}`` (one
     neighbour at a margin) having flowed (``FLOWED``) and within the friction at rest's stop in one update,
     ``|u| <= dt_prev mu cos zeta_j``, K set-valued in [K_act, K_pass] like static friction: the value nearest to
