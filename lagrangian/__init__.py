@@ -16,7 +16,8 @@ __all__ = ["solve"]
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
           viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str | None = None,
-          shock_viscosity: float | None = None, friction_form: str | None = None, top: str = "open") -> sh.Result:
+          shock_viscosity: float | None = None, friction_form: str | None = None, top: str = "open",
+          drag_form: str | None = None) -> sh.Result:
     """Solve Eqs. (2)-(3) of HSN89 with the paper's Lagrangian moving-mesh scheme, Eqs. (6)-(13).
 
     Parameters
@@ -165,4 +166,4 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     return moving_mesh.solve(scene, cells, t_end=t_end, output_times=output_times, mu=mu, cfl=cfl,
                              viscosity=viscosity, progress=progress, viscosity_form=viscosity_form,
                              pressure_form=pressure_form, k_form=k_form, shock_viscosity=shock_viscosity,
-                             friction_form=friction_form, top=top)
+                             friction_form=friction_form, top=top, drag_form=drag_form)

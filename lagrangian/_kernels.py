@@ -30,7 +30,10 @@ Term arguments (built by :func:`lagrangian.moving_mesh.build_terms`; ``on`` the 
                                                      (``cum`` = its integral at the break points);
                                                      read-only float arrays, all three empty where
                                                      the load is off (:func:`curvature_term`)
-``drag``      ``(c_over_eps, h_min, on)``            Eq. (1) drag (c/eps) u^2/h
+``drag``      ``(c_over_eps, h_min, form, on)``      Eq. (1) drag (c/eps) u^2/h; ``form`` the thickness
+                                                     read at a boundary, :data:`DRAG_CENTRED`,
+                                                     :data:`DRAG_UPWIND` or :data:`DRAG_LIMITED`
+                                                     (:func:`drag_thickness_np`)
 ``visc``      ``(mu, form, on)``                     artificial viscosity, explicit
 ``implicit``  ``(mu, form, on)``                     artificial viscosity, implicit (tridiagonal)
 ``shock``     ``(c_q, on)``                          quadratic (von Neumann-Richtmyer) viscosity in
@@ -121,6 +124,7 @@ __all__ = [
     "ON", "OFF", "TERM_CONSTANTS", "term", "plain_term", "curvature_term", "plain_curvature",
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL", "K_DUAL_UPDATE",
     "K_DUAL_SMOOTH", "K_DUAL_STOP", "smoothed_strain_rates_np",
+    "DRAG_CENTRED", "DRAG_UPWIND", "DRAG_LIMITED", "drag_thickness_np",
     "FRICTION_NODE", "FRICTION_DUAL", "FRICTION_PARTLY_HELD", "FRICTION_RELEASED", "FRICTION_SWEPT",
     "NO_SIGN_CHANGE", "swept_friction_sign_np",
     "dual_friction_sign_np", "release_edge_np", "face_thickness_np", "MOVE_BITS", "RELEASED_BEHIND", "RELEASED_AHEAD",
@@ -164,6 +168,10 @@ FRICTION_DUAL = 1.0
 FRICTION_PARTLY_HELD = 2.0
 FRICTION_RELEASED = 3.0
 FRICTION_SWEPT = 4.0
+# drag forms (third entry of the ``drag`` tuple): the thickness h of (c/eps) u^2 / h at an interior boundary
+DRAG_CENTRED = 0.0
+DRAG_UPWIND = 1.0
+DRAG_LIMITED = 2.0
 #: :func:`dual_friction_sign_np`'s value where u does not change sign inside the dual cell (Coulomb's rule)
 NO_SIGN_CHANGE = 2.0
 
@@ -207,7 +215,7 @@ I_STEPS, I_PENDING, I_WHERE = range(3)
 ON = 1.0
 OFF = 0.0
 #: the number of constants of each term tuple (the flag not counted)
-TERM_CONSTANTS = {"pressure": 5, "coulomb": 2, "variable": 3, "drag": 2, "visc": 2, "implicit": 2, "shock": 1,
+TERM_CONSTANTS = {"pressure": 5, "coulomb": 2, "variable": 3, "drag": 3, "visc": 2, "implicit": 2, "shock": 1,
                   "wall": 1}
 
 
@@ -479,6 +487,36 @@ def _shock_pressure(u, h, i, n, cq):
     if d >= 0.0:
         return 0.0
     return cq * h[i] * d * d
+
+
+@njit(cache=True, inline="always")
+def _drag_thickness(xi, u, h, mass, j, n, form):
+    """The thickness of the drag (c/eps) u_j^2 / h at boundary j (:func:`drag_thickness_np`)."""
+    if j == 0:
+        return h[0]
+    if j == n:
+        return h[n - 1]
+    hc = (mass[j - 1] + mass[j]) / (xi[j + 1] - xi[j - 1])
+    if form == DRAG_CENTRED or u[j] == 0.0:
+        return hc
+    if u[j] > 0.0:  # the cell behind the boundary is upstream
+        up = j - 1
+        dn = j
+        uu = j - 2
+    else:
+        up = j
+        dn = j - 1
+        uu = j + 1
+    hup = h[up]
+    if form == DRAG_UPWIND:
+        return hup
+    huu = h[uu] if 0 <= uu < n else 0.0  # beyond a margin: h = 0
+    dd = h[dn] - hup
+    if dd == 0.0:
+        return hc
+    theta = (hup - huu) / dd
+    phi = min(max(theta, 0.0), 1.0)  # minmod: centred where h is smooth, upwind at an extremum or a kink
+    return hup + phi * (hc - hup)
 
 
 @njit(cache=True, inline="always")
@@ -1082,14 +1120,8 @@ def node_forces(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable
                             if -side * ap > rp:  # the moving half drives j away from the held cell
                                 aj = ap
                                 rj = rp
-        if d_on:
-            if j == 0:
-                hn = h[0]
-            elif j == n:
-                hn = h[n - 1]
-            else:  # thickness at a boundary: the mass of its two neighbours over their length
-                hn = (mass[j - 1] + mass[j]) / (xi[j + 1] - xi[j - 1])
-            rj += _drag_resistance(u[j], hn, drag[0], drag[1])
+        if d_on:  # the thickness at a boundary by the drag form (_drag_thickness)
+            rj += _drag_resistance(u[j], _drag_thickness(xi, u, h, mass, j, n, drag[2]), drag[0], drag[1])
         a[j] = aj
         r[j] = rj
         cz[j] = czj
@@ -1133,6 +1165,49 @@ def _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual, moved=None
             if -side * ap > rp:
                 a[j], r[j] = ap, rp
     return a, r
+
+
+def drag_thickness_np(xi, u, h, mass, form=DRAG_CENTRED):
+    """The thickness h of the drag (c/eps) u_j^2 / h at each boundary (the twin of the kernels' reading).
+
+    The margins take their margin cell's thickness. At an interior boundary:
+
+    - ``DRAG_CENTRED`` (0.0): the mass of its two cells over their length, ``(m_{j-1} + m_j) / (xi_{j+1} -
+      xi_{j-1})``, the published scheme's and the default.
+    - ``DRAG_UPWIND`` (1.0): the thickness of the cell upstream of the boundary by the sign of u_j (the cell
+      behind where u_j > 0): where the drag balances gravity, u_j = f(h_up), and the kinematic wave, which
+      runs downstream relative to the material, is read upwind (monotone). It changes the drag by O(dl).
+    - ``DRAG_LIMITED`` (2.0): ``h_up + phi (h_c - h_up)``, h_c the centred thickness, ``phi = minmod(1,
+      theta)``, ``theta = (h_up - h_uu) / (h_dn - h_up)`` the ratio of the upstream to the downstream
+      difference (h = 0 beyond a margin): centred where h is smooth and monotone, upwind at an extremum
+      or a kink of h.
+
+    Where u_j = 0 the drag vanishes; the centred value is returned."""
+    xi, u, h, mass = (np.asarray(v, dtype=float) for v in (xi, u, h, mass))
+    n = xi.size - 1
+    hn = np.empty(n + 1)
+    hn[0] = h[0]
+    hn[n] = h[n - 1]
+    hc = (mass[:-1] + mass[1:]) / (xi[2:] - xi[:-2])
+    hn[1:n] = hc
+    if form == DRAG_CENTRED:
+        return hn
+    hp = np.concatenate(([0.0, 0.0], h, [0.0, 0.0]))  # h[i] at hp[i + 2]; h = 0 beyond the margins
+    j = np.arange(1, n)
+    pos = u[1:n] > 0.0
+    up = np.where(pos, j - 1, j)
+    dn = np.where(pos, j, j - 1)
+    uu = np.where(pos, j - 2, j + 1)
+    hup = h[up]
+    if form == DRAG_UPWIND:
+        val = hup
+    else:
+        dd = h[dn] - hup
+        theta = (hup - hp[uu + 2]) / np.where(dd != 0.0, dd, 1.0)
+        phi = np.clip(theta, 0.0, 1.0)
+        val = np.where(dd != 0.0, hup + phi * (hc - hup), hc)
+    hn[1:n] = np.where(u[1:n] != 0.0, val, hc)
+    return hn
 
 
 def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, variable, curvature, drag, visc, shock,
@@ -1231,11 +1306,7 @@ def node_forces_np(xi, u, h, mass, moved, bed_s, bed_z, pressure, coulomb, varia
         elif ff in (FRICTION_RELEASED, FRICTION_SWEPT) and pressure is not None:
             a, r = _partly_held_np(xi, u, h, mass, a, r, k, q, zeta, pressure, dual, moved)
     if drag is not None:
-        hn = np.empty(n + 1)
-        hn[0] = h[0]
-        hn[n] = h[n - 1]
-        hn[1:n] = (mass[:-1] + mass[1:]) / (xi[2:] - xi[:-2])
-        r = r + _v_drag(u, hn, drag[0], drag[1])
+        r = r + _v_drag(u, drag_thickness_np(xi, u, h, mass, drag[2]), drag[0], drag[1])
     return a, r, np.cos(zeta)
 
 

@@ -626,6 +626,10 @@ FRICTION_FORMS = {"node": K.FRICTION_NODE, "dual": K.FRICTION_DUAL, "partly_held
                   "released": K.FRICTION_RELEASED, "swept": K.FRICTION_SWEPT}
 #: the friction form of each viscosity form when ``friction_form`` is None (Friction of the dual cell)
 FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "swept", "dissipative_h2": "node"}
+#: the drag forms (the thickness of the drag at a boundary) and their kernel codes (The drag's thickness)
+DRAG_FORMS = {"centred": K.DRAG_CENTRED, "upwind": K.DRAG_UPWIND, "limited": K.DRAG_LIMITED}
+#: the drag form of each viscosity form when ``drag_form`` is None
+DRAG_FORM_DEFAULTS = {"paper": "centred", "dissipative": "centred", "dissipative_h2": "centred"}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 
@@ -676,6 +680,11 @@ class Options:
         dual cell's friction averaged over the update where a boundary reverses within it; **The dual cell's
         friction over the update**, the ``"dissipative"`` default since session 14).
         None: the viscosity form's default, :data:`FRICTION_FORM_DEFAULTS` (the attribute then holds it).
+    drag_form : str or None
+        The thickness of the drag (c/eps) u^2 / h at an interior boundary: ``"centred"`` (the mass of its two
+        cells over their length, the published scheme), ``"upwind"`` (the cell upstream by the sign of u) or
+        ``"limited"`` (centred where h is smooth, upwind at an extremum or kink of h: a minmod weight;
+        :func:`lagrangian._kernels.drag_thickness_np`). None: :data:`DRAG_FORM_DEFAULTS`.
     top : str
         ``"open"`` (the default: the mesh runs on above the bed's top along its straight continuation) or
         ``"wall"`` (the bed's top, xi = 0, is a wall, as the Eulerian grid's: the rear boundary cannot pass it;
@@ -691,6 +700,7 @@ class Options:
     shock_viscosity: float | None = None
     friction_form: str | None = None
     top: str = "open"
+    drag_form: str | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.mu, bool) or not (isinstance(self.mu, (int, float)) and math.isfinite(self.mu)
@@ -723,6 +733,10 @@ class Options:
                                 f"must be 'node', 'dual', 'partly_held', 'released' or 'swept', got {self.friction_form!r}")
         if self.top not in ("wall", "open"):
             raise _option_error("top", f"must be 'wall' or 'open', got {self.top!r}")
+        if self.drag_form is None:
+            object.__setattr__(self, "drag_form", DRAG_FORM_DEFAULTS[self.viscosity_form])
+        if self.drag_form not in DRAG_FORMS:
+            raise _option_error("drag_form", f"must be 'centred', 'upwind' or 'limited', got {self.drag_form!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -781,7 +795,8 @@ def build_terms(scene, options: Options, effects: tuple | None = None) -> Terms:
         curvature = K.curvature_term()
     dr = sh.find_effect(effects, Drag)
     h_scale = float(np.max(scene.release.thickness(np.linspace(scene.release.rear, scene.release.front, 257))))
-    drag = K.term("drag", (dr.c_over_eps, DRAG_H_MIN * max(h_scale, scene.release.height))
+    drag = K.term("drag", (dr.c_over_eps, DRAG_H_MIN * max(h_scale, scene.release.height),
+                           DRAG_FORMS[options.drag_form])
                   if dr is not None else None)
     visc, implicit = K.term("visc"), K.term("implicit")
     if options.mu > 0.0:
@@ -870,7 +885,8 @@ def default_pressure_form(viscosity_form) -> str:
 def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: float = 0.02,
           cfl: float = 0.5, viscosity: str = "explicit", progress: bool = False,
           viscosity_form: str = "paper", pressure_form: str | None = None, k_form: str | None = None,
-          shock_viscosity: float | None = None, friction_form: str | None = None, top: str = "open") -> sh.Result:
+          shock_viscosity: float | None = None, friction_form: str | None = None, top: str = "open",
+          drag_form: str | None = None) -> sh.Result:
     """Solve Eqs. (2)-(3) with the Lagrangian moving-mesh scheme of HSN89, Eqs. (6)-(13).
 
     See :func:`lagrangian.solve` for the parameters and the result.
@@ -883,7 +899,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         pressure_form = default_pressure_form(viscosity_form)
     opts = Options(_number("mu", mu), _number("cfl", cfl), viscosity, viscosity_form, pressure_form, k_form,
                    None if shock_viscosity is None else _number("shock_viscosity", shock_viscosity), friction_form,
-                   top)
+                   top, drag_form)
     if t_end is None and scene.run.t_end is not None:
         t_end = scene.run.t_end
     t_end, output_times = _check_times(t_end, output_times)
@@ -1046,6 +1062,7 @@ def _result(cells, opts, effects, rec_t, rec, stop_time, reason, fstate, istate,
         "shock_viscosity": opts.shock_viscosity,
         "friction_form": opts.friction_form,
         "top": opts.top,
+        "drag_form": opts.drag_form,
         "reason": reason,
         "t_limit": t_goal,
         "effects": [e.describe() for e in effects],
