@@ -759,9 +759,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "(each cell's h changes only by its own strain, and the viscosity acts on u, not on h). 6 / 6 / 6 / 5 / 5 / "
         "4 / 3 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells, the same with k_form='dual'; NT and KT pass. Found by a "
         "lagrangian campaign (seed 79, 269 examples, k_form='dual')"),
-    ("lagrangian-dissipative", "plane-box-drag-head"): (
-        "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
-        "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
     ("lagrangian", "plane-cap-held-between-movers"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 5 / 6 / 6 "
         "/ 6 / 6 / 7 / 6 / 8 / 8 / 8 / 6 / 7 / 4 at 8 / 12 / 16-24 / 32 / 48 cells"),
@@ -801,13 +798,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "k_form='dual_smooth' (K of each cell by its strain rate smoothed 1 / 2 / 1) passes it at 8 / 12 / 16-24 / 32 "
         "/ 48 cells (test_dual_smooth_k_option_passes_the_k_switch_wiggles); not the default (F34 session-13 "
         "addendum)"),
-    ("lagrangian-dissipative", "arc-box-drag-head"): (
-        "session 12 (lag13, open, F34's drag-head family, not diagnosed further; found by `python -m "
-        "tests.stress.campaign lagrangian-dissipative --seed 1345` after 172 runs on lag13; main's defaults, c_q 0.5 "
-        "and friction_form 'dual', give the same figures): a frictionless box on a 28 deg plane (an arc with a = 0), "
-        "eps 0.01 (nearly pressureless), drag 0.002: at t = 11.76 the second difference of h alternates over 6 "
-        "cells at 16 cells; 5 / 6 / 6 / 5 / 5 / 5 / 5 / 5 / 5 / 5 / 4 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells; the "
-        "paper form 4 / 4 / 3 (at each of 16-24) / 4 / 3; NT and KT pass at 16"),
     ("lagrangian", "plane-arc-cap-stretch-wiggle"): (
         "session 11 (lead, open in the paper form's default; found by `python -m tests.stress.campaign lagrangian "
         "--seed 1116` after 191 runs): the Lagrangian paper form, a cap of length 1 on a 20 deg plane (an arc with "
@@ -861,13 +851,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "comes to rest on the run-out while its rear still comes down into it; NT and KT pass at 8-48"),
     ("lagrangian", "chute-profile-held-rear-bore-18"): (
         "session 12 (lead, open, not diagnosed): the Lagrangian paper form on the same scene at 18 cells (7)"),
-    ("lagrangian-dissipative", "plane-profile-drag-head"): (
-        "session 13 (lag14, open, F34's drag-head family, not diagnosed further; found by `python -m "
-        "tests.stress.campaign lagrangian-dissipative --seed 1401` after 227 runs; friction_form 'dual', main's "
-        "default, gives the same figures): a frictionless trapezoid (eps 0.01, nearly pressureless, drag 0.002) on "
-        "the 29 deg plane: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 5 / 6 / 6 / 5 / "
-        "5 / 5 / 4 / 4 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone); the paper form "
-        "4 / 5 / 5 (at each of 16-24) / 4 / 3; NT and KT pass at 16-24"),
     ("lagrangian-dissipative", "plane-profile-slow-spread"): (
         "session 13 (lead, open, diagnosed in session 14 below; found by `python -m tests.stress.campaign "
         "lagrangian-dissipative --seed 1512` after 498 runs): a profile release (h 0.5 at the rear to 0.25, eps 1, "

@@ -106,7 +106,7 @@ def test_terms_follow_the_effects():
     off = sh.load_scene("cap_plane").with_changes({"effects": {"earth_pressure": "off", "drag": 0.1}})
     t = mm.build_terms(off, mm.Options())
     assert not _on(t.pressure) and _on(t.drag) and t.drag[0] == pytest.approx(0.1 / off.eps)
-    assert K.plain_term(t.pressure, "pressure") is None and K.plain_term(t.drag, "drag") == t.drag[:2]
+    assert K.plain_term(t.pressure, "pressure") is None and K.plain_term(t.drag, "drag") == t.drag[:3]
     nocurv = sh.load_scene("pluss87").with_changes({"effects": {"curvature": False}})
     assert K.plain_curvature(mm.build_terms(nocurv, mm.Options()).curvature) is None
 
