@@ -515,7 +515,7 @@ def _drag_thickness(xi, u, h, mass, j, n, form):
     if dd == 0.0:
         return hc
     theta = (hup - huu) / dd
-    phi = min(max(theta, 0.0), 1.0)  # minmod: centred where h is smooth, upwind at an extremum or a kink
+    phi = (theta + abs(theta)) / (1.0 + abs(theta))  # van Leer: 1 where h is smooth, 0 at an extremum or kink
     return hup + phi * (hc - hup)
 
 
@@ -1177,10 +1177,12 @@ def drag_thickness_np(xi, u, h, mass, form=DRAG_CENTRED):
     - ``DRAG_UPWIND`` (1.0): the thickness of the cell upstream of the boundary by the sign of u_j (the cell
       behind where u_j > 0): where the drag balances gravity, u_j = f(h_up), and the kinematic wave, which
       runs downstream relative to the material, is read upwind (monotone). It changes the drag by O(dl).
-    - ``DRAG_LIMITED`` (2.0): ``h_up + phi (h_c - h_up)``, h_c the centred thickness, ``phi = minmod(1,
-      theta)``, ``theta = (h_up - h_uu) / (h_dn - h_up)`` the ratio of the upstream to the downstream
-      difference (h = 0 beyond a margin): centred where h is smooth and monotone, upwind at an extremum
-      or a kink of h.
+    - ``DRAG_LIMITED`` (2.0): ``h_up + phi (h_c - h_up)``, h_c the centred thickness, van Leer's weight
+      ``phi = (theta + |theta|) / (1 + |theta|)`` of ``theta = (h_up - h_uu) / (h_dn - h_up)``, the ratio of
+      the upstream to the downstream difference (h = 0 beyond a margin): centred where h is smooth and
+      monotone (theta = 1), upwind at an extremum or a kink of h (theta <= 0), between 0 and 2 (h_dn on a
+      uniform mesh) otherwise. (A minmod weight, ``clip(theta, 0, 1)``, was tried first: F34 session-15
+      addendum.)
 
     Where u_j = 0 the drag vanishes; the centred value is returned."""
     xi, u, h, mass = (np.asarray(v, dtype=float) for v in (xi, u, h, mass))
@@ -1204,7 +1206,7 @@ def drag_thickness_np(xi, u, h, mass, form=DRAG_CENTRED):
     else:
         dd = h[dn] - hup
         theta = (hup - hp[uu + 2]) / np.where(dd != 0.0, dd, 1.0)
-        phi = np.clip(theta, 0.0, 1.0)
+        phi = (theta + np.abs(theta)) / (1.0 + np.abs(theta))  # van Leer
         val = np.where(dd != 0.0, hup + phi * (hc - hup), hc)
     hn[1:n] = np.where(u[1:n] != 0.0, val, hc)
     return hn

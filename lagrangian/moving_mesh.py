@@ -683,7 +683,7 @@ class Options:
     drag_form : str or None
         The thickness of the drag (c/eps) u^2 / h at an interior boundary: ``"centred"`` (the mass of its two
         cells over their length, the published scheme), ``"upwind"`` (the cell upstream by the sign of u) or
-        ``"limited"`` (centred where h is smooth, upwind at an extremum or kink of h: a minmod weight;
+        ``"limited"`` (centred where h is smooth, upwind at an extremum or kink of h: van Leer's weight;
         :func:`lagrangian._kernels.drag_thickness_np`). None: :data:`DRAG_FORM_DEFAULTS`.
     top : str
         ``"open"`` (the default: the mesh runs on above the bed's top along its straight continuation) or

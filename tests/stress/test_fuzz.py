@@ -779,12 +779,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "plane-cap-spread-eps05"): (
         "session 12 (lag13, open): the paper form on the same scene: 5 / 6 / 7 / 7 / 6 / 7 / 6 / 6 / 6 / 6 / 6 / 4 / "
         "2 at 8 / 12 / 16-24 / 32 / 48 cells (the same with shock_viscosity=0.5)"),
-    ("lagrangian-dissipative", "profile-drag-counter-slope"): (
-        "session 12 (lag13, open, not diagnosed; found by a lagrangian-dissipative campaign, seed 1341, with "
-        "shock_viscosity=1.0, which main's 0.5 fails the same way): a frictionless trapezoid (eps 0.3, isotropic, "
-        "drag 0.01) down 34 deg onto a -15 deg counter-slope: at t = 12 the second difference of h alternates over "
-        "6 cells at 16 cells; 3 / 5 / 6 / 4 / 4 / 3 / 4 / 4 / 4 / 4 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells "
-        "(failing at 16 alone; c_q 1.0 the same at 16, cfl 0.25 too, mu 0.04 4); NT and KT pass at 16-24"),
     ("lagrangian", "profile-drag-counter-slope"): (
         "session 12 (lag13, open, not diagnosed): the paper form on the same scene: 3 / 5 / 6 / 4 / 3 / 4 / 4 / 4 / "
         "4 / 3 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone)"),
@@ -851,17 +845,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "comes to rest on the run-out while its rear still comes down into it; NT and KT pass at 8-48"),
     ("lagrangian", "chute-profile-held-rear-bore-18"): (
         "session 12 (lead, open, not diagnosed): the Lagrangian paper form on the same scene at 18 cells (7)"),
-    ("lagrangian-dissipative", "plane-profile-slow-spread"): (
-        "session 13 (lead, open, diagnosed in session 14 below; found by `python -m tests.stress.campaign "
-        "lagrangian-dissipative --seed 1512` after 498 runs): a profile release (h 0.5 at the rear to 0.25, eps 1, "
-        "isotropic, drag 0.002) on a 5 deg plane with delta 4.5 (just below the slope: a slow start): at t = 8.04 the "
-        "second difference of h alternates over 6 cells at 16 cells; it fails at 16 and 17 of 16-24; with "
-        "friction_form='dual' (the default before session 13) at 16-19 and 22-24; the paper form at 16, 17, 19-24; NT "
-        "and KT pass at 16-24. Session 14 (lag15, diagnosed, stress_findings.md F36 session-14 addendum): the "
-        "stagnation point becomes a held region in the fine runs (t ~ 2.9, both sides within their static range), but "
-        "the dual friction's mean kinetic friction has no stopping rule, so at 16 cells boundary 4 creeps through 0 "
-        "where the fine runs hold it; cell 4 keeps a bump, which the released reading then over-drains; a gate to the "
-        "node reading there passes it at 16-24 but breaks plane-cap-held-between-movers at 16 (not taken)"),
     ("lagrangian-dissipative", "plane-box-slump-stop-wiggle"): (
         "session 14 (lagr15, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
         "--examples 800 --seed 1642` after 652 runs; main's 'released' and this branch's 'swept' give the same "
@@ -882,26 +865,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
         "the second difference of h alternates over 7 cells (t = 9.72, 9.12)"),
-    ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle-20"): (
-        "session 11 (lead, open; at 20 cells since session 12, where c_q = 1.0 still fails: 3 / 4 / 3 / 3 / 3 / 6 / 6 "
-        "/ 6 / 2 / 4 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells, passing at its own 17; found by `python -m "
-        "tests.stress.campaign lagrangian-dissipative --seed 1114` after 987 runs): the dissipative Lagrangian form, "
-        "a cap of length 2 on the 34 deg chute (radius 3), delta 6.9 deg, phi 37, eps 0.3, active-passive, "
-        "curvature, drag 0.01: at t ~ 5.2 the second "
-        "difference of h alternates over 6 cells at 17 cells; 3 / 4 / 3 / 6 / 3 / 6 / "
-        "6 / 5 / 2 / 4 / 4 / 6 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 17, 19, 20 and 32); the paper form "
-        "4 / 4 / 4 / 6 / 5 / 4 / 5 / 4 / 6 / 6 / 6 / 6 / 3, with shock_viscosity=0.5 4 / 4 / 4 / 6 / 5 / 4 / 5 / 6 / 6 / "
-        "6 / 6 / 6 / 3 (so not an unresolved bore); NT "
-        "and KT pass at 8-48. Diagnosed (session 12, lag13, /work/notes/lag13.md): Eq. (13)'s K switch, K_pass / "
-        "K_act = 4.0 / 0.273 = 14.6, in a flow the drag holds near a terminal speed (strains +0.005..+0.02 per "
-        "cell): a weak compression wave from the arc runs back through the pile (t ~ 3.1-5) and on the coarse mesh "
-        "is an odd-even pattern of passive and active cells (17 cells, t = 4.58, cells 3-8: du -23 / +17 / -8 / -9 / "
-        "+10 e-3), which h follows; the 136-cell solution has a passive zone 3 fine cells wide there. With K held "
-        "at K_act in the solver: alternation 2 at every one of 16-24 and 32; drag 0: at most 3; isotropic: 3. "
-        "Session 13 (lagk14): the option k_form='dual_smooth' (K of each cell by its strain rate smoothed 1 / 2 / 1) "
-        "passes it at 8 / 12 / 16-24 / 32 "
-        "/ 48 cells (test_dual_smooth_k_option_passes_the_k_switch_wiggles); not the default (F34 session-13 "
-        "addendum)"),
     ("lagrangian", "chute-cap-runout-drag-wiggle"): (
         "session 11 (lead, open, not diagnosed): the Lagrangian paper form on the same scene: fails at 17, 22-24 and "
         "32 cells (alternation 6); shock_viscosity=0.5 does not cure it. The dissipative form's mechanism (session "
@@ -1052,6 +1015,8 @@ def test_dual_smooth_k_option_passes_the_k_switch_wiggles(case):
     control = {"viscosity_form": "dissipative"}
     if case == "plane-box-slump-held-wiggle":
         control["friction_form"] = "dual"
+    if case == "chute-cap-runout-drag-wiggle-20":  # since session 15 (drag_form="limited") the default passes it
+        control["drag_form"] = "centred"
     with pytest.raises(AssertionError, match="alternates"):
         fuzz_one("lagrangian", data, own, control, energy=True)
 
@@ -1074,7 +1039,10 @@ def test_shock_viscosity_one_closes_the_dissipative_held_middle_and_front(case):
     for cells in range(MIN_CELLS, 25):
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
     scene = sh.scene_from_dict(data, source="<fuzz>")
-    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", shock_viscosity=0.5)
+    # the control with session 14's centred drag: since session 15 (drag_form="limited", lagd16) c_q = 0.5 passes
+    # the front wiggle too (a drag head: alternation 2 at 16 cells)
+    res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", shock_viscosity=0.5,
+                               drag_form="centred")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
@@ -1251,6 +1219,29 @@ def test_released_dual_cell_default():
         fuzz_one("lagrangian", PARTLY_HELD_BOX, cells, dissipative, energy=True)
         fuzz_one("lagrangian", PARTLY_HELD_CREEP_CAP, cells, dissipative, energy=True)
     assert alternation(PARTLY_HELD_BOX, 16, friction_form="partly_held") > OSC_ALTERNATION
+
+
+@pytest.mark.parametrize("case", ["plane-box-drag-head", "arc-box-drag-head", "plane-profile-drag-head"])
+def test_limited_drag_closes_f34_drag_heads(case):
+    """F34 session-15 addendum (stress_findings.md, helper lagd16): ``drag_form="limited"``, the dissipative default
+    since session 15. A frictionless release with drag and nearly no pressure (eps 0.01) runs at the drag-balanced
+    speed u = f(h), rising with h, so h obeys a kinematic wave that runs downstream relative to the material. The
+    drag at a boundary read the centred thickness of its two cells: a centred (dispersive) reading of that wave,
+    which left an odd-even head at the front (alternation 6 at 12-16 cells). The limited form reads the upstream
+    cell at an extremum or kink of h and the centred one where h is smooth. Asserted: every invariant at 8, 12, 14,
+    16-24, 28, 32, 40, 48 cells with the default (the cure), and ``drag_form="centred"`` (the session-14 default)
+    failing the alternation bound at 16 cells (the control). Measured, alternation at 8 / 12 / 14 / 16-24 / 28 /
+    32 / 40 / 48 cells, centred -> limited: plane-box 6 6 6 6 6 6 6 5 5 5 5 5 4 4 3 2 -> 2 at every one; arc-box
+    5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 2 4 4 4 4 4 4 4 4 4 3 3 3 3; plane-profile 5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2
+    -> 2 2 4 4 4 4 4 4 4 4 4 4 4 3 3 3."""
+    dissipative = {"viscosity_form": "dissipative"}
+    solve = _solve("lagrangian")
+    data = REGRESSIONS[case][0]
+    assert solve(sh.scene_from_dict(data, source="<fuzz>"), 8, t_end=0.5, **dissipative).info["drag_form"] == "limited"
+    for cells in (8, 12, 14, *range(16, 25), 28, 32, 40, 48):
+        fuzz_one("lagrangian", data, cells, dissipative, energy=True)
+    res = solve(sh.scene_from_dict(data, source="<fuzz>"), 16, t_end=T_FUZZ, drag_form="centred", **dissipative)
+    assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
 def test_swept_friction_reversal():

@@ -17,14 +17,14 @@ RTOL = 1e-12
 
 
 def _state(scene_name, cells=24, seed=0, changes=None, viscosity="explicit", mu=0.02, moving=True, form="paper",
-           pressure="paper", k_form="node", shock=0.0, friction="node"):
+           pressure="paper", k_form="node", shock=0.0, friction="node", drag_form=None):
     """A perturbed mesh on a scene: non-uniform spacing, velocities of both signs."""
     scene = sh.load_scene(scene_name)
     if changes:
         scene = scene.with_changes(changes)
     terms = mm.build_terms(scene, mm.Options(mu=mu, viscosity=viscosity, viscosity_form=form,
                                              pressure_form=pressure, k_form=k_form, shock_viscosity=shock,
-                                             friction_form=friction))
+                                             friction_form=friction, drag_form=drag_form))
     xi, mass, h, u = mm.initial_mesh(scene, cells)
     rng = np.random.default_rng(seed)
     dx = xi[1] - xi[0]
@@ -134,7 +134,8 @@ def test_terms_have_one_type_whatever_the_effects():
 
 @pytest.mark.parametrize("bad", [dict(mu=-0.1), dict(cfl=0.0), dict(cfl=1.5), dict(viscosity="crank"),
                                  dict(viscosity_form="none"), dict(pressure_form="dissipative"),
-                                 dict(friction_form="mean"), dict(friction_form="partly")])
+                                 dict(friction_form="mean"), dict(friction_form="partly"),
+                                 dict(drag_form="central"), dict(drag_form=1.0)])
 def test_options_are_checked(bad):
     with pytest.raises(ValueError):
         mm.Options(**bad)
@@ -1688,3 +1689,99 @@ def test_dual_stop_k_is_set_valued_where_the_dual_cell_stops():
     # no previous step, or nothing has flowed: "dual_update" bit for bit
     np.testing.assert_array_equal(acc["dual_stop", 0.0, f, f], acc["dual_update", 0.0, f, f])
     np.testing.assert_array_equal(acc["dual_stop", dtp, m, m], acc["dual_update", dtp, m, m])
+
+
+# ---------------------------------------------------------------------------------------------------
+# the drag's thickness at a boundary (drag_form; stress_findings.md F34 session-15 addendum)
+def _drag_profile():
+    """A non-uniform mesh of 9 cells; h rises linearly on cells 0-4, peaks at cell 5, falls after it."""
+    xi = np.array([0.0, 0.9, 2.0, 3.0, 4.1, 5.0, 6.2, 7.0, 8.1, 9.0])
+    h = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.9, 0.6, 0.55, 0.5])
+    return xi, h, h * np.diff(xi)
+
+
+def test_drag_thickness_forms():
+    """``drag_form``: ``"centred"`` is the published reading (the mass of the two cells over their length);
+    ``"upwind"`` the cell upstream by the sign of u_j; ``"limited"`` centred where h is smooth and monotone
+    (theta = 1), upwind at an extremum of h (theta <= 0), van Leer's weight between. The margins
+    take the margin cell, u_j = 0 the centred value."""
+    xi, h, mass = _drag_profile()
+    n = xi.size - 1
+    hc = np.concatenate(([h[0]], (mass[:-1] + mass[1:]) / (xi[2:] - xi[:-2]), [h[-1]]))
+    up = np.full(n + 1, 0.4)
+    down = -up
+    np.testing.assert_array_equal(K.drag_thickness_np(xi, up, h, mass, K.DRAG_CENTRED), hc)
+    hu = K.drag_thickness_np(xi, up, h, mass, K.DRAG_UPWIND)
+    np.testing.assert_array_equal(hu[1:n], h[:-1])  # u > 0: the cell behind
+    np.testing.assert_array_equal(K.drag_thickness_np(xi, down, h, mass, K.DRAG_UPWIND)[1:n], h[1:])  # ... ahead
+    assert hu[0] == h[0] and hu[n] == h[-1]
+    hl = K.drag_thickness_np(xi, up, h, mass, K.DRAG_LIMITED)
+    # linear rise on cells 0-4 (theta = 1 at boundaries 2-4; boundary 1 reads h = 0 behind the rear: theta 1)
+    np.testing.assert_allclose(hl[1:5], hc[1:5], rtol=1e-15)
+    assert hl[6] == h[5]  # boundary 6, behind it the peak: theta < 0, upwind
+    theta = (h[4] - h[3]) / (h[5] - h[4])  # boundary 5: the rise steepens, theta = 0.25, van Leer's phi = 0.4
+    assert hl[5] == pytest.approx(h[4] + 2 * theta / (1 + theta) * (hc[5] - h[4]), rel=1e-14) and h[4] < hl[5] < hc[5]
+    hd = K.drag_thickness_np(xi, up, h[::-1].copy(), mass[::-1].copy(), K.DRAG_LIMITED)
+    # h reversed (falling towards the front): at boundary 5 the fall flattens, theta = 4, phi = 1.6 (beyond centred)
+    hr, mr = h[::-1], mass[::-1]
+    hcd = (mr[4] + mr[5]) / (xi[6] - xi[4])
+    assert hd[5] == pytest.approx(hr[4] + 1.6 * (hcd - hr[4]), rel=1e-14)
+    assert hd[4] == hr[3]  # behind it the peak: upwind
+    u = up.copy()
+    u[3] = 0.0
+    assert K.drag_thickness_np(xi, u, h, mass, K.DRAG_LIMITED)[3] == hc[3]
+    # the drag is a resistance in every form (the stopping rule keeps it from reversing motion): r >= 0
+    for form in (K.DRAG_CENTRED, K.DRAG_UPWIND, K.DRAG_LIMITED):
+        assert np.all(K.drag_thickness_np(xi, up, h, mass, form) > 0.0)
+
+
+@pytest.mark.parametrize("drag_form", ["centred", "upwind", "limited"])
+@pytest.mark.parametrize("name,changes,visc,form", [
+    ("fig7", {"effects": {"drag": 0.02}}, "explicit", "dissipative"),
+    ("cap_plane", {"effects": {"earth_pressure": "off", "drag": 0.01}}, "implicit", "paper")])
+def test_drag_forms_twins(drag_form, name, changes, visc, form):
+    """Each drag form: node_forces equals its twin (velocities of both signs, a resting stretch), and
+    advance equals advance_np."""
+    scene, terms, xi, mass, h, u = _state(name, changes=changes, viscosity=visc, form=form, drag_form=drag_form)
+    assert terms.drag[2] == mm.DRAG_FORMS[drag_form]
+    n1 = xi.size
+    u[4:7] = 0.0
+    u[11:14] = (-0.3, 0.0, 0.4)
+    moved = np.ones(n1, np.int8)
+    a, r, cz = np.empty(n1), np.empty(n1), np.empty(n1)
+    K.node_forces(xi, u, h, mass, moved, *terms.bed, *terms.force_args(), a, r, cz, 0.0)
+    a2, r2, _ = K.node_forces_np(xi, u, h, mass, moved, *terms.bed, *terms.force_args())
+    np.testing.assert_allclose(a, a2, rtol=RTOL, atol=1e-14)
+    np.testing.assert_allclose(r, r2, rtol=RTOL, atol=1e-14)
+    hn = K.drag_thickness_np(xi, u, h, mass, mm.DRAG_FORMS[drag_form])
+    drag = K.plain_term(terms.drag, "drag")
+    terms0 = mm.build_terms(scene.with_changes({"effects": {"drag": 0.0}}),
+                            mm.Options(viscosity=visc, viscosity_form=form, pressure_form="paper", k_form="node",
+                                       shock_viscosity=0.0, friction_form="node", drag_form=drag_form))
+    _, r0, _ = K.node_forces_np(xi, u, h, mass, moved, *terms0.bed, *terms0.force_args())
+    np.testing.assert_allclose(r - r0, drag[0] * u * u / np.maximum(hn, drag[1]), rtol=1e-12, atol=1e-14)
+    scene, terms, xi, mass, h, u = _state(name, cells=16, changes=changes, viscosity=visc, moving=False, form=form,
+                                          drag_form=drag_form)
+    (s1, x1, u1, h1, _, i1), (s2, x2, u2, h2, _, i2) = _advance_twins(terms, xi, mass, h, u + 0.2, 0.4, 60)
+    assert s1 == s2 and s1 in (K.REACHED, K.CHUNK)
+    np.testing.assert_array_equal(i1, i2)
+    np.testing.assert_allclose(x1, x2, rtol=1e-11)
+    np.testing.assert_allclose(u1, u2, rtol=1e-9, atol=1e-11)
+
+
+def test_drag_form_defaults_by_viscosity_form_and_info():
+    """``drag_form=None`` takes the viscosity form's: ``"limited"`` for ``"dissipative"`` (session 15), ``"centred"``
+    (the published scheme) for the paper form and ``"dissipative_h2"``; ``info["drag_form"]`` records it; the
+    paper form's default is bit for bit ``"centred"``."""
+    import lagrangian
+    assert mm.DRAG_FORM_DEFAULTS == {"paper": "centred", "dissipative": "limited", "dissipative_h2": "centred"}
+    scene = sh.load_scene("cap_plane").with_changes({"effects": {"drag": 0.01}})
+    for form, df in mm.DRAG_FORM_DEFAULTS.items():
+        assert mm.Options(viscosity_form=form).drag_form == df
+        assert mm.build_terms(scene, mm.Options(viscosity_form=form)).drag[2] == mm.DRAG_FORMS[df]
+        assert lagrangian.solve(scene, 8, t_end=0.2, viscosity_form=form).info["drag_form"] == df
+    a = lagrangian.solve(scene, 12, t_end=1.0)
+    b = lagrangian.solve(scene, 12, t_end=1.0, drag_form="centred")
+    c = lagrangian.solve(scene, 12, t_end=1.0, drag_form="limited")
+    np.testing.assert_array_equal(np.asarray(a.h), np.asarray(b.h))
+    assert np.max(np.abs(np.asarray(c.h) - np.asarray(a.h))) > 0.0
