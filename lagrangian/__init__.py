@@ -137,6 +137,15 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         onto it (inelastic). Not the default: a cap's thin rear cell squeezed against the wall makes the
         explicit viscosity's step limit tiny (use ``viscosity="implicit"`` with it). See
         :mod:`lagrangian.moving_mesh`, The wall at the top (stress_findings.md F38).
+    drag_form : {None, "centred", "upwind", "limited"}
+        The thickness h of the drag (c/eps) u^2 / h at an interior boundary. ``"centred"``: the mass of its two
+        cells over their length (the published reading). ``"upwind"``: the cell upstream by the sign of u.
+        ``"limited"``: centred where h is smooth and monotone, upwind at an extremum or kink of h (van Leer's
+        weight on the ratio of consecutive differences of h): where drag balances gravity, u = f(h) and h obeys
+        a kinematic wave that runs downstream relative to the material, which the centred reading discretises
+        dispersively (F34's drag heads, session-15 addendum). None (the default): ``"limited"`` with
+        ``"dissipative"`` (since session 15), ``"centred"`` otherwise (``moving_mesh.DRAG_FORM_DEFAULTS``; the
+        paper's scheme is unchanged). See :mod:`lagrangian.moving_mesh`, The drag's thickness.
 
     Returns
     -------
@@ -145,7 +154,7 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``front``/``rear`` the end boundaries; ``mass`` the total volume; ``stop_time`` the rest time (or
         None); ``info`` with ``steps``, ``dt_min``/``dt_max``/``dt_mean``, ``mu``, ``cfl``, ``viscosity``,
         ``viscosity_form``, ``pressure_form``, ``k_form``, ``shock_viscosity``, ``friction_form``, ``top``,
-        ``reason``, ``effects``, the boundary positions and velocities at every output (``edges``,
+        ``drag_form``, ``reason``, ``effects``, the boundary positions and velocities at every output (``edges``,
         ``u_edges``, shape (n_t, cells + 1)) and at the last one (``xi_boundaries``, ``u_boundaries``),
         and the boundaries' lumped masses (``nodal_masses``, cells + 1, constant in time); where the run
         ended at a fixed point of the scheme or by the end game for a creep, the largest velocity set to

@@ -660,6 +660,9 @@ REGRESSIONS["plane-profile-slow-spread"] = ({
     "material": {"bed_friction_deg": 4.5, "internal_friction_deg": 18.0},
     "release": {"shape": "profile", "s": [0.0, 0.25, 0.75, 1.0], "h": [0.0, 0.5, 0.25, 0.0]},
     "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.002}}, 16)
+# session 15 (lagd16): the same at 17 cells, where the dissipative form with drag_form="limited" still fails (it passes
+# its own 16 cells since then); main (the centred drag) and the paper form fail it at 17 too, NT and KT pass
+REGRESSIONS["plane-profile-slow-spread-17"] = (REGRESSIONS["plane-profile-slow-spread"][0], 17)
 
 # session 14 (lagr15): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed 1642` (after 652
 # runs) on lagr15 ("swept"); main ("released") gives the same figures, and the paper form fails it too
@@ -861,6 +864,12 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "plane-box-slump-stop-wiggle"): (
         "session 14 (lagr15, open, not diagnosed): the paper form on the same scene: 8 at t = 11.64 at 16 cells; "
         "3 / 5 / 8 / 6 / 4 / 7 / 6 / 8 / 3 / 5 / 6 / 6 / 4 at 8 / 12 / 16-24 / 32 / 48 cells"),
+    ("lagrangian-dissipative", "plane-profile-slow-spread-17"): (
+        "session 15 (lagd16, open; F36 session-14 addendum's stagnation point read by the dual friction): the "
+        "dissipative form at 17 cells, alternation 6 at t = 8.76 with the centred drag (main) and 6 with "
+        "drag_form='limited', the default since session 15, which passes the scene's own 16 cells (5); NT and KT pass"),
+    ("lagrangian", "plane-profile-slow-spread-17"): (
+        "session 15 (lagd16, open): the Lagrangian paper form on the same scene at 17 cells (7 at t = 11.28)"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
@@ -986,9 +995,10 @@ def test_dual_update_k_closes_f35(case):
     scene = sh.scene_from_dict(data, source="<fuzz>")
     # the control at session 10's c_q = 0.5: with the session-12 default c_q = 1.0 "dual" passes the valley
     # wiggle at its 17 cells too (5); and at session 10's friction_form "dual": with the session-13 default
-    # "released" the k_form "dual" control passes the rest wiggle too (3 at its 17 cells)
+    # "released" the k_form "dual" control passes the rest wiggle too (3 at its 17 cells); and at session 10's
+    # centred drag: with session 15's drag_form="limited" (lagd16) it gives the valley wiggle 5 at its 16 cells
     res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", k_form="dual",
-                               shock_viscosity=0.5, friction_form="dual")
+                               shock_viscosity=0.5, friction_form="dual", drag_form="centred")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 
