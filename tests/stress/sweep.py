@@ -2,6 +2,7 @@
 
     python -m tests.stress.sweep eulerian-kt            # every scene, 16-24 cells (the fuzz's range)
     python -m tests.stress.sweep lagrangian box-slump,arc-threshold-cap --cells 8-32
+    python -m tests.stress.sweep lagrangian-dissipative plane-box-drag-head --cells 8,12,14,16-24,28,32,40,48
 
 Each regression scene in :data:`tests.stress.test_fuzz.REGRESSIONS` is kept at the one resolution at
 which a campaign found it. The fuzz itself draws the resolution from ``MIN_CELLS``-24, so a scene that
@@ -58,15 +59,14 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m tests.stress.sweep", description=__doc__.splitlines()[0])
     p.add_argument("config", help="a fuzz configuration: " + ", ".join(c[0] for c in F.FUZZ_CONFIGS))
     p.add_argument("cases", nargs="?", default=None, help="comma-separated regression scenes (default: all)")
-    p.add_argument("--cells", default=f"{F.MIN_CELLS}-24", help="a range lo-hi or a list a,b,c (default: %(default)s)")
+    p.add_argument("--cells", default=f"{F.MIN_CELLS}-24", help="resolutions and ranges, comma-separated: 8,12,16-24 (default: %(default)s)")
     a = p.parse_args(argv)
     if not known_config("sweep", a.config):
         return 2
-    if "-" in a.cells:
-        lo, hi = (int(v) for v in a.cells.split("-"))
-        cells = range(lo, hi + 1)
-    else:
-        cells = [int(v) for v in a.cells.split(",")]
+    cells = []  # a comma-separated list of resolutions and ranges lo-hi: 8,12,16-24,32
+    for item in a.cells.split(","):
+        lo, _, hi = item.partition("-")
+        cells.extend(range(int(lo), int(hi or lo) + 1))
     cases = a.cases.split(",") if a.cases else None
     unknown = [c for c in cases or [] if c not in F.REGRESSIONS]
     if unknown:
