@@ -438,6 +438,24 @@ Choices the paper leaves open, and why:
   7.5795 / 7.5806, stop 8.979 / 8.994 / 9.647 -> 8.981 / 8.994 / 9.647; implicit at 800 / 1600 cells front
   11.2290 / 11.2257 -> 11.2298 / 11.2261, rear 7.5863 / 7.5884 -> 7.5862 / 7.5883 (the shift 8.6e-3 / 4.7e-3 /
   2.3e-3 / 8e-4 / 4e-4 from 100 to 1600 cells: the same limit).
+* **The drag's thickness** (``drag_form``; the default, None, is :data:`DRAG_FORM_DEFAULTS`: ``"limited"`` with
+  ``"dissipative"`` since session 15, ``"centred"`` otherwise; stress_findings.md F34 session-15 addendum). The
+  drag (c/eps) u_j^2 / h at boundary j needs a thickness there; the margins take their margin cell's. The
+  published reading (``"centred"``) is the dual cell's, ``(m_{j-1} + m_j) / (xi_{j+1} - xi_{j-1})``. Where the
+  drag balances gravity and the pressure is weak (eps 0.01, no friction: F34's drag heads) u_j = f(h) with f
+  rising (f ~ sqrt(h)), so h obeys a kinematic wave that runs downstream relative to the material (at ~u / 2),
+  and the centred reading discretises it dispersively: an odd-even head forms at the front, which mu and the
+  shock viscosity (du ~ 0.02 per cell) cannot damp. ``"upwind"`` reads the cell upstream of j by the sign of
+  u_j (u_{j} = f(h_{j-1}) for u > 0: dh_i/dt ~ -(f(h_i) - f(h_{i-1})), monotone), an O(dl) change of the drag.
+  ``"limited"`` is ``h_up + phi (h_c - h_up)`` with van Leer's ``phi = (theta + |theta|) / (1 + |theta|)`` of
+  the ratio ``theta = (h_up - h_uu) / (h_dn - h_up)`` of consecutive differences of h (h = 0 beyond a margin):
+  the centred value where h is smooth and monotone, the upstream one at an extremum or a kink
+  (:func:`lagrangian._kernels.drag_thickness_np`). The drag stays a resistance with the stopping rule in every
+  form, so its power is <= 0 whatever the thickness. Alternation at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48
+  cells, centred -> limited: ``plane-box-drag-head`` 6 6 6 6 6 6 6 5 5 5 5 5 4 4 3 2 -> 2 at every one;
+  ``arc-box-drag-head`` 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 3 3 4 ... 4 3 3 3; ``plane-profile-drag-head``
+  5 6 6 6 5 5 5 4 ... 4 3 3 2 -> 2 4 ... 4 3 3 3. A minmod weight passed the drag heads too but not F35's
+  valley slosh at 24 cells (6).
 * **Rest.** A velocity update that leaves every boundary exactly at rest, followed by a second one
   (after a drift that moves nothing) that does too; the stop time is the level of the first. From then
   on the state is the same for ever, so with ``t_end`` given the remaining outputs hold it. Also a

@@ -672,6 +672,14 @@ REGRESSIONS["plane-box-slump-stop-wiggle"] = ({
     "material": {"bed_friction_deg": 15.0, "internal_friction_deg": 30.0},
     "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
     "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)
+# session 15 (lagd16): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed 1700` (after 715
+# runs) on lagd16; no drag, so drag_form plays no part: main fails it the same way (both Lagrangian forms), NT and KT pass
+REGRESSIONS["arc-cap-slow-slide-wiggle"] = ({
+    "name": "fuzz-arc-cap", "units": "dimensionless", "scales": {"eps": 1.0},
+    "bed": {"type": "arc", "slope_deg": 20.0, "a": 0.0, "length": 8.0},
+    "material": {"bed_friction_deg": 18.0, "internal_friction_deg": 18.0},
+    "release": {"shape": "cap", "rear": 0.0, "length": 2.0, "height": 1.0},
+    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -870,6 +878,15 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "drag_form='limited', the default since session 15, which passes the scene's own 16 cells (5); NT and KT pass"),
     ("lagrangian", "plane-profile-slow-spread-17"): (
         "session 15 (lagd16, open): the Lagrangian paper form on the same scene at 17 cells (7 at t = 11.28)"),
+    ("lagrangian-dissipative", "arc-cap-slow-slide-wiggle"): (
+        "session 15 (lagd16, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--examples 800 --seed 1700` after 715 runs; no drag, main gives the same figures): a cap (length 2, height 1) "
+        "on a 20 deg plane (an arc with a = 0) with delta 18 deg (a slow slide), phi 18, eps 1, active-passive: at t = "
+        "8.16 the second difference of h alternates over 7 cells at 16 cells; 4 / 5 / 7 7 7 7 7 5 7 7 7 / 5 / 3 at "
+        "8 / 12 / 16-24 / 32 / 48 cells (main's code); NT and KT pass at 8-48"),
+    ("lagrangian", "arc-cap-slow-slide-wiggle"): (
+        "session 15 (lagd16, open): the Lagrangian paper form on the same scene: 5 / 9 / 10 10 11 11 11 10 8 8 8 / 6 / 4 "
+        "at 8 / 12 / 16-24 / 32 / 48 cells"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
@@ -1238,12 +1255,12 @@ def test_limited_drag_closes_f34_drag_heads(case):
     speed u = f(h), rising with h, so h obeys a kinematic wave that runs downstream relative to the material. The
     drag at a boundary read the centred thickness of its two cells: a centred (dispersive) reading of that wave,
     which left an odd-even head at the front (alternation 6 at 12-16 cells). The limited form reads the upstream
-    cell at an extremum or kink of h and the centred one where h is smooth. Asserted: every invariant at 8, 12, 14,
-    16-24, 28, 32, 40, 48 cells with the default (the cure), and ``drag_form="centred"`` (the session-14 default)
-    failing the alternation bound at 16 cells (the control). Measured, alternation at 8 / 12 / 14 / 16-24 / 28 /
-    32 / 40 / 48 cells, centred -> limited: plane-box 6 6 6 6 6 6 6 5 5 5 5 5 4 4 3 2 -> 2 at every one; arc-box
-    5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 2 4 4 4 4 4 4 4 4 4 3 3 3 3; plane-profile 5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2
-    -> 2 2 4 4 4 4 4 4 4 4 4 4 4 3 3 3."""
+    cell at an extremum or kink of h and the centred one where h is smooth (van Leer's weight). Asserted: every
+    invariant at 8, 12, 14, 16-24, 28, 32, 40, 48 cells with the default (the cure), and ``drag_form="centred"``
+    (the session-14 default) failing the alternation bound at 16 cells (the control). Measured, alternation at
+    8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells, centred -> limited: plane-box 6 6 6 6 6 6 6 5 5 5 5 5 4 4 3 2 -> 2
+    at every one; arc-box 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 3 3 4 4 4 4 4 4 4 4 4 3 3 3; plane-profile
+    5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2 -> 2 4 4 4 4 4 4 4 4 4 4 4 4 3 3 3."""
     dissipative = {"viscosity_form": "dissipative"}
     solve = _solve("lagrangian")
     data = REGRESSIONS[case][0]
