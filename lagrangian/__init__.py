@@ -143,9 +143,9 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
         ``"limited"``: centred where h is smooth and monotone, upwind at an extremum or kink of h (van Leer's
         weight on the ratio of consecutive differences of h): where drag balances gravity, u = f(h) and h obeys
         a kinematic wave that runs downstream relative to the material, which the centred reading discretises
-        dispersively (F34's drag heads, session-15 addendum). None (the default): ``"limited"`` with
-        ``"dissipative"`` (since session 15), ``"centred"`` otherwise (``moving_mesh.DRAG_FORM_DEFAULTS``; the
-        paper's scheme is unchanged). See :mod:`lagrangian.moving_mesh`, The drag's thickness.
+        dispersively (F34's drag heads, session-15 addendum: ``"limited"`` passes them; an option, not a
+        default). None (the default): ``"centred"`` (``moving_mesh.DRAG_FORM_DEFAULTS``; the paper's scheme is
+        unchanged). See :mod:`lagrangian.moving_mesh`, The drag's thickness.
 
     Returns
     -------

@@ -438,8 +438,8 @@ Choices the paper leaves open, and why:
   7.5795 / 7.5806, stop 8.979 / 8.994 / 9.647 -> 8.981 / 8.994 / 9.647; implicit at 800 / 1600 cells front
   11.2290 / 11.2257 -> 11.2298 / 11.2261, rear 7.5863 / 7.5884 -> 7.5862 / 7.5883 (the shift 8.6e-3 / 4.7e-3 /
   2.3e-3 / 8e-4 / 4e-4 from 100 to 1600 cells: the same limit).
-* **The drag's thickness** (``drag_form``; the default, None, is :data:`DRAG_FORM_DEFAULTS`: ``"limited"`` with
-  ``"dissipative"`` since session 15, ``"centred"`` otherwise; stress_findings.md F34 session-15 addendum). The
+* **The drag's thickness** (``drag_form``; the default, None, is :data:`DRAG_FORM_DEFAULTS`: ``"centred"`` in every
+  form; ``"limited"`` an option since session 15, not a default; stress_findings.md F34 session-15 addendum). The
   drag (c/eps) u_j^2 / h at boundary j needs a thickness there; the margins take their margin cell's. The
   published reading (``"centred"``) is the dual cell's, ``(m_{j-1} + m_j) / (xi_{j+1} - xi_{j-1})``. Where the
   drag balances gravity and the pressure is weak (eps 0.01, no friction: F34's drag heads) u_j = f(h) with f
@@ -455,7 +455,10 @@ Choices the paper leaves open, and why:
   cells, centred -> limited: ``plane-box-drag-head`` 6 6 6 6 6 6 6 5 5 5 5 5 4 4 3 2 -> 2 at every one;
   ``arc-box-drag-head`` 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 3 3 4 ... 4 3 3 3; ``plane-profile-drag-head``
   5 6 6 6 5 5 5 4 ... 4 3 3 2 -> 2 4 ... 4 3 3 3. A minmod weight passed the drag heads too but not F35's
-  valley slosh at 24 cells (6).
+  valley slosh at 24 cells (6). Not the default: as the dissipative default it passed tests/stress, but a
+  campaign (seed 1701) found a chute cap whose frictionless thin rear tail slides with drag into the deposit
+  (alternation 6 at 18 cells; the centred drag 4 at most at 8-48): in a tail the cells' thicknesses change
+  by O(1) from cell to cell at any resolution, and the limited reading's weight there is not smooth.
 * **Rest.** A velocity update that leaves every boundary exactly at rest, followed by a second one
   (after a drift that moves nothing) that does too; the stop time is the level of the first. From then
   on the state is the same for ever, so with ``t_end`` given the remaining outputs hold it. Also a
@@ -647,7 +650,7 @@ FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "swept", "dissipative_
 #: the drag forms (the thickness of the drag at a boundary) and their kernel codes (The drag's thickness)
 DRAG_FORMS = {"centred": K.DRAG_CENTRED, "upwind": K.DRAG_UPWIND, "limited": K.DRAG_LIMITED}
 #: the drag form of each viscosity form when ``drag_form`` is None
-DRAG_FORM_DEFAULTS = {"paper": "centred", "dissipative": "limited", "dissipative_h2": "centred"}
+DRAG_FORM_DEFAULTS = {"paper": "centred", "dissipative": "centred", "dissipative_h2": "centred"}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 

@@ -660,8 +660,8 @@ REGRESSIONS["plane-profile-slow-spread"] = ({
     "material": {"bed_friction_deg": 4.5, "internal_friction_deg": 18.0},
     "release": {"shape": "profile", "s": [0.0, 0.25, 0.75, 1.0], "h": [0.0, 0.5, 0.25, 0.0]},
     "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.002}}, 16)
-# session 15 (lagd16): the same at 17 cells, where the dissipative form with drag_form="limited" still fails (it passes
-# its own 16 cells since then); main (the centred drag) and the paper form fail it at 17 too, NT and KT pass
+# session 15 (lagd16): the same at 17 cells, where the dissipative form with the option drag_form="limited" still fails
+# (it passes the scene's own 16 cells); main (the centred drag) and the paper form fail it at 17 too, NT and KT pass
 REGRESSIONS["plane-profile-slow-spread-17"] = (REGRESSIONS["plane-profile-slow-spread"][0], 17)
 
 # session 14 (lagr15): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed 1642` (after 652
@@ -680,10 +680,74 @@ REGRESSIONS["arc-cap-slow-slide-wiggle"] = ({
     "material": {"bed_friction_deg": 18.0, "internal_friction_deg": 18.0},
     "release": {"shape": "cap", "rear": 0.0, "length": 2.0, "height": 1.0},
     "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0}}, 16)
+# session 15 (lagd16): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed 1701` (after 577
+# runs) on lagd16 with drag_form="limited" the dissipative default: the thin frictionless rear tail slides with drag into
+# the deposit, alternation 6 at 18 cells; every configuration's default (the centred drag) passes it (4 at most at 8-48)
+REGRESSIONS["chute-cap-drag-tail-18"] = ({
+    "name": "fuzz-chute-cap", "units": "dimensionless", "scales": {"eps": 0.3},
+    "bed": {"type": "chute", "slope_deg": 25.0, "inclined_length": 6.0, "radius": 2.0, "runout_length": 4.0},
+    "material": {"bed_friction_deg": 14.25, "internal_friction_deg": 19.0},
+    "release": {"shape": "cap", "rear": 1.5, "length": 1.0, "height": 1.0},
+    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.01,
+                "variable_friction": {"front_deg": 14.25, "rear_deg": 0.0}}}, 18)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
+    ("lagrangian-dissipative", "plane-profile-slow-spread"): (
+        "session 13 (lead, open, diagnosed in session 14 below; found by `python -m tests.stress.campaign "
+        "lagrangian-dissipative --seed 1512` after 498 runs): a profile release (h 0.5 at the rear to 0.25, eps 1, "
+        "isotropic, drag 0.002) on a 5 deg plane with delta 4.5 (just below the slope: a slow start): at t = 8.04 the "
+        "second difference of h alternates over 6 cells at 16 cells; it fails at 16 and 17 of 16-24; with "
+        "friction_form='dual' (the default before session 13) at 16-19 and 22-24; the paper form at 16, 17, 19-24; NT "
+        "and KT pass at 16-24. Session 14 (lag15, diagnosed, stress_findings.md F36 session-14 addendum): the "
+        "stagnation point becomes a held region in the fine runs (t ~ 2.9, both sides within their static range), but "
+        "the dual friction's mean kinetic friction has no stopping rule, so at 16 cells boundary 4 creeps through 0 "
+        "where the fine runs hold it; cell 4 keeps a bump, which the released reading then over-drains; a gate to the "
+        "node reading there passes it at 16-24 but breaks plane-cap-held-between-movers at 16 (not taken)"),
+    ("lagrangian-dissipative", "chute-cap-runout-drag-wiggle-20"): (
+        "session 11 (lead, open; at 20 cells since session 12, where c_q = 1.0 still fails: 3 / 4 / 3 / 3 / 3 / 6 / 6 "
+        "/ 6 / 2 / 4 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells, passing at its own 17; found by `python -m "
+        "tests.stress.campaign lagrangian-dissipative --seed 1114` after 987 runs): the dissipative Lagrangian form, "
+        "a cap of length 2 on the 34 deg chute (radius 3), delta 6.9 deg, phi 37, eps 0.3, active-passive, "
+        "curvature, drag 0.01: at t ~ 5.2 the second "
+        "difference of h alternates over 6 cells at 17 cells; 3 / 4 / 3 / 6 / 3 / 6 / "
+        "6 / 5 / 2 / 4 / 4 / 6 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 17, 19, 20 and 32); the paper form "
+        "4 / 4 / 4 / 6 / 5 / 4 / 5 / 4 / 6 / 6 / 6 / 6 / 3, with shock_viscosity=0.5 4 / 4 / 4 / 6 / 5 / 4 / 5 / 6 / 6 / "
+        "6 / 6 / 6 / 3 (so not an unresolved bore); NT "
+        "and KT pass at 8-48. Diagnosed (session 12, lag13, /work/notes/lag13.md): Eq. (13)'s K switch, K_pass / "
+        "K_act = 4.0 / 0.273 = 14.6, in a flow the drag holds near a terminal speed (strains +0.005..+0.02 per "
+        "cell): a weak compression wave from the arc runs back through the pile (t ~ 3.1-5) and on the coarse mesh "
+        "is an odd-even pattern of passive and active cells (17 cells, t = 4.58, cells 3-8: du -23 / +17 / -8 / -9 / "
+        "+10 e-3), which h follows; the 136-cell solution has a passive zone 3 fine cells wide there. With K held "
+        "at K_act in the solver: alternation 2 at every one of 16-24 and 32; drag 0: at most 3; isotropic: 3. "
+        "Session 13 (lagk14): the option k_form='dual_smooth' (K of each cell by its strain rate smoothed 1 / 2 / 1) "
+        "passes it at 8 / 12 / 16-24 / 32 "
+        "/ 48 cells (test_dual_smooth_k_option_passes_the_k_switch_wiggles); not the default (F34 session-13 "
+        "addendum)"),
+    ("lagrangian-dissipative", "profile-drag-counter-slope"): (
+        "session 12 (lag13, open, not diagnosed; found by a lagrangian-dissipative campaign, seed 1341, with "
+        "shock_viscosity=1.0, which main's 0.5 fails the same way): a frictionless trapezoid (eps 0.3, isotropic, "
+        "drag 0.01) down 34 deg onto a -15 deg counter-slope: at t = 12 the second difference of h alternates over "
+        "6 cells at 16 cells; 3 / 5 / 6 / 4 / 4 / 3 / 4 / 4 / 4 / 4 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells "
+        "(failing at 16 alone; c_q 1.0 the same at 16, cfl 0.25 too, mu 0.04 4); NT and KT pass at 16-24"),
+    ("lagrangian-dissipative", "plane-profile-drag-head"): (
+        "session 13 (lag14, open, F34's drag-head family, not diagnosed further; found by `python -m "
+        "tests.stress.campaign lagrangian-dissipative --seed 1401` after 227 runs; friction_form 'dual', main's "
+        "default, gives the same figures): a frictionless trapezoid (eps 0.01, nearly pressureless, drag 0.002) on "
+        "the 29 deg plane: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 5 / 6 / 6 / 5 / "
+        "5 / 5 / 4 / 4 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone); the paper form "
+        "4 / 5 / 5 (at each of 16-24) / 4 / 3; NT and KT pass at 16-24"),
+    ("lagrangian-dissipative", "arc-box-drag-head"): (
+        "session 12 (lag13, open, F34's drag-head family, not diagnosed further; found by `python -m "
+        "tests.stress.campaign lagrangian-dissipative --seed 1345` after 172 runs on lag13; main's defaults, c_q 0.5 "
+        "and friction_form 'dual', give the same figures): a frictionless box on a 28 deg plane (an arc with a = 0), "
+        "eps 0.01 (nearly pressureless), drag 0.002: at t = 11.76 the second difference of h alternates over 6 "
+        "cells at 16 cells; 5 / 6 / 6 / 5 / 5 / 5 / 5 / 5 / 5 / 5 / 4 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells; the "
+        "paper form 4 / 4 / 3 (at each of 16-24) / 4 / 3; NT and KT pass at 16"),
+    ("lagrangian-dissipative", "plane-box-drag-head"): (
+        "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
+        "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
     ("eulerian", "wall-frictionless-rear-profile-20"): (
         "stress_findings.md F29 / F31 nt12 addendum (session 11, open): wall-frictionless-rear-profile (F29's scene "
         "with a trapezoid release: a 5 deg plane, isotropic pressure, friction 0 deg at the rear on the wall to 15 at "
@@ -875,7 +939,8 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian-dissipative", "plane-profile-slow-spread-17"): (
         "session 15 (lagd16, open; F36 session-14 addendum's stagnation point read by the dual friction): the "
         "dissipative form at 17 cells, alternation 6 at t = 8.76 with the centred drag (main) and 6 with "
-        "drag_form='limited', the default since session 15, which passes the scene's own 16 cells (5); NT and KT pass"),
+        "the option drag_form='limited' (session 15, not a default), which passes the scene's own 16 cells (5); NT and "
+        "KT pass"),
     ("lagrangian", "plane-profile-slow-spread-17"): (
         "session 15 (lagd16, open): the Lagrangian paper form on the same scene at 17 cells (7 at t = 11.28)"),
     ("lagrangian-dissipative", "arc-cap-slow-slide-wiggle"): (
@@ -1013,7 +1078,7 @@ def test_dual_update_k_closes_f35(case):
     # the control at session 10's c_q = 0.5: with the session-12 default c_q = 1.0 "dual" passes the valley
     # wiggle at its 17 cells too (5); and at session 10's friction_form "dual": with the session-13 default
     # "released" the k_form "dual" control passes the rest wiggle too (3 at its 17 cells); and at session 10's
-    # centred drag: with session 15's drag_form="limited" (lagd16) it gives the valley wiggle 5 at its 16 cells
+    # centred drag (the default): with the option drag_form="limited" (session 15, lagd16) it gives 5 at its 16 cells
     res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", k_form="dual",
                                shock_viscosity=0.5, friction_form="dual", drag_form="centred")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
@@ -1042,7 +1107,7 @@ def test_dual_smooth_k_option_passes_the_k_switch_wiggles(case):
     control = {"viscosity_form": "dissipative"}
     if case == "plane-box-slump-held-wiggle":
         control["friction_form"] = "dual"
-    if case == "chute-cap-runout-drag-wiggle-20":  # since session 15 (drag_form="limited") the default passes it
+    if case == "chute-cap-runout-drag-wiggle-20":  # the option drag_form="limited" (session 15) passes it
         control["drag_form"] = "centred"
     with pytest.raises(AssertionError, match="alternates"):
         fuzz_one("lagrangian", data, own, control, energy=True)
@@ -1066,8 +1131,8 @@ def test_shock_viscosity_one_closes_the_dissipative_held_middle_and_front(case):
     for cells in range(MIN_CELLS, 25):
         fuzz_one("lagrangian", data, cells, {"viscosity_form": "dissipative"}, energy=True)
     scene = sh.scene_from_dict(data, source="<fuzz>")
-    # the control with session 14's centred drag: since session 15 (drag_form="limited", lagd16) c_q = 0.5 passes
-    # the front wiggle too (a drag head: alternation 2 at 16 cells)
+    # the control with the centred drag (the default): with the option drag_form="limited" (session 15, lagd16)
+    # c_q = 0.5 passes the front wiggle too (a drag head: alternation 2 at 16 cells)
     res = _solve("lagrangian")(scene, own, t_end=T_FUZZ, viscosity_form="dissipative", shock_viscosity=0.5,
                                drag_form="centred")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
@@ -1250,24 +1315,27 @@ def test_released_dual_cell_default():
 
 @pytest.mark.parametrize("case", ["plane-box-drag-head", "arc-box-drag-head", "plane-profile-drag-head"])
 def test_limited_drag_closes_f34_drag_heads(case):
-    """F34 session-15 addendum (stress_findings.md, helper lagd16): ``drag_form="limited"``, the dissipative default
-    since session 15. A frictionless release with drag and nearly no pressure (eps 0.01) runs at the drag-balanced
-    speed u = f(h), rising with h, so h obeys a kinematic wave that runs downstream relative to the material. The
-    drag at a boundary read the centred thickness of its two cells: a centred (dispersive) reading of that wave,
-    which left an odd-even head at the front (alternation 6 at 12-16 cells). The limited form reads the upstream
-    cell at an extremum or kink of h and the centred one where h is smooth (van Leer's weight). Asserted: every
-    invariant at 8, 12, 14, 16-24, 28, 32, 40, 48 cells with the default (the cure), and ``drag_form="centred"``
-    (the session-14 default) failing the alternation bound at 16 cells (the control). Measured, alternation at
-    8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells, centred -> limited: plane-box 6 6 6 6 6 6 6 5 5 5 5 5 4 4 3 2 -> 2
-    at every one; arc-box 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 3 3 4 4 4 4 4 4 4 4 4 3 3 3; plane-profile
-    5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2 -> 2 4 4 4 4 4 4 4 4 4 4 4 4 3 3 3."""
+    """F34 session-15 addendum (stress_findings.md, helper lagd16): ``drag_form="limited"``, an option of the
+    dissipative form, not its default. A frictionless release with drag and nearly no pressure (eps 0.01) runs at the
+    drag-balanced speed u = f(h), rising with h, so h obeys a kinematic wave that runs downstream relative to the
+    material. The centred drag (the default) reads the thickness of the boundary's two cells: a centred (dispersive)
+    reading of that wave, which leaves an odd-even head at the front (alternation 6 at 12-16 cells). The limited
+    form reads the upstream cell at an extremum or kink of h and the centred one where h is smooth (van Leer's
+    weight). Asserted: every invariant at 8, 12, 14, 16-24, 28, 32, 40, 48 cells with the option (the cure), and the
+    default failing the alternation bound at 16 cells (the control; these three stay strict xfails of the default).
+    Measured, alternation at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells, centred -> limited: plane-box 6 6 6 6 6 6
+    6 5 5 5 5 5 4 4 3 2 -> 2 at every one; arc-box 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 3 3 4 4 4 4 4 4 4 4 4 3 3 3;
+    plane-profile 5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2 -> 2 4 4 4 4 4 4 4 4 4 4 4 4 3 3 3. Not the default: a campaign
+    (seed 1701) found a chute cap whose thin frictionless rear tail slides into the deposit with drag, 6 at 18 cells
+    with the option (the default 4 at most at 8-48)."""
     dissipative = {"viscosity_form": "dissipative"}
     solve = _solve("lagrangian")
     data = REGRESSIONS[case][0]
-    assert solve(sh.scene_from_dict(data, source="<fuzz>"), 8, t_end=0.5, **dissipative).info["drag_form"] == "limited"
+    assert solve(sh.scene_from_dict(data, source="<fuzz>"), 8, t_end=0.5, **dissipative).info["drag_form"] == "centred"
+    limited = {**dissipative, "drag_form": "limited"}
     for cells in (8, 12, 14, *range(16, 25), 28, 32, 40, 48):
-        fuzz_one("lagrangian", data, cells, dissipative, energy=True)
-    res = solve(sh.scene_from_dict(data, source="<fuzz>"), 16, t_end=T_FUZZ, drag_form="centred", **dissipative)
+        fuzz_one("lagrangian", data, cells, limited, energy=True)
+    res = solve(sh.scene_from_dict(data, source="<fuzz>"), 16, t_end=T_FUZZ, **dissipative)
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
 
 

@@ -1770,11 +1770,11 @@ def test_drag_forms_twins(drag_form, name, changes, visc, form):
 
 
 def test_drag_form_defaults_by_viscosity_form_and_info():
-    """``drag_form=None`` takes the viscosity form's: ``"limited"`` for ``"dissipative"`` (session 15), ``"centred"``
-    (the published scheme) for the paper form and ``"dissipative_h2"``; ``info["drag_form"]`` records it; the
-    paper form's default is bit for bit ``"centred"``."""
+    """``drag_form=None`` is ``"centred"`` (the published reading) in every viscosity form (``"limited"`` is an
+    option, session 15); ``info["drag_form"]`` records it; the default is bit for bit ``"centred"``, and
+    ``"limited"`` changes the result."""
     import lagrangian
-    assert mm.DRAG_FORM_DEFAULTS == {"paper": "centred", "dissipative": "limited", "dissipative_h2": "centred"}
+    assert mm.DRAG_FORM_DEFAULTS == {"paper": "centred", "dissipative": "centred", "dissipative_h2": "centred"}
     scene = sh.load_scene("cap_plane").with_changes({"effects": {"drag": 0.01}})
     for form, df in mm.DRAG_FORM_DEFAULTS.items():
         assert mm.Options(viscosity_form=form).drag_form == df
