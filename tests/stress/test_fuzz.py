@@ -690,6 +690,15 @@ REGRESSIONS["chute-cap-drag-tail-18"] = ({
     "release": {"shape": "cap", "rear": 1.5, "length": 1.0, "height": 1.0},
     "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.01,
                 "variable_friction": {"front_deg": 14.25, "rear_deg": 0.0}}}, 18)
+# session 15 (lagd16): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed 1702` (after 656
+# runs) on lagd16 (its defaults are main's, bit for bit): a frictionless-front trapezoid with drag, F34's drag-head family
+REGRESSIONS["arc-profile-drag-head"] = ({
+    "name": "fuzz-arc-profile", "units": "dimensionless", "scales": {"eps": 0.1},
+    "bed": {"type": "arc", "slope_deg": 25.0, "a": 0.0, "length": 8.0},
+    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 16.0},
+    "release": {"shape": "profile", "s": [0.0, 0.1875, 1.3125, 1.5], "h": [0.0, 1.0, 1.0, 0.0]},
+    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.002,
+                "variable_friction": {"front_deg": 0.0, "rear_deg": 16.0}}}, 16)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -952,6 +961,14 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "arc-cap-slow-slide-wiggle"): (
         "session 15 (lagd16, open): the Lagrangian paper form on the same scene: 5 / 9 / 10 10 11 11 11 10 8 8 8 / 6 / 4 "
         "at 8 / 12 / 16-24 / 32 / 48 cells"),
+    ("lagrangian-dissipative", "arc-profile-drag-head"): (
+        "session 15 (lagd16, open in the default, F34's drag-head family; found by `python -m tests.stress.campaign "
+        "lagrangian-dissipative --examples 800 --seed 1702` after 656 runs, main's defaults bit for bit): a trapezoid "
+        "(h 1, eps 0.1, drag 0.002) on a 25 deg plane (an arc with a = 0), variable friction 0 deg at the front and 16 "
+        "at the rear: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 4 / 5 / 6 6 5 5 5 5 4 4 "
+        "4 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (main's code); the paper form 4 / 4 / 5 6 5 4 3 3 2 2 2 / 2 / 2 "
+        "(passing at 16); NT and KT pass at 16. The option drag_form='limited' passes it: 2 at every one of 12-48 "
+        "(test_limited_drag_closes_f34_drag_heads)"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
@@ -1313,7 +1330,8 @@ def test_released_dual_cell_default():
     assert alternation(PARTLY_HELD_BOX, 16, friction_form="partly_held") > OSC_ALTERNATION
 
 
-@pytest.mark.parametrize("case", ["plane-box-drag-head", "arc-box-drag-head", "plane-profile-drag-head"])
+@pytest.mark.parametrize("case", ["plane-box-drag-head", "arc-box-drag-head", "plane-profile-drag-head",
+                                  "arc-profile-drag-head"])
 def test_limited_drag_closes_f34_drag_heads(case):
     """F34 session-15 addendum (stress_findings.md, helper lagd16): ``drag_form="limited"``, an option of the
     dissipative form, not its default. A frictionless release with drag and nearly no pressure (eps 0.01) runs at the
@@ -1325,7 +1343,8 @@ def test_limited_drag_closes_f34_drag_heads(case):
     default failing the alternation bound at 16 cells (the control; these three stay strict xfails of the default).
     Measured, alternation at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells, centred -> limited: plane-box 6 6 6 6 6 6
     6 5 5 5 5 5 4 4 3 2 -> 2 at every one; arc-box 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 3 3 4 4 4 4 4 4 4 4 4 3 3 3;
-    plane-profile 5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2 -> 2 4 4 4 4 4 4 4 4 4 4 4 4 3 3 3. Not the default: a campaign
+    plane-profile 5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2 -> 2 4 4 4 4 4 4 4 4 4 4 4 4 3 3 3; arc-profile (seed 1702, at 8 /
+    12 / 16-24 / 32 / 48) 4 5 6 6 5 5 5 5 4 4 4 3 3 -> 4 2 2 2 2 2 2 2 2 2 2 2 2. Not the default: a campaign
     (seed 1701) found a chute cap whose thin frictionless rear tail slides into the deposit with drag, 6 at 18 cells
     with the option (the default 4 at most at 8-48)."""
     dissipative = {"viscosity_form": "dissipative"}
