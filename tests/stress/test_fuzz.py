@@ -699,6 +699,14 @@ REGRESSIONS["arc-profile-drag-head"] = ({
     "release": {"shape": "profile", "s": [0.0, 0.1875, 1.3125, 1.5], "h": [0.0, 1.0, 1.0, 0.0]},
     "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.002,
                 "variable_friction": {"front_deg": 0.0, "rear_deg": 16.0}}}, 16)
+# session 15 (lagd16): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed 1703` (after 225
+# runs) on lagd16 (main's defaults): plane-box-drag-head's box on a 26 deg plane (an arc with a = 0)
+REGRESSIONS["arc-box-drag-head-26"] = ({
+    "name": "fuzz-arc-box", "units": "dimensionless", "scales": {"eps": 0.01},
+    "bed": {"type": "arc", "slope_deg": 26.0, "a": 0.0, "length": 8.0},
+    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+    "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
+    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.01}}, 16)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -968,6 +976,14 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "at the rear: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 4 / 5 / 6 6 5 5 5 5 4 4 "
         "4 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (main's code); the paper form 4 / 4 / 5 6 5 4 3 3 2 2 2 / 2 / 2 "
         "(passing at 16); NT and KT pass at 16. The option drag_form='limited' passes it: 2 at every one of 12-48 "
+        "(test_limited_drag_closes_f34_drag_heads)"),
+    ("lagrangian-dissipative", "arc-box-drag-head-26"): (
+        "session 15 (lagd16, open in the default, F34's drag-head family; found by `python -m tests.stress.campaign "
+        "lagrangian-dissipative --examples 800 --seed 1703` after 225 runs, main's defaults bit for bit): a "
+        "frictionless box (length 2, height 1, eps 0.01, drag 0.01) on a 26 deg plane (an arc with a = 0): at t = 12 "
+        "the second difference of h alternates over 6 cells at 16 cells; 6 / 6 / 6 / 6 5 5 5 5 5 5 5 5 / 4 / 4 / 2 / 2 "
+        "at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells; the paper form 6 / 6 / 6 / 5 5 5 5 5 4 4 4 4 / 4 / 4 / 3 / 2 "
+        "(passing at 16); NT and KT pass at 16. The option drag_form='limited' passes it: 2 at every one "
         "(test_limited_drag_closes_f34_drag_heads)"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
@@ -1331,7 +1347,7 @@ def test_released_dual_cell_default():
 
 
 @pytest.mark.parametrize("case", ["plane-box-drag-head", "arc-box-drag-head", "plane-profile-drag-head",
-                                  "arc-profile-drag-head"])
+                                  "arc-profile-drag-head", "arc-box-drag-head-26"])
 def test_limited_drag_closes_f34_drag_heads(case):
     """F34 session-15 addendum (stress_findings.md, helper lagd16): ``drag_form="limited"``, an option of the
     dissipative form, not its default. A frictionless release with drag and nearly no pressure (eps 0.01) runs at the
@@ -1344,7 +1360,8 @@ def test_limited_drag_closes_f34_drag_heads(case):
     Measured, alternation at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells, centred -> limited: plane-box 6 6 6 6 6 6
     6 5 5 5 5 5 4 4 3 2 -> 2 at every one; arc-box 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 3 3 4 4 4 4 4 4 4 4 4 3 3 3;
     plane-profile 5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2 -> 2 4 4 4 4 4 4 4 4 4 4 4 4 3 3 3; arc-profile (seed 1702, at 8 /
-    12 / 16-24 / 32 / 48) 4 5 6 6 5 5 5 5 4 4 4 3 3 -> 4 2 2 2 2 2 2 2 2 2 2 2 2. Not the default: a campaign
+    12 / 16-24 / 32 / 48) 4 5 6 6 5 5 5 5 4 4 4 3 3 -> 4 2 2 2 2 2 2 2 2 2 2 2 2; arc-box-26 (seed 1703) 6 6 6 6 5 5 5
+    5 5 5 5 5 4 4 2 2 -> 2 at every one. Not the default: a campaign
     (seed 1701) found a chute cap whose thin frictionless rear tail slides into the deposit with drag, 6 at 18 cells
     with the option (the default 4 at most at 8-48)."""
     dissipative = {"viscosity_form": "dissipative"}
