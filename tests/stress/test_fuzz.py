@@ -707,6 +707,14 @@ REGRESSIONS["arc-box-drag-head-26"] = ({
     "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
     "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
     "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.01}}, 16)
+# session 15 (lead): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed 1704` (after 207
+# runs) on lagd16 (main's defaults): a frictionless trapezoid with its peak near the rear, drag, on an 18 deg plane
+REGRESSIONS["plane-profile-drag-head-18-20"] = ({
+    "name": "fuzz-plane-profile", "units": "dimensionless", "scales": {"eps": 0.01},
+    "bed": {"type": "plane", "slope_deg": 18.0, "length": 6.0},
+    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+    "release": {"shape": "profile", "s": [0.0, 0.421875, 0.578125, 1.0], "h": [0.0, 1.0, 0.21875, 0.0]},
+    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.002}}, 20)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -977,6 +985,14 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "4 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (main's code); the paper form 4 / 4 / 5 6 5 4 3 3 2 2 2 / 2 / 2 "
         "(passing at 16); NT and KT pass at 16. The option drag_form='limited' passes it: 2 at every one of 12-48 "
         "(test_limited_drag_closes_f34_drag_heads)"),
+    ("lagrangian-dissipative", "plane-profile-drag-head-18-20"): (
+        "session 15 (lead, open in the default, F34's drag-head family; found by `python -m tests.stress.campaign "
+        "lagrangian-dissipative --examples 800 --seed 1704` after 207 runs on lagd16, main's defaults bit for bit): a "
+        "frictionless trapezoid (peak h 1 at s 0.42-0.58 of 1, eps 0.01, drag 0.002) on an 18 deg plane: at t = 12 the "
+        "second difference of h alternates over 6 cells at 20 cells; 4 / 3 / 3 / 4 3 4 3 6 3 4 3 3 / 3 / 3 / 2 / 3 at "
+        "8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells (failing at 20 alone); the paper form 3 / 3 / 3 / 4 3 4 4 4 4 3 "
+        "4 4 / 3 / 3 / 3 / 2 (passing); NT and KT pass at 16 and 20. The option drag_form='limited' gives 4 / 3 / 2 and 2 at "
+        "every one of 16-48"),
     ("lagrangian-dissipative", "arc-box-drag-head-26"): (
         "session 15 (lagd16, open in the default, F34's drag-head family; found by `python -m tests.stress.campaign "
         "lagrangian-dissipative --examples 800 --seed 1703` after 225 runs, main's defaults bit for bit): a "
