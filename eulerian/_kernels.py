@@ -1661,6 +1661,41 @@ def margins(h, n, dx, thr, i0, i1):
 
 
 @_kernel
+def _kt_stop_front_dt(h, q, h1, q1, ds, rs, lo, hi, frozen, held, flowed, dt, par):
+    """The step a stop front allows (session 15, kt16; stress_findings.md F33): ``dt``, or shorter where the
+    boundary of a held region would advance by two cells or more within it.
+
+    As a flow decelerates to rest, the region that friction holds grows into it at a speed of its own, the
+    stop front's ``V = a / |du/dx|`` (a the deceleration), which has nothing to do with the wave speeds of the
+    CFL condition. A pressureless film on a run-out (fuzz profile-box-pressureless-staircase) stopped from its
+    rear forwards at V ~ 0.94, two cells per step of dt = cfl dx / a_floor: each step stopped a pair of cells,
+    one early in the step, one late, and the first stage moved both with their start velocities for the whole
+    step, so what each lost before it stopped depended on where its stop fell in the step. The front was
+    locked at two cells per step, and the deposit took the pair's pattern: an odd-even staircase (increments
+    3.0e-5 / 5.0e-5 against 4.1e-5, alternation 7 at 16 cells). Two neighbours ``i, i + 1`` that both stop in
+    the first stage (moving at the step's start, ``q1 = 0``, wet beyond h_rest, both flowed), one of them next
+    to a held cell (the held region's boundary), stop ``|ts_{i+1} - ts_i|`` apart (``ts = |q| / (r - sgn(q) d)``,
+    the Coulomb stop time of the stage's drive d and resistance r, ``ds``/``rs``): the step is shortened to that,
+    so that the front crosses at most one cell per step. A front faster than four cells per step (a
+    nearly simultaneous stop: neighbours that stop less than dt / 4 apart, at nearly the same phase) is left
+    alone: resolving it would cost more than four steps per step. Returns the step, ``dt`` when nothing
+    shortens it."""
+    hrs = par[P_HREST]
+    best = dt
+    for i in range(lo, hi):
+        if (q1[i] == 0.0 and q[i] != 0.0 and q1[i + 1] == 0.0 and q[i + 1] != 0.0 and not frozen[i]
+                and not frozen[i + 1] and h1[i] > hrs and h1[i + 1] > hrs and flowed[i] and flowed[i + 1]
+                and (held[i - 1] or held[i + 2])):
+            n0 = rs[i] - (ds[i] if q[i] > 0.0 else -ds[i])
+            n1 = rs[i + 1] - (ds[i + 1] if q[i + 1] > 0.0 else -ds[i + 1])
+            if n0 > 0.0 and n1 > 0.0:
+                dv = abs(abs(q[i + 1]) / n1 - abs(q[i]) / n0)
+                if 0.25 * dt <= dv < best:
+                    best = dv
+    return best
+
+
+@_kernel
 def _kt_pair(code, h, q, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi, dt, geo, par, w, rear, front, n):
     """The two stages of one KT step from (h, q): stage 1 into (h1, q1), stage 2 into (hs, qs), with
     the drives and resistances in ``w[8]``-``w[11]`` for :func:`_kt_heun`. ``dt < 0``: chosen by the
@@ -1938,6 +1973,12 @@ def advance(code, h, q, t, t_target, n, geo, geos, par, held, rested, frozen, fl
             if dt < A_COLLAPSE * par[P_CFL] * par[P_DX]:
                 status = DT_COLLAPSE
                 break
+            # a stop front that would cross two cells or more in the step: the step shortened to the interval
+            # between the two stops, the first stage taken again (kt16, F33: _kt_stop_front_dt)
+            dtv = _kt_stop_front_dt(h, q, h1, q1, ds1, rs1, lo, hi, frozen, held, flowed, dt, par)
+            if dtv < dt:
+                dt, out1, bad1, cl1, _ = kt_stage(code, h, q, h1, q1, frozen, held, flowed, ulo, uhi, lo, hi, dtv,
+                                                  geo, par, w, ds1, rs1, rear, front, n)
             fill_ghosts(h1, q1, n, par[P_OUTLET] != 0.0)
             _, out2, bad2, cl2, a2 = kt_stage(code, h1, q1, hs, qs, frozen, held, flowed, ulo, uhi, lo, hi, dt, geo,
                                               par, w, ds2, rs2, rear, front, n)

@@ -1018,23 +1018,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "plane-cap-rear-rest-chain"): (
         "stress_findings.md F36 (session 10, lag11, open): the Lagrangian paper form on the same scene: 6 / 7 / 7 "
         "/ 7 / 7 / 7 / 7 / 7 / 7 / 5 / 5 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16-22)"),
-    ("eulerian-kt", "profile-box-pressureless-staircase"): (
-        "stress_findings.md kt12 addendum (session 11, open, not diagnosed further; found by `python -m "
-        "tests.stress.campaign eulerian-kt --seed 1211` after 862 runs on kt12): KT, a pressureless box (eps 1, "
-        "drag 0.002, delta 11.25) down a profile bed of 29 deg onto a 2 deg run-out: the deposit, a film of h "
-        "0.0014-0.0033, is held from its rear while its front still moves (u 0.006-0.024), and the second "
-        "difference alternates over 7 cells at t = 10.44 at 16 cells (> 5; increments of ~1e-5 against the peak "
-        "0.0033); 7 / 7 / 4 / 5 / 4 / 6 / 5 / 3 / 6 at 16-24, failing at 16, 17, 21, 24; on main (before "
-        "session 11) 5 / 12 / 22 / 16 / 5 / 6 / 6 / 5 / 5, failing at 17-19, 21, 22. F33's family (a deposit "
-        "held from its rear forwards); beta = 0, so the excess diffusion does not act. NT and both Lagrangian "
-        "forms pass at 8-32"),
-    ("eulerian-kt", "profile-cap-pressureless-staircase"): (
-        "session 13 (kt14, open, not diagnosed; found by `python -m tests.stress.campaign eulerian-kt --seed 1467` "
-        "after 388 runs on branch kt14-wedge, the same figures on main abfc63e): KT, a pressureless cap of length 2 "
-        "(eps 0.5, drag 0.002, delta 11.5) released at the wall of a 37 deg slope that turns to the flat over one "
-        "unit: the second difference of h alternates over 6 cells at t = 10.32 at 16 cells (> 5); 9 / 7 / 15 / 6 at "
-        "18 / 19 / 21 / 23 cells, 17, 20, 22 and 24 pass. The family of profile-box-pressureless-staircase (F33, "
-        "beta = 0). NT and both Lagrangian forms pass at 16, 20 and 24"),
     ("eulerian-kt", "pressureless-arc-box-long"): (
         "stress_findings.md F26 (session 5, open; diagnosed session 6, kt26 addendum): KT on the same scene: "
         "1.178e-2 at 17 cells against 0.2/17 = 1.176e-2 (6.35e-3 / 6.25e-3 at 32; 24, 64, 128 cells pass). "

@@ -1035,3 +1035,45 @@ def test_kt_front_wedge_kept_where_the_margin_never_flowed():
             west_c, _, _, h_clamped = _front_stage(um, un, hm=hm, flowed_margin=True)
             assert west_c < top                            # control: clamped once the cell has flowed
             assert h_clamped != h_kept                     # and the stage's new h differs
+
+
+def _stop_front(ts, stopped=(True, True), held_at=2, flowed=True, dt=0.1):
+    """_kt_stop_front_dt on a row of 10 cells: cells 3 and 4 move at the step's start (q > 0, stop times ``ts``
+    under the resistance r = 0.2 h and no drive), ``stopped`` says which of them the first stage stopped (q1 = 0),
+    the cell ``held_at`` is held (None: none), every other cell moves on."""
+    n = 10
+    h = np.full(n, 0.01)
+    r = 0.2 * h
+    d = np.zeros(n)
+    q = np.full(n, 0.05 * 0.01)
+    q1 = q.copy()
+    for k, (i, t) in enumerate(zip((3, 4), ts)):
+        q[i] = t * r[i]
+        if stopped[k]:
+            q1[i] = 0.0
+    held = np.zeros(n, dtype=np.bool_)
+    if held_at is not None:
+        held[held_at] = True
+        q[held_at] = q1[held_at] = 0.0
+    fl = np.full(n, bool(flowed))
+    par = np.zeros(K.P_SIZE)
+    par[K.P_HREST] = 1e-4
+    return K._kt_stop_front_dt(h, q, h.copy(), q1, d, r, 1, n - 2, np.zeros(n, dtype=np.bool_), held, fl, dt, par)
+
+
+def test_kt_step_resolves_a_stop_front():
+    """A stop front that would cross two cells in one KT step (session 15, kt16; F33): two neighbours next to a held
+    cell that both stop in the first stage, 0.05 apart, shorten the step of 0.1 to 0.05, so that the held region
+    grows by at most one cell per step (fuzz profile-box-pressureless-staircase and profile-cap-pressureless-
+    staircase: a front locked at two cells per step made an odd-even staircase of the deposit). Controls, each
+    leaving the step alone: only one of them stops; no held neighbour (a pair stopping inside a moving region:
+    wall-frictionless-rear-profile's creeping rear); cells that have not flowed; a front faster than four cells
+    per step (stops less than dt / 4 apart)."""
+    assert _stop_front((0.01, 0.06)) == pytest.approx(0.05, rel=1e-12)
+    assert _stop_front((0.06, 0.01)) == pytest.approx(0.05, rel=1e-12)          # either order
+    assert _stop_front((0.01, 0.06), held_at=5) == pytest.approx(0.05, rel=1e-12)  # the held cell ahead
+    assert _stop_front((0.01, 0.06), stopped=(True, False)) == 0.1
+    assert _stop_front((0.01, 0.06), held_at=None) == 0.1
+    assert _stop_front((0.01, 0.06), held_at=7) == 0.1                          # held, but not next to the pair
+    assert _stop_front((0.01, 0.06), flowed=False) == 0.1
+    assert _stop_front((0.01, 0.03)) == 0.1                                     # 0.02 < dt / 4
