@@ -715,6 +715,15 @@ REGRESSIONS["plane-profile-drag-head-18-20"] = ({
     "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
     "release": {"shape": "profile", "s": [0.0, 0.421875, 0.578125, 1.0], "h": [0.0, 1.0, 0.21875, 0.0]},
     "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.002}}, 20)
+# session 15 (lead): `python -m tests.stress.campaign eulerian --examples 800 --seed 1761` (after 668 runs) on main
+# 53b85ed: wall-frictionless-rear-cap's family (F29), a longer, thinner cap with drag
+REGRESSIONS["wall-frictionless-rear-drag-cap"] = ({
+    "name": "fuzz-plane-cap", "units": "dimensionless", "scales": {"eps": 0.01},
+    "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+    "material": {"bed_friction_deg": 0.0, "internal_friction_deg": 15.0},
+    "release": {"shape": "cap", "rear": 0.0, "length": 2.0, "height": 0.5},
+    "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.002,
+                "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16)
 
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
@@ -985,6 +994,13 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "4 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (main's code); the paper form 4 / 4 / 5 6 5 4 3 3 2 2 2 / 2 / 2 "
         "(passing at 16); NT and KT pass at 16. The option drag_form='limited' passes it: 2 at every one of 12-48 "
         "(test_limited_drag_closes_f34_drag_heads)"),
+    ("eulerian", "wall-frictionless-rear-drag-cap"): (
+        "session 15 (lead, open, not diagnosed; F29's family; found by `python -m tests.stress.campaign eulerian "
+        "--examples 800 --seed 1761` after 668 runs on main 53b85ed): a cap (length 2, height 0.5, eps 0.01) with its "
+        "rear at the wall of a 5 deg plane, isotropic pressure, drag 0.002, variable friction 0 deg at the rear to 15 "
+        "at the front: NT's energy rises by 5.55e-2 of the 3.3e-3 released or in motion at 16 cells (> 0.2/16); "
+        "4.89e-2 / 3.99e-2 / 3.51e-2 / 2.76e-2 / 2.09e-2 / 2.29e-2 / 1.76e-2 / 1.36e-2 at 17-24, failing at each of "
+        "16-24; 8, 12, 14 and 28-48 pass. Both Lagrangian forms and KT pass at 16"),
     ("lagrangian-dissipative", "plane-profile-drag-head-18-20"): (
         "session 15 (lead, open in the default, F34's drag-head family; found by `python -m tests.stress.campaign "
         "lagrangian-dissipative --examples 800 --seed 1704` after 207 runs on lagd16, main's defaults bit for bit): a "
