@@ -11,8 +11,8 @@ combination, and each effect test is a loop-invariant, well-predicted branch. (M
 compiling each combination with ``code`` a numba literal makes the KT step another 20-30 % faster, but
 costs a full compile, 10-15 s, per combination, and the default tests use 27 of them; opt-in:
 :func:`advance_for`.) One digit is the exception: the KT reconstruction and fluxes (:func:`_kt_recon`)
-are compiled once per limiter, with the limiter a numba literal (the digit that matters for speed;
-four small compiles). The array indices of the kernels are compiled unsigned (:func:`_kernel`).
+are compiled once per limiter in their hot call, with the limiter a numba literal (the digit that
+matters for speed; four compiles, and one for the few cells next to the wall). The array indices of the kernels are compiled unsigned (:func:`_kernel`).
 
 Every kernel here has a plain-numpy twin (``*_np``) that updates *all* cells; ``tests/unit`` holds them
 equal. The pointwise laws come from the core (:mod:`savage_hutter.physics`), jitted, never rewritten.
@@ -916,12 +916,15 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     :func:`kt_stage` takes the cells up to G+2 in a call of their own with the rules (``wall=True``) and
     the rest of the span, from G+2 on, in the hot call without them (``wall=False``): the cell G+2 is
     reconstructed by both, the same way, the face G+3/2 is the first call's, and the span's largest wave
-    speed the larger of the two: bit for bit the one loop with the rules in it. Both literals: eight
-    compiles (the limiter literal in the wall call too: with a run-time limiter numba's reference-count
+    speed the larger of the two: bit for bit the one loop with the rules in it. ``wall`` is a literal in
+    both calls, ``lim`` only in the hot one: five compiles. (Until session 16 the limiter was a literal in
+    the wall call too, eight compiles of ~13-16 s each: with a run-time limiter numba's reference-count
     pruning fails on the function, ~40 NRT calls are left in it, ~0.25 us per call; it gives up on large
-    functions and on any call to a kernel that is not inlined). Measured (perf9, 400 cells, one stage):
-    the rules inside the one loop made the stage 0.8 us (15 %) slower, 0.25 us of it those NRT calls;
-    split, the stage is as fast as before the rules.
+    functions and on any call to a kernel that is not inlined. The wall call runs only while the active
+    window reaches the wall, on at most three cells, so its ~0.25 us per stage is not worth three compiles:
+    a cold compile of the Eulerian kernels took 218 s with eight, 159 s with five, on this machine.)
+    Measured (perf9, 400 cells, one stage): the rules inside the one loop made the stage 0.8 us (15 %)
+    slower, 0.25 us of it those NRT calls; split, the stage is as fast as before the rules.
 
     K (Eq. 13) by the sign of the velocity difference (``k_slope``), with one KT rule for a deposit
     coming to rest: a compression (du < -dumin) selects K_pass only where the cell or one of its
@@ -1269,11 +1272,11 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     # dt < 0: the largest wave speed over the faces [m0, m1] of the non-frozen span, taken in _kt_recon
     m0 = max(slo - 1, a0)
     m1 = min(shi, a1 - 1)
-    # the reconstruction and the fluxes (one pass), compiled once per limiter (the literal argument:
-    # the limiter's branches are constants there; the limiter is the one digit of the code that
-    # matters for speed). The cells up to G+2 (the wall rules act on them) in a call of their own, with
-    # the rules; the hot call, from G+2 on, has none: a short extra call instead of the rules' tests in
-    # the hot loop, which slowed each cell (see _kt_recon)
+    # the reconstruction and the fluxes (one pass). The cells up to G+2 (the wall rules act on them) in a
+    # call of their own, with the rules and a run-time limiter (one compile); the hot call, from G+2 on,
+    # has no rules (a short extra call instead of the rules' tests in the hot loop, which slowed each
+    # cell, see _kt_recon) and is compiled once per limiter (the literal argument: the limiter's
+    # branches are constants there; the limiter is the one digit of the code that matters for speed)
     if not ((code // 1000) % 10 == 0 and (code // 100) % 10 == 0):
         # the resistance at rest per unit mass for _kt_recon's excess jump (row 14 is free until the positivity
         # factors below), only where the gate can read it: the two cells of a face between a held cell and a
@@ -1287,14 +1290,7 @@ def kt_stage(code, h, q, h1, q1, frozen, held, flowed, lo, hi, slo, shi, dt, geo
     b0 = a0
     if a0 <= G + 1:
         b0 = min(a1, G + 2)
-        if lim == 0:
-            amax = _kt_recon(code, h, q, held, flowed, frozen, a0, b0, m0, m1, geo, par, w, 0, True)
-        elif lim == 1:
-            amax = _kt_recon(code, h, q, held, flowed, frozen, a0, b0, m0, m1, geo, par, w, 1, True)
-        elif lim == 2:
-            amax = _kt_recon(code, h, q, held, flowed, frozen, a0, b0, m0, m1, geo, par, w, 2, True)
-        else:
-            amax = _kt_recon(code, h, q, held, flowed, frozen, a0, b0, m0, m1, geo, par, w, 3, True)
+        amax = _kt_recon(code, h, q, held, flowed, frozen, a0, b0, m0, m1, geo, par, w, lim, True)
     if b0 < a1 or a0 > G + 1:
         if lim == 0:
             am = _kt_recon(code, h, q, held, flowed, frozen, b0, a1, m0, m1, geo, par, w, 0, False)

@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from .effects import CoulombFriction, EarthPressure, build_effects, find_effect
 
@@ -82,6 +81,8 @@ class ParabolicCap:
 
     def g(self, t):
         """Half-length g(t), inverting :meth:`time_of` (to about 1e-14 relative)."""
+        from scipy.optimize import brentq  # lazily: importing scipy.optimize costs ~1-1.5 s (the CLIs' start)
+
         ts = np.atleast_1d(np.asarray(t, dtype=float))
         out = np.empty_like(ts)
         for i, ti in enumerate(ts):

@@ -52,8 +52,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import DOP853
-from scipy.optimize import brentq
 
 from .effects import CoulombFriction, Drag, EarthPressure, VariableFriction, build_effects, find_effect
 from .errors import SolverError
@@ -374,6 +372,8 @@ class _DOP853Stepper:
     """scipy's DOP853 (solve_ivp's eighth-order method) with its dense output inside a step."""
 
     def __init__(self, fun, t, y, t_end, rtol, atol):
+        from scipy.integrate import DOP853  # lazily, as brentq below: scipy costs ~1 s at import
+
         self.solver = DOP853(fun, t, np.asarray(y, float), t_end, rtol=rtol, atol=atol,
                              first_step=min(1e-4, t_end - t))
         self.t, self.y = t, np.asarray(y, float)
@@ -609,4 +609,6 @@ def _locate(fun, ta: float, tb: float) -> float:
         return ta
     if fun(tb) < 0.0:
         return tb
+    from scipy.optimize import brentq
+
     return brentq(fun, ta, tb, xtol=1e-15, rtol=1e-15, maxiter=200)
