@@ -23,6 +23,10 @@ import pytest
 
 import savage_hutter as sh
 
+#: the solvers' kernels these tests run (tests/conftest.py: the warm-up they wait for): none, the CLIs fail
+#: on the input before any solver runs, and the solvers check their options before any kernel
+SOLVER_KERNELS = ()
+
 pytestmark = pytest.mark.stress
 
 

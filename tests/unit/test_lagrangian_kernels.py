@@ -13,6 +13,9 @@ import savage_hutter as sh
 from lagrangian import _kernels as K
 from lagrangian import moving_mesh as mm
 
+#: the solvers' kernels these tests run (tests/conftest.py: the warm-up they wait for): the Lagrangian kernels only
+SOLVER_KERNELS = ("lagrangian",)
+
 RTOL = 1e-12
 
 

@@ -8,6 +8,9 @@ import pytest
 
 from comparisons import similarity as figs
 
+#: the solvers' kernels these tests run (tests/conftest.py: the warm-up they wait for): the similarity solutions and their figures only
+SOLVER_KERNELS = ()
+
 
 # figure 8 (17 s on a loaded machine) is slow since session 14; figure 7 keeps the rendering in the default set
 @pytest.mark.parametrize("number,name", [(7, "fig7_similarity_arc.png"),
