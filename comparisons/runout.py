@@ -41,6 +41,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import math
+import multiprocessing
 import os
 import shutil
 import signal
@@ -364,23 +365,51 @@ def _health(scene, res) -> dict | None:
         return {"concerns": [f"the health measures failed: {type(exc).__name__}: {exc}"], "ok": False}
 
 
-def warm_up(scene_data: dict, scene_source: str, combos: tuple) -> None:
+#: how long a worker's warm-up waits for another worker compiling the same solver (then it goes on alone)
+WARM_LOCK_TIMEOUT_S = 1800.0
+
+
+def warm_up(scene_data: dict, scene_source: str, combos: tuple, locks: dict | None = None, turn=None) -> None:
     """Import the solvers and run each (solver, options) once on a few cells for a short time.
 
     Run once in every worker process (and in-process for ``jobs = 1``) before any timed run, so that
     the seconds of the first rung of a ladder do not include compiling or loading the numba kernels.
     A failure here is ignored: the real run reports it.
+
+    ``locks`` (one lock per solver, shared by the pool's workers) and ``turn`` (a shared counter): each
+    worker takes the solvers in an order of its own (the k-th worker to start rotates the list by k),
+    each solver under its lock. On a fresh installation, with numba's cache empty, the first worker then
+    compiles one solver while the second compiles the other, and each loads the other's kernels from the
+    cache when it gets that lock, instead of both compiling both side by side (the Eulerian kernels take
+    ~160 s, the Lagrangian ~50 s on one core of a 2-core machine). A lock not had within
+    :data:`WARM_LOCK_TIMEOUT_S` is passed by (the worker compiles on its own).
     """
     try:
         scene = sh.scene_from_dict(scene_data, source=scene_source)
     except Exception:  # noqa: BLE001
         return
     t_end = 0.05 if scene.run.t_end is None else min(0.05, scene.run.t_end)
-    for solver, options in combos:
+    solvers = list(dict.fromkeys(solver for solver, _ in combos))
+    if turn is not None and solvers:
+        with turn.get_lock():
+            k = turn.value
+            turn.value += 1
+        solvers = solvers[k % len(solvers):] + solvers[:k % len(solvers)]
+    for name in solvers:
+        lock = (locks or {}).get(name)
+        held = lock.acquire(timeout=WARM_LOCK_TIMEOUT_S) if lock is not None else False
         try:
-            importlib.import_module(solver).solve(scene, 4, t_end=t_end, output_times=[0.0, t_end], **dict(options))
-        except Exception:  # noqa: BLE001 - the timed run will say what is wrong
-            pass
+            for solver, options in combos:
+                if solver != name:
+                    continue
+                try:
+                    importlib.import_module(solver).solve(scene, 4, t_end=t_end, output_times=[0.0, t_end],
+                                                          **dict(options))
+                except Exception:  # noqa: BLE001 - the timed run will say what is wrong
+                    pass
+        finally:
+            if held:
+                lock.release()
 
 
 def _arm_wall_limit(limit):
@@ -960,7 +989,10 @@ def study(scene, plan: Plan, jobs: int, quiet: bool = False) -> tuple[dict, dict
             for t in rest:
                 done(execute(data, source, t, plan.run_limit))
         else:
-            with ProcessPoolExecutor(max_workers=jobs, initializer=warm_up, initargs=(data, source, combos)) as pool:
+            ctx = multiprocessing.get_context()
+            locks = {solver: ctx.Lock() for solver in dict.fromkeys(solver for solver, _ in combos)}
+            with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=warm_up,
+                                     initargs=(data, source, combos, locks, ctx.Value("i", 0))) as pool:
                 for t, fut in [(t, pool.submit(execute, data, source, t, plan.run_limit)) for t in probes]:
                     try:
                         done(fut.result())

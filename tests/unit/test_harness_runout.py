@@ -489,3 +489,40 @@ def test_the_margin_threshold_joins_the_bound_of_the_margins_only():
     text = report.render(rep)
     assert "mm discretization + 4.5 mm margin threshold" in text
     assert "margin threshold: read at h_front / 10 and x 10" in text and "+1.2 mm / -4.5 mm" in text
+
+
+def test_warm_up_takes_each_solver_under_its_lock_in_an_order_of_its_own(monkeypatch):
+    """The pool's warm-up (runout.warm_up): the k-th worker rotates the solvers by k, and runs each
+    solver's combinations while it holds that solver's lock (so that on a cold cache the two workers
+    compile different solvers side by side, and each loads the other's kernels afterwards)."""
+    import multiprocessing
+    import types
+
+    locks = {"lagrangian": multiprocessing.Lock(), "eulerian": multiprocessing.Lock()}
+    turn = multiprocessing.Value("i", 0)
+    calls = []
+
+    def fake_module(name):
+        def solve(scene, cells, **kw):
+            # the lock of the solver being warmed is held (a second acquire fails), the other one is free
+            other = "eulerian" if name == "lagrangian" else "lagrangian"
+            calls.append((name, kw.get("mu"), locks[name].acquire(block=False), locks[other].acquire(block=False)))
+            locks[other].release()
+        return types.SimpleNamespace(solve=solve)
+
+    monkeypatch.setattr(runout, "importlib", types.SimpleNamespace(import_module=fake_module))
+    scene = sh.load_scene("pluss87")
+    combos = (("lagrangian", (("mu", 0.01),)), ("eulerian", ()), ("lagrangian", (("mu", 0.02),)))
+    runout.warm_up(scene.raw, scene.source, combos, locks, turn)
+    assert calls == [("lagrangian", 0.01, False, True), ("lagrangian", 0.02, False, True),
+                     ("eulerian", None, False, True)]
+    calls.clear()
+    runout.warm_up(scene.raw, scene.source, combos, locks, turn)     # the second worker: the other order
+    assert [c[0] for c in calls] == ["eulerian", "lagrangian", "lagrangian"]
+    assert turn.value == 2
+    for lock in locks.values():                                      # every lock released
+        assert lock.acquire(block=False)
+        lock.release()
+    calls.clear()
+    runout.warm_up(scene.raw, scene.source, combos)                  # in-process (jobs = 1): no locks, as listed
+    assert [c[0] for c in calls] == ["lagrangian", "lagrangian", "eulerian"]
