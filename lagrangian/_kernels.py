@@ -124,7 +124,7 @@ __all__ = [
     "ON", "OFF", "TERM_CONSTANTS", "term", "plain_term", "curvature_term", "plain_curvature",
     "PAPER", "DISSIPATIVE", "DISSIPATIVE_H2", "PRESSURE_PAPER", "PRESSURE_ENERGY", "K_NODE", "K_DUAL", "K_DUAL_UPDATE",
     "K_DUAL_SMOOTH", "K_DUAL_STOP", "smoothed_strain_rates_np",
-    "DRAG_CENTRED", "DRAG_UPWIND", "DRAG_LIMITED", "drag_thickness_np",
+    "DRAG_CENTRED", "DRAG_UPWIND", "DRAG_LIMITED", "DRAG_THETA_SCALE", "drag_thickness_np",
     "FRICTION_NODE", "FRICTION_DUAL", "FRICTION_PARTLY_HELD", "FRICTION_RELEASED", "FRICTION_SWEPT",
     "NO_SIGN_CHANGE", "swept_friction_sign_np",
     "dual_friction_sign_np", "release_edge_np", "face_thickness_np", "MOVE_BITS", "RELEASED_BEHIND", "RELEASED_AHEAD",
@@ -172,6 +172,8 @@ FRICTION_SWEPT = 4.0
 DRAG_CENTRED = 0.0
 DRAG_UPWIND = 1.0
 DRAG_LIMITED = 2.0
+#: the limited drag's scale of theta (:func:`drag_thickness_np`): centred for theta >= 1 / DRAG_THETA_SCALE
+DRAG_THETA_SCALE = 4.0
 #: :func:`dual_friction_sign_np`'s value where u does not change sign inside the dual cell (Coulomb's rule)
 NO_SIGN_CHANGE = 2.0
 
@@ -490,6 +492,16 @@ def _shock_pressure(u, h, i, n, cq):
 
 
 @njit(cache=True, inline="always")
+def _drag_weight(theta):
+    """The limited drag's weight of the centred thickness: ``min(1, 2 s / (1 + s))``, van Leer's weight of
+    ``s = DRAG_THETA_SCALE theta``, for theta > 0; 0 (the upstream cell) for theta <= 0 (:func:`drag_thickness_np`)."""
+    if theta <= 0.0:
+        return 0.0
+    s = DRAG_THETA_SCALE * theta
+    return min(1.0, 2.0 * s / (1.0 + s))
+
+
+@njit(cache=True, inline="always")
 def _drag_thickness(xi, u, h, mass, j, n, form):
     """The thickness of the drag (c/eps) u_j^2 / h at boundary j (:func:`drag_thickness_np`)."""
     if j == 0:
@@ -510,13 +522,12 @@ def _drag_thickness(xi, u, h, mass, j, n, form):
     hup = h[up]
     if form == DRAG_UPWIND:
         return hup
-    huu = h[uu] if 0 <= uu < n else 0.0  # beyond a margin: h = 0
+    if uu < 0 or uu >= n:  # next to a margin: no second upstream cell, the centred reading
+        return hc
     dd = h[dn] - hup
     if dd == 0.0:
         return hc
-    theta = (hup - huu) / dd
-    phi = (theta + abs(theta)) / (1.0 + abs(theta))  # van Leer: 1 where h is smooth, 0 at an extremum or kink
-    return hup + phi * (hc - hup)
+    return hup + _drag_weight((hup - h[uu]) / dd) * (hc - hup)
 
 
 @njit(cache=True, inline="always")
@@ -1177,12 +1188,16 @@ def drag_thickness_np(xi, u, h, mass, form=DRAG_CENTRED):
     - ``DRAG_UPWIND`` (1.0): the thickness of the cell upstream of the boundary by the sign of u_j (the cell
       behind where u_j > 0): where the drag balances gravity, u_j = f(h_up), and the kinematic wave, which
       runs downstream relative to the material, is read upwind (monotone). It changes the drag by O(dl).
-    - ``DRAG_LIMITED`` (2.0): ``h_up + phi (h_c - h_up)``, h_c the centred thickness, van Leer's weight
-      ``phi = (theta + |theta|) / (1 + |theta|)`` of ``theta = (h_up - h_uu) / (h_dn - h_up)``, the ratio of
-      the upstream to the downstream difference (h = 0 beyond a margin): centred where h is smooth and
-      monotone (theta = 1), upwind at an extremum or a kink of h (theta <= 0), between 0 and 2 (h_dn on a
-      uniform mesh) otherwise. (A minmod weight, ``clip(theta, 0, 1)``, was tried first: F34 session-15
-      addendum.)
+    - ``DRAG_LIMITED`` (2.0): ``h_up + phi (h_c - h_up)``, h_c the centred thickness, with the weight
+      ``phi = min(1, 2 s / (1 + s))`` (van Leer's of ``s = DRAG_THETA_SCALE theta``, capped at the centred
+      reading) for theta > 0 and 0 for theta <= 0, ``theta = (h_up - h_uu) / (h_dn - h_up)`` the ratio of the
+      upstream to the downstream difference: upstream at an extremum or a kink of h (theta <= 0: the drag
+      heads' kinematic shock), centred where h is monotone with theta >= 1 / DRAG_THETA_SCALE (a tail whose
+      cells thicken by up to a factor 4 from one to the next: theta = 1 / ratio), a smooth blend in between;
+      centred next to a margin (boundaries 1 and n - 1 read towards the margin, where there is no second
+      upstream cell). (Session 15 had van Leer's weight of theta itself, ``phi`` in [0, 2], with h = 0 beyond
+      a margin: a tail's theta ~ 1 / 3 gave phi ~ 1 / 2, O(1) more drag in every tail, and failed
+      ``chute-cap-drag-tail-18``; F34 session-15 and session-16 addenda.)
 
     Where u_j = 0 the drag vanishes; the centred value is returned."""
     xi, u, h, mass = (np.asarray(v, dtype=float) for v in (xi, u, h, mass))
@@ -1206,8 +1221,10 @@ def drag_thickness_np(xi, u, h, mass, form=DRAG_CENTRED):
     else:
         dd = h[dn] - hup
         theta = (hup - hp[uu + 2]) / np.where(dd != 0.0, dd, 1.0)
-        phi = (theta + np.abs(theta)) / (1.0 + np.abs(theta))  # van Leer
-        val = np.where(dd != 0.0, hup + phi * (hc - hup), hc)
+        sc = DRAG_THETA_SCALE * np.maximum(theta, 0.0)
+        phi = np.minimum(1.0, 2.0 * sc / (1.0 + sc))  # van Leer's of the scaled theta, capped at 1
+        margin = (uu < 0) | (uu >= n)  # next to a margin: centred
+        val = np.where((dd != 0.0) & ~margin, hup + phi * (hc - hup), hc)
     hn[1:n] = np.where(u[1:n] != 0.0, val, hc)
     return hn
 

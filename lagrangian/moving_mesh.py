@@ -650,7 +650,7 @@ FRICTION_FORM_DEFAULTS = {"paper": "node", "dissipative": "swept", "dissipative_
 #: the drag forms (the thickness of the drag at a boundary) and their kernel codes (The drag's thickness)
 DRAG_FORMS = {"centred": K.DRAG_CENTRED, "upwind": K.DRAG_UPWIND, "limited": K.DRAG_LIMITED}
 #: the drag form of each viscosity form when ``drag_form`` is None
-DRAG_FORM_DEFAULTS = {"paper": "centred", "dissipative": "centred", "dissipative_h2": "centred"}
+DRAG_FORM_DEFAULTS = {"paper": "centred", "dissipative": "limited", "dissipative_h2": "centred"}
 #: kernel steps between returns to Python (progress bar, step limit)
 CHUNK_STEPS = 20_000
 

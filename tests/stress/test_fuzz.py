@@ -765,23 +765,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "drag 0.01) down 34 deg onto a -15 deg counter-slope: at t = 12 the second difference of h alternates over "
         "6 cells at 16 cells; 3 / 5 / 6 / 4 / 4 / 3 / 4 / 4 / 4 / 4 / 3 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells "
         "(failing at 16 alone; c_q 1.0 the same at 16, cfl 0.25 too, mu 0.04 4); NT and KT pass at 16-24"),
-    ("lagrangian-dissipative", "plane-profile-drag-head"): (
-        "session 13 (lag14, open, F34's drag-head family, not diagnosed further; found by `python -m "
-        "tests.stress.campaign lagrangian-dissipative --seed 1401` after 227 runs; friction_form 'dual', main's "
-        "default, gives the same figures): a frictionless trapezoid (eps 0.01, nearly pressureless, drag 0.002) on "
-        "the 29 deg plane: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 5 / 6 / 6 / 5 / "
-        "5 / 5 / 4 / 4 / 4 / 4 / 4 / 3 / 2 at 8 / 12 / 16-24 / 32 / 48 cells (failing at 16 alone); the paper form "
-        "4 / 5 / 5 (at each of 16-24) / 4 / 3; NT and KT pass at 16-24"),
-    ("lagrangian-dissipative", "arc-box-drag-head"): (
-        "session 12 (lag13, open, F34's drag-head family, not diagnosed further; found by `python -m "
-        "tests.stress.campaign lagrangian-dissipative --seed 1345` after 172 runs on lag13; main's defaults, c_q 0.5 "
-        "and friction_form 'dual', give the same figures): a frictionless box on a 28 deg plane (an arc with a = 0), "
-        "eps 0.01 (nearly pressureless), drag 0.002: at t = 11.76 the second difference of h alternates over 6 "
-        "cells at 16 cells; 5 / 6 / 6 / 5 / 5 / 5 / 5 / 5 / 5 / 5 / 4 / 4 / 3 at 8 / 12 / 16-24 / 32 / 48 cells; the "
-        "paper form 4 / 4 / 3 (at each of 16-24) / 4 / 3; NT and KT pass at 16"),
-    ("lagrangian-dissipative", "plane-box-drag-head"): (
-        "stress_findings.md F34 addendum (session 7, open): the dissipative Lagrangian form on the same scene: "
-        "6 / 6 / 6 / 5 / 5 / 4 / 2 at 8 / 12 / 16 / 20 / 24 / 32 / 48 cells"),
     ("eulerian", "wall-frictionless-rear-profile-20"): (
         "stress_findings.md F29 / F31 nt12 addendum (session 11, open): wall-frictionless-rear-profile (F29's scene "
         "with a trapezoid release: a 5 deg plane, isotropic pressure, friction 0 deg at the rear on the wall to 15 at "
@@ -986,14 +969,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian", "arc-cap-slow-slide-wiggle"): (
         "session 15 (lagd16, open): the Lagrangian paper form on the same scene: 5 / 9 / 10 10 11 11 11 10 8 8 8 / 6 / 4 "
         "at 8 / 12 / 16-24 / 32 / 48 cells"),
-    ("lagrangian-dissipative", "arc-profile-drag-head"): (
-        "session 15 (lagd16, open in the default, F34's drag-head family; found by `python -m tests.stress.campaign "
-        "lagrangian-dissipative --examples 800 --seed 1702` after 656 runs, main's defaults bit for bit): a trapezoid "
-        "(h 1, eps 0.1, drag 0.002) on a 25 deg plane (an arc with a = 0), variable friction 0 deg at the front and 16 "
-        "at the rear: at t = 12 the second difference of h alternates over 6 cells at 16 cells; 4 / 5 / 6 6 5 5 5 5 4 4 "
-        "4 / 3 / 3 at 8 / 12 / 16-24 / 32 / 48 cells (main's code); the paper form 4 / 4 / 5 6 5 4 3 3 2 2 2 / 2 / 2 "
-        "(passing at 16); NT and KT pass at 16. The option drag_form='limited' passes it: 2 at every one of 12-48 "
-        "(test_limited_drag_closes_f34_drag_heads)"),
     ("eulerian", "wall-frictionless-rear-drag-cap"): (
         "session 15 (lead, open, not diagnosed; F29's family; found by `python -m tests.stress.campaign eulerian "
         "--examples 800 --seed 1761` after 668 runs on main 53b85ed): a cap (length 2, height 0.5, eps 0.01) with its "
@@ -1001,22 +976,6 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
         "at the front: NT's energy rises by 5.55e-2 of the 3.3e-3 released or in motion at 16 cells (> 0.2/16); "
         "4.89e-2 / 3.99e-2 / 3.51e-2 / 2.76e-2 / 2.09e-2 / 2.29e-2 / 1.76e-2 / 1.36e-2 at 17-24, failing at each of "
         "16-24; 8, 12, 14 and 28-48 pass. Both Lagrangian forms and KT pass at 16"),
-    ("lagrangian-dissipative", "plane-profile-drag-head-18-20"): (
-        "session 15 (lead, open in the default, F34's drag-head family; found by `python -m tests.stress.campaign "
-        "lagrangian-dissipative --examples 800 --seed 1704` after 207 runs on lagd16, main's defaults bit for bit): a "
-        "frictionless trapezoid (peak h 1 at s 0.42-0.58 of 1, eps 0.01, drag 0.002) on an 18 deg plane: at t = 12 the "
-        "second difference of h alternates over 6 cells at 20 cells; 4 / 3 / 3 / 4 3 4 3 6 3 4 3 3 / 3 / 3 / 2 / 3 at "
-        "8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells (failing at 20 alone); the paper form 3 / 3 / 3 / 4 3 4 4 4 4 3 "
-        "4 4 / 3 / 3 / 3 / 2 (passing); NT and KT pass at 16 and 20. The option drag_form='limited' gives 4 / 3 / 2 and 2 at "
-        "every one of 16-48"),
-    ("lagrangian-dissipative", "arc-box-drag-head-26"): (
-        "session 15 (lagd16, open in the default, F34's drag-head family; found by `python -m tests.stress.campaign "
-        "lagrangian-dissipative --examples 800 --seed 1703` after 225 runs, main's defaults bit for bit): a "
-        "frictionless box (length 2, height 1, eps 0.01, drag 0.01) on a 26 deg plane (an arc with a = 0): at t = 12 "
-        "the second difference of h alternates over 6 cells at 16 cells; 6 / 6 / 6 / 6 5 5 5 5 5 5 5 5 / 4 / 4 / 2 / 2 "
-        "at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells; the paper form 6 / 6 / 6 / 5 5 5 5 5 4 4 4 4 / 4 / 4 / 3 / 2 "
-        "(passing at 16); NT and KT pass at 16. The option drag_form='limited' passes it: 2 at every one "
-        "(test_limited_drag_closes_f34_drag_heads)"),
     ("lagrangian", "plane-profile-slow-spread"): (
         "session 13 (lead, open, not diagnosed): the paper form on the same scene fails at 16, 17 and 19-24 of 16-24 "
         "(the fuzz's invariants without the energy, which it does not assert for the paper form); at 16 and 20 cells "
@@ -1361,33 +1320,56 @@ def test_released_dual_cell_default():
     assert alternation(PARTLY_HELD_BOX, 16, friction_form="partly_held") > OSC_ALTERNATION
 
 
+#: every resolution the drag-form tests run: the fuzz's 16-24 and 8 / 12 / 14 / 28 / 32 / 40 / 48 around it
+DRAG_CELLS = (8, 12, 14, *range(16, 25), 28, 32, 40, 48)
+
+
 @pytest.mark.parametrize("case", ["plane-box-drag-head", "arc-box-drag-head", "plane-profile-drag-head",
-                                  "arc-profile-drag-head", "arc-box-drag-head-26"])
+                                  "arc-profile-drag-head", "arc-box-drag-head-26", "plane-profile-drag-head-18-20"])
 def test_limited_drag_closes_f34_drag_heads(case):
-    """F34 session-15 addendum (stress_findings.md, helper lagd16): ``drag_form="limited"``, an option of the
-    dissipative form, not its default. A frictionless release with drag and nearly no pressure (eps 0.01) runs at the
-    drag-balanced speed u = f(h), rising with h, so h obeys a kinematic wave that runs downstream relative to the
-    material. The centred drag (the default) reads the thickness of the boundary's two cells: a centred (dispersive)
-    reading of that wave, which leaves an odd-even head at the front (alternation 6 at 12-16 cells). The limited
-    form reads the upstream cell at an extremum or kink of h and the centred one where h is smooth (van Leer's
-    weight). Asserted: every invariant at 8, 12, 14, 16-24, 28, 32, 40, 48 cells with the option (the cure), and the
-    default failing the alternation bound at 16 cells (the control; these three stay strict xfails of the default).
-    Measured, alternation at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells, centred -> limited: plane-box 6 6 6 6 6 6
-    6 5 5 5 5 5 4 4 3 2 -> 2 at every one; arc-box 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 3 3 4 4 4 4 4 4 4 4 4 3 3 3;
-    plane-profile 5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2 -> 2 4 4 4 4 4 4 4 4 4 4 4 4 3 3 3; arc-profile (seed 1702, at 8 /
-    12 / 16-24 / 32 / 48) 4 5 6 6 5 5 5 5 4 4 4 3 3 -> 4 2 2 2 2 2 2 2 2 2 2 2 2; arc-box-26 (seed 1703) 6 6 6 6 5 5 5
-    5 5 5 5 5 4 4 2 2 -> 2 at every one. Not the default: a campaign
-    (seed 1701) found a chute cap whose thin frictionless rear tail slides into the deposit with drag, 6 at 18 cells
-    with the option (the default 4 at most at 8-48)."""
+    """F34 session-15 and session-16 addenda (stress_findings.md, helpers lagd16, lagd17): ``drag_form="limited"``,
+    the dissipative default since session 16. A frictionless release with drag and nearly no pressure (eps 0.01)
+    runs at the drag-balanced speed u = f(h), rising with h, so h obeys a kinematic wave that runs downstream
+    relative to the material. The centred drag (the published reading, main's before session 16) reads the
+    thickness of the boundary's two cells: a centred (dispersive) reading of that wave, which leaves an odd-even
+    head at the front (alternation 6 at 12-16 cells). The limited form reads the upstream cell at an extremum or
+    kink of h (the head) and the centred one where h is monotone (session 16: up to a cell-to-cell ratio of 4,
+    and next to a margin). Asserted: the default is "limited"; every invariant at 8, 12, 14, 16-24, 28, 32, 40, 48
+    cells with it (the cure), and the centred drag failing the alternation bound at the scene's own resolution
+    (the control). Measured, alternation at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells, centred -> limited
+    (session 16's): plane-box 6 6 6 6 6 6 6 5 5 5 5 5 4 4 3 2 -> 2 at every one (0 at 48); arc-box 5 6 6 6 5 5 5 5 5
+    5 5 4 4 4 4 3 -> 4 4 4 4 4 4 4 4 4 4 4 4 4 3 3 3; plane-profile 5 6 6 6 5 5 5 4 4 4 4 4 4 3 3 2 -> 4 4 4 4 4 3
+    3 3 4 4 4 4 4 4 3 3; arc-profile (seed 1702) 4 5 5 6 6 5 5 5 5 4 4 4 3 3 3 3 -> 4 3 3 3 3 3 3 3 2 2 2 3 3 2 2 2;
+    arc-box-26 (seed 1703) 6 6 6 6 5 5 5 5 5 5 5 5 4 4 2 2 -> 2 at every one (0 at 48); plane-profile-18-20 (seed
+    1704) 4 3 3 4 3 4 3 6 3 4 3 3 3 3 2 3 -> 4 3 3 4 3 4 3 4 3 4 3 3 3 3 2 2."""
     dissipative = {"viscosity_form": "dissipative"}
     solve = _solve("lagrangian")
-    data = REGRESSIONS[case][0]
-    assert solve(sh.scene_from_dict(data, source="<fuzz>"), 8, t_end=0.5, **dissipative).info["drag_form"] == "centred"
-    limited = {**dissipative, "drag_form": "limited"}
-    for cells in (8, 12, 14, *range(16, 25), 28, 32, 40, 48):
-        fuzz_one("lagrangian", data, cells, limited, energy=True)
-    res = solve(sh.scene_from_dict(data, source="<fuzz>"), 16, t_end=T_FUZZ, **dissipative)
+    data, own = REGRESSIONS[case]
+    assert solve(sh.scene_from_dict(data, source="<fuzz>"), 8, t_end=0.5, **dissipative).info["drag_form"] == "limited"
+    for cells in DRAG_CELLS:
+        fuzz_one("lagrangian", data, cells, dissipative, energy=True)
+    res = solve(sh.scene_from_dict(data, source="<fuzz>"), own, t_end=T_FUZZ, **dissipative, drag_form="centred")
     assert max(inv.oscillation(x, h, OSC_REL)[1] for x, h in zip(res.x, res.h)) > OSC_ALTERNATION
+
+
+@pytest.mark.parametrize("case,cells", [
+    ("chute-cap-drag-tail-18", DRAG_CELLS),
+    # main (the centred drag) fails it at 19-21 (chute-cap-runout-drag-wiggle-20, a strict xfail: the K switch)
+    ("chute-cap-runout-drag-wiggle", (8, 12, 14, 16, 17, 18, 22, 23, 24, 28, 32, 40, 48))])
+def test_limited_drag_keeps_the_rear_tails(case, cells):
+    """F34 session-16 addendum (stress_findings.md, helper lagd17): the limited drag takes the centred reading in a
+    rear tail. Session 15's weight (van Leer's of theta itself, h = 0 beyond a margin) read a tail whose cells
+    thicken by a factor ~3 from one to the next (theta = 1 / 3) half-way to the thinner upstream cell: O(1) more
+    drag in every tail. It failed ``chute-cap-drag-tail-18`` at 18 cells (6: the drag-balanced tail slides off
+    the 25 deg slope into the held deposit, whose rear cell froze thinner) and ``chute-cap-runout-drag-wiggle``
+    at 24 (6), both of which the centred drag passes. Asserted: every invariant with the default at the
+    resolutions the centred drag passes (at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48). Measured, session 15's
+    weight -> session 16's: drag tail 2 4 2 4 4 6 3 4 4 4 2 4 3 3 3 3 -> 4 2 2 2 4 4 2 2 4 4 2 2 3 2 3 3 (the
+    centred drag's figures, identical); run-out wiggle 3 2 2 2 2 2 2 2 2 3 2 6 4 3 4 2 -> 3 4 4 3 3 3 6 6 6 4 3 3 4
+    3 4 3 (centred 3 4 4 3 3 3 6 6 6 2 4 3 4 3 3 3)."""
+    data = REGRESSIONS[case][0]
+    for n in cells:
+        fuzz_one("lagrangian", data, n, {"viscosity_form": "dissipative"}, energy=True)
 
 
 def test_swept_friction_reversal():

@@ -1705,12 +1705,17 @@ def _drag_profile():
 
 def test_drag_thickness_forms():
     """``drag_form``: ``"centred"`` is the published reading (the mass of the two cells over their length);
-    ``"upwind"`` the cell upstream by the sign of u_j; ``"limited"`` centred where h is smooth and monotone
-    (theta = 1), upwind at an extremum of h (theta <= 0), van Leer's weight between. The margins
-    take the margin cell, u_j = 0 the centred value."""
+    ``"upwind"`` the cell upstream by the sign of u_j; ``"limited"`` (session 16's weight) centred where h is
+    monotone with theta >= 1 / DRAG_THETA_SCALE and next to a margin, upwind at an extremum of h (theta <= 0),
+    ``min(1, van Leer(4 theta))`` between, never beyond the centred value. The margins take the margin cell,
+    u_j = 0 the centred value."""
     xi, h, mass = _drag_profile()
     n = xi.size - 1
-    hc = np.concatenate(([h[0]], (mass[:-1] + mass[1:]) / (xi[2:] - xi[:-2]), [h[-1]]))
+
+    def centred(h, mass):
+        return np.concatenate(([h[0]], (mass[:-1] + mass[1:]) / (xi[2:] - xi[:-2]), [h[-1]]))
+
+    hc = centred(h, mass)
     up = np.full(n + 1, 0.4)
     down = -up
     np.testing.assert_array_equal(K.drag_thickness_np(xi, up, h, mass, K.DRAG_CENTRED), hc)
@@ -1718,18 +1723,29 @@ def test_drag_thickness_forms():
     np.testing.assert_array_equal(hu[1:n], h[:-1])  # u > 0: the cell behind
     np.testing.assert_array_equal(K.drag_thickness_np(xi, down, h, mass, K.DRAG_UPWIND)[1:n], h[1:])  # ... ahead
     assert hu[0] == h[0] and hu[n] == h[-1]
+    assert K.DRAG_THETA_SCALE == 4.0
     hl = K.drag_thickness_np(xi, up, h, mass, K.DRAG_LIMITED)
-    # linear rise on cells 0-4 (theta = 1 at boundaries 2-4; boundary 1 reads h = 0 behind the rear: theta 1)
-    np.testing.assert_allclose(hl[1:5], hc[1:5], rtol=1e-15)
+    # linear rise on cells 0-4 (theta = 1 at boundaries 2-4, boundary 1 next to the rear margin), the rise
+    # steepening at boundary 5 (theta = 1/4: van Leer's phi of 4 theta = 1): all centred
+    np.testing.assert_allclose(hl[1:6], hc[1:6], rtol=1e-15)
     assert hl[6] == h[5]  # boundary 6, behind it the peak: theta < 0, upwind
-    theta = (h[4] - h[3]) / (h[5] - h[4])  # boundary 5: the rise steepens, theta = 0.25, van Leer's phi = 0.4
-    assert hl[5] == pytest.approx(h[4] + 2 * theta / (1 + theta) * (hc[5] - h[4]), rel=1e-14) and h[4] < hl[5] < hc[5]
-    hd = K.drag_thickness_np(xi, up, h[::-1].copy(), mass[::-1].copy(), K.DRAG_LIMITED)
-    # h reversed (falling towards the front): at boundary 5 the fall flattens, theta = 4, phi = 1.6 (beyond centred)
-    hr, mr = h[::-1], mass[::-1]
-    hcd = (mr[4] + mr[5]) / (xi[6] - xi[4])
-    assert hd[5] == pytest.approx(hr[4] + 1.6 * (hcd - hr[4]), rel=1e-14)
-    assert hd[4] == hr[3]  # behind it the peak: upwind
+    np.testing.assert_allclose(hl[7:n], hc[7:n], rtol=1e-15)  # the fall behind the peak: theta 6 and 1, centred
+    hd = K.drag_thickness_np(xi, down, h, mass, K.DRAG_LIMITED)
+    assert hd[5] == h[5]  # u < 0: ahead of boundary 5 (upstream) the peak: upwind
+    assert hd[n - 1] == hc[n - 1]  # next to the front margin, read towards it: centred
+    # a thin tail, cells thickening by 5 and 6: boundary 2 theta = 0.04 / 0.25 = 0.16, phi = 1.28 / 1.64 (a blend)
+    ht = np.array([0.01, 0.05, 0.3, 0.5, 0.6, 0.65, 0.7, 0.72, 0.73])
+    mt = ht * np.diff(xi)
+    hct = centred(ht, mt)
+    tl = K.drag_thickness_np(xi, up, ht, mt, K.DRAG_LIMITED)
+    assert tl[1] == hct[1]  # next to the margin: centred (session 15's weight: theta 0.25, phi 0.4 with h = 0 behind)
+    assert tl[2] == pytest.approx(ht[1] + 1.28 / 1.64 * (hct[2] - ht[1]), rel=1e-14) and ht[1] < tl[2] < hct[2]
+    # the weight is in [0, 1]: the limited thickness lies between the upstream cell's and the centred one
+    for hh, mm_, uu in ((h, mass, up), (h, mass, down), (ht, mt, up), (ht, mt, down)):
+        lim = K.drag_thickness_np(xi, uu, hh, mm_, K.DRAG_LIMITED)
+        hup = K.drag_thickness_np(xi, uu, hh, mm_, K.DRAG_UPWIND)
+        cen = centred(hh, mm_)
+        assert np.all(lim >= np.minimum(hup, cen) * (1 - 1e-15)) and np.all(lim <= np.maximum(hup, cen) * (1 + 1e-15))
     u = up.copy()
     u[3] = 0.0
     assert K.drag_thickness_np(xi, u, h, mass, K.DRAG_LIMITED)[3] == hc[3]
@@ -1773,18 +1789,19 @@ def test_drag_forms_twins(drag_form, name, changes, visc, form):
 
 
 def test_drag_form_defaults_by_viscosity_form_and_info():
-    """``drag_form=None`` is ``"centred"`` (the published reading) in every viscosity form (``"limited"`` is an
-    option, session 15); ``info["drag_form"]`` records it; the default is bit for bit ``"centred"``, and
-    ``"limited"`` changes the result."""
+    """``drag_form=None`` is ``"centred"`` (the published reading) in the paper form and ``"dissipative_h2"``,
+    ``"limited"`` in the dissipative form (session 16; an option in session 15); ``info["drag_form"]`` records it;
+    each default is bit for bit its named form, and the other form changes the result."""
     import lagrangian
-    assert mm.DRAG_FORM_DEFAULTS == {"paper": "centred", "dissipative": "centred", "dissipative_h2": "centred"}
+    assert mm.DRAG_FORM_DEFAULTS == {"paper": "centred", "dissipative": "limited", "dissipative_h2": "centred"}
     scene = sh.load_scene("cap_plane").with_changes({"effects": {"drag": 0.01}})
     for form, df in mm.DRAG_FORM_DEFAULTS.items():
         assert mm.Options(viscosity_form=form).drag_form == df
         assert mm.build_terms(scene, mm.Options(viscosity_form=form)).drag[2] == mm.DRAG_FORMS[df]
         assert lagrangian.solve(scene, 8, t_end=0.2, viscosity_form=form).info["drag_form"] == df
-    a = lagrangian.solve(scene, 12, t_end=1.0)
-    b = lagrangian.solve(scene, 12, t_end=1.0, drag_form="centred")
-    c = lagrangian.solve(scene, 12, t_end=1.0, drag_form="limited")
-    np.testing.assert_array_equal(np.asarray(a.h), np.asarray(b.h))
-    assert np.max(np.abs(np.asarray(c.h) - np.asarray(a.h))) > 0.0
+    for form, other in (("paper", "limited"), ("dissipative", "centred")):
+        a = lagrangian.solve(scene, 12, t_end=1.0, viscosity_form=form)
+        b = lagrangian.solve(scene, 12, t_end=1.0, viscosity_form=form, drag_form=mm.DRAG_FORM_DEFAULTS[form])
+        c = lagrangian.solve(scene, 12, t_end=1.0, viscosity_form=form, drag_form=other)
+        np.testing.assert_array_equal(np.asarray(a.h), np.asarray(b.h))
+        assert np.max(np.abs(np.asarray(c.h) - np.asarray(a.h))) > 0.0, form
