@@ -140,11 +140,12 @@ def solve(scene, cells: int, t_end: float | None = None, output_times=None, mu: 
     drag_form : {None, "centred", "upwind", "limited"}
         The thickness h of the drag (c/eps) u^2 / h at an interior boundary. ``"centred"``: the mass of its two
         cells over their length (the published reading). ``"upwind"``: the cell upstream by the sign of u.
-        ``"limited"``: centred where h is smooth and monotone, upwind at an extremum or kink of h (van Leer's
-        weight on the ratio of consecutive differences of h): where drag balances gravity, u = f(h) and h obeys
-        a kinematic wave that runs downstream relative to the material, which the centred reading discretises
-        dispersively (F34's drag heads, session-15 addendum: ``"limited"`` passes them; an option, not a
-        default). None (the default): ``"centred"`` (``moving_mesh.DRAG_FORM_DEFAULTS``; the paper's scheme is
+        ``"limited"``: upwind at an extremum or kink of h, centred where h is monotone (the ratio theta of
+        consecutive differences of h at least 1/4) and next to a margin, a van Leer blend between: where drag
+        balances gravity, u = f(h) and h obeys a kinematic wave that runs downstream relative to the material,
+        which the centred reading discretises dispersively (F34's drag heads, session-15 and session-16
+        addenda). None (the default): ``"limited"`` in the dissipative form, ``"centred"`` in the paper form and
+        ``"dissipative_h2"`` (``moving_mesh.DRAG_FORM_DEFAULTS``; the paper's scheme is
         unchanged). See :mod:`lagrangian.moving_mesh`, The drag's thickness.
 
     Returns

@@ -438,27 +438,33 @@ Choices the paper leaves open, and why:
   7.5795 / 7.5806, stop 8.979 / 8.994 / 9.647 -> 8.981 / 8.994 / 9.647; implicit at 800 / 1600 cells front
   11.2290 / 11.2257 -> 11.2298 / 11.2261, rear 7.5863 / 7.5884 -> 7.5862 / 7.5883 (the shift 8.6e-3 / 4.7e-3 /
   2.3e-3 / 8e-4 / 4e-4 from 100 to 1600 cells: the same limit).
-* **The drag's thickness** (``drag_form``; the default, None, is :data:`DRAG_FORM_DEFAULTS`: ``"centred"`` in every
-  form; ``"limited"`` an option since session 15, not a default; stress_findings.md F34 session-15 addendum). The
-  drag (c/eps) u_j^2 / h at boundary j needs a thickness there; the margins take their margin cell's. The
-  published reading (``"centred"``) is the dual cell's, ``(m_{j-1} + m_j) / (xi_{j+1} - xi_{j-1})``. Where the
-  drag balances gravity and the pressure is weak (eps 0.01, no friction: F34's drag heads) u_j = f(h) with f
-  rising (f ~ sqrt(h)), so h obeys a kinematic wave that runs downstream relative to the material (at ~u / 2),
-  and the centred reading discretises it dispersively: an odd-even head forms at the front, which mu and the
-  shock viscosity (du ~ 0.02 per cell) cannot damp. ``"upwind"`` reads the cell upstream of j by the sign of
-  u_j (u_{j} = f(h_{j-1}) for u > 0: dh_i/dt ~ -(f(h_i) - f(h_{i-1})), monotone), an O(dl) change of the drag.
-  ``"limited"`` is ``h_up + phi (h_c - h_up)`` with van Leer's ``phi = (theta + |theta|) / (1 + |theta|)`` of
-  the ratio ``theta = (h_up - h_uu) / (h_dn - h_up)`` of consecutive differences of h (h = 0 beyond a margin):
-  the centred value where h is smooth and monotone, the upstream one at an extremum or a kink
-  (:func:`lagrangian._kernels.drag_thickness_np`). The drag stays a resistance with the stopping rule in every
-  form, so its power is <= 0 whatever the thickness. Alternation at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48
-  cells, centred -> limited: ``plane-box-drag-head`` 6 6 6 6 6 6 6 5 5 5 5 5 4 4 3 2 -> 2 at every one;
-  ``arc-box-drag-head`` 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3 -> 2 2 3 3 4 ... 4 3 3 3; ``plane-profile-drag-head``
-  5 6 6 6 5 5 5 4 ... 4 3 3 2 -> 2 4 ... 4 3 3 3. A minmod weight passed the drag heads too but not F35's
-  valley slosh at 24 cells (6). Not the default: as the dissipative default it passed tests/stress, but a
-  campaign (seed 1701) found a chute cap whose frictionless thin rear tail slides with drag into the deposit
-  (alternation 6 at 18 cells; the centred drag 4 at most at 8-48): in a tail the cells' thicknesses change
-  by O(1) from cell to cell at any resolution, and the limited reading's weight there is not smooth.
+* **The drag's thickness** (``drag_form``; the default, None, is :data:`DRAG_FORM_DEFAULTS`: ``"limited"`` in the
+  dissipative form since session 16, ``"centred"`` in the paper form (the published scheme) and
+  ``"dissipative_h2"``; stress_findings.md F34 session-15 and session-16 addenda). The drag (c/eps) u_j^2 / h at
+  boundary j needs a thickness there; the margins take their margin cell's. The published reading
+  (``"centred"``) is the dual cell's, ``(m_{j-1} + m_j) / (xi_{j+1} - xi_{j-1})``. Where the drag balances gravity
+  and the pressure is weak (eps 0.01, no friction: F34's drag heads) u_j = f(h) with f rising (f ~ sqrt(h)), so
+  h obeys a kinematic wave that runs downstream relative to the material (at ~u / 2), and the centred reading
+  discretises it dispersively: an odd-even head forms at the front, which mu and the shock viscosity (du ~ 0.02
+  per cell) cannot damp. ``"upwind"`` reads the cell upstream of j by the sign of u_j (u_{j} = f(h_{j-1}) for
+  u > 0: dh_i/dt ~ -(f(h_i) - f(h_{i-1})), monotone), an O(dl) change of the drag. ``"limited"`` is
+  ``h_up + phi (h_c - h_up)`` with ``phi = min(1, 2 s / (1 + s))``, van Leer's weight of ``s = 4 theta``
+  (:data:`lagrangian._kernels.DRAG_THETA_SCALE`), for theta > 0 and 0 for theta <= 0, where ``theta = (h_up -
+  h_uu) / (h_dn - h_up)`` is the ratio of consecutive differences of h: the upstream cell at an extremum or a kink
+  (the head), the centred value where h is monotone with theta >= 1/4 (a tail whose cells thicken by up to a
+  factor 4 from one to the next: theta = 1 / ratio), and centred next to a margin, where there is no second
+  upstream cell (:func:`lagrangian._kernels.drag_thickness_np`). The drag stays a resistance with the stopping
+  rule in every form, so its power is <= 0 whatever the thickness. Session 15 (lagd16) had van Leer's weight of
+  theta itself (phi in [0, 2]) with h = 0 beyond a margin: a tail's theta ~ 1/3 read half-way to the thinner
+  upstream cell, O(1) more drag in every rear tail, and that failed ``chute-cap-drag-tail-18`` (6 at 18 cells:
+  the drag-balanced tail slides off the slope into the held deposit, whose rear cell froze thinner) and
+  ``chute-cap-runout-drag-wiggle`` at 24 (6), which the centred drag passes; it stayed an option. Alternation
+  at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells, centred -> limited (session 16's): ``plane-box-drag-head``
+  6 6 6 6 6 6 6 5 5 5 5 5 4 4 3 2 -> 2 at every one (0 at 48); ``arc-box-drag-head`` 5 6 6 6 5 5 5 5 5 5 5 4 4 4 4 3
+  -> 4 ... 4 3 3 3; ``plane-profile-drag-head`` 5 6 6 6 5 5 5 4 ... 4 3 3 2 -> 4 4 4 4 4 3 3 3 4 ... 4 3 3;
+  ``chute-cap-drag-tail-18`` the centred drag's figures (4 at most); ``chute-cap-runout-drag-wiggle`` passes where
+  the centred drag does (it fails 19-21 with either, the K switch). A scale of 2 fails the run-out wiggle at 17
+  and 18; 3, 4 and 5 pass every scene the centred drag passes.
 * **Rest.** A velocity update that leaves every boundary exactly at rest, followed by a second one
   (after a drift that moves nothing) that does too; the stop time is the level of the first. From then
   on the state is the same for ever, so with ``t_end`` given the remaining outputs hold it. Also a
