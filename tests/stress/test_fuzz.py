@@ -725,9 +725,30 @@ REGRESSIONS["wall-frictionless-rear-drag-cap"] = ({
     "effects": {"curvature": False, "earth_pressure": "isotropic", "drag": 0.002,
                 "variable_friction": {"front_deg": 15.0, "rear_deg": 0.0}}}, 16)
 
+# session 16 (lagd17): `python -m tests.stress.campaign lagrangian-dissipative --examples 800 --seed 1800` (after 706
+# runs) on lagd17; no drag, so drag_form plays no part: main's code gives the same figures (both Lagrangian forms fail)
+REGRESSIONS["plane-box-vf-slump-wiggle"] = ({
+    "name": "fuzz-plane-box", "units": "dimensionless", "scales": {"eps": 0.3},
+    "bed": {"type": "plane", "slope_deg": 5.0, "length": 6.0},
+    "material": {"bed_friction_deg": 15.0, "internal_friction_deg": 15.0},
+    "release": {"shape": "box", "rear": 0.0, "length": 2.0, "height": 1.0},
+    "effects": {"curvature": False, "earth_pressure": "active-passive", "drag": 0.0,
+                "variable_friction": {"front_deg": 7.5, "rear_deg": 0.0}}}, 16)
+
 #: Regression cases still failing at the deadline because of an open bug: (solver, case) -> reason.
 #: They run as xfail(strict=True) in test_fuzz_regression and are left out of the @examples.
 KNOWN_BUGS: dict[tuple[str, str], str] = {
+    ("lagrangian-dissipative", "plane-box-vf-slump-wiggle"): (
+        "session 16 (lagd17, open, not diagnosed; found by `python -m tests.stress.campaign lagrangian-dissipative "
+        "--examples 800 --seed 1800` after 706 runs; no drag, main's code gives the same figures): a box (length 2, "
+        "height 1, rear at the wall, eps 0.3, active-passive, delta = phi = 15) on the 5 deg plane with variable "
+        "friction 7.5 deg at the front and 0 at the rear: at t = 9.96 the second difference of h alternates over 6 "
+        "cells at 16 cells; 4 / 6 / 5 / 6 6 4 4 4 4 4 3 3 / 3 / 3 / 2 / 2 at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 "
+        "cells (failing at 12, 16 and 17; main's code); NT and KT pass at 16. plane-box-slump-stop-wiggle's bed "
+        "and box"),
+    ("lagrangian", "plane-box-vf-slump-wiggle"): (
+        "session 16 (lagd17, open, not diagnosed): the paper form on the same scene: 5 / 7 / 7 / 6 7 6 6 6 6 6 6 5 / 4 "
+        "/ 3 / 3 / 2 at 8 / 12 / 14 / 16-24 / 28 / 32 / 40 / 48 cells (main's code)"),
     ("lagrangian-dissipative", "plane-profile-slow-spread"): (
         "session 13 (lead, open, diagnosed in session 14 below; found by `python -m tests.stress.campaign "
         "lagrangian-dissipative --seed 1512` after 498 runs): a profile release (h 0.5 at the rear to 0.25, eps 1, "
@@ -956,8 +977,8 @@ KNOWN_BUGS: dict[tuple[str, str], str] = {
     ("lagrangian-dissipative", "plane-profile-slow-spread-17"): (
         "session 15 (lagd16, open; F36 session-14 addendum's stagnation point read by the dual friction): the "
         "dissipative form at 17 cells, alternation 6 at t = 8.76 with the centred drag (main) and 6 with "
-        "the option drag_form='limited' (session 15, not a default), which passes the scene's own 16 cells (5); NT and "
-        "KT pass"),
+        "session 15's drag_form='limited' (then an option), which passed the scene's own 16 cells (5); session "
+        "16's limited drag (the default) gives the centred drag's figures; NT and KT pass"),
     ("lagrangian", "plane-profile-slow-spread-17"): (
         "session 15 (lagd16, open): the Lagrangian paper form on the same scene at 17 cells (7 at t = 11.28)"),
     ("lagrangian-dissipative", "arc-cap-slow-slide-wiggle"): (
