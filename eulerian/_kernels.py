@@ -12,7 +12,8 @@ compiling each combination with ``code`` a numba literal makes the KT step anoth
 costs a full compile, 10-15 s, per combination, and the default tests use 27 of them; opt-in:
 :func:`advance_for`.) One digit is the exception: the KT reconstruction and fluxes (:func:`_kt_recon`)
 are compiled once per limiter in their hot call, with the limiter a numba literal (the digit that
-matters for speed; four compiles, and one for the few cells next to the wall). The array indices of the kernels are compiled unsigned (:func:`_kernel`).
+matters for speed; four compiles, and one for the few cells next to the wall). The array indices of
+the kernels are compiled unsigned (:func:`_kernel`).
 
 Every kernel here has a plain-numpy twin (``*_np``) that updates *all* cells; ``tests/unit`` holds them
 equal. The pointwise laws come from the core (:mod:`savage_hutter.physics`), jitted, never rewritten.
@@ -922,7 +923,8 @@ def _kt_recon(code, h, q, held, flowed, frozen, a0, a1, m0, m1, geo, par, w, lim
     pruning fails on the function, ~40 NRT calls are left in it, ~0.25 us per call; it gives up on large
     functions and on any call to a kernel that is not inlined. The wall call runs only while the active
     window reaches the wall, on at most three cells, so its ~0.25 us per stage is not worth three compiles:
-    a cold compile of the Eulerian kernels took 218 s with eight, 159 s with five, on this machine.)
+    a cold compile of the Eulerian kernels took 218 s with eight on this machine, 159 s with five with a
+    test run on the other core.)
     Measured (perf9, 400 cells, one stage): the rules inside the one loop made the stage 0.8 us (15 %)
     slower, 0.25 us of it those NRT calls; split, the stage is as fast as before the rules.
 
